@@ -1,0 +1,93 @@
+// renderer/math/math.h: vector types, colour, constants and small inline helpers.
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+namespace relief {
+
+using glm::mat3;
+using glm::mat4;
+using glm::vec2;
+using glm::vec3;
+using glm::vec4;
+using glm::dvec3;
+
+/// Linear Rec.709 RGB radiance, reflectance or weight.
+using Color = glm::vec3;
+
+inline constexpr float kPi = 3.14159265358979323846f;
+inline constexpr float kInvPi = 1.0f / kPi;
+inline constexpr float kInv2Pi = 0.5f / kPi;
+inline constexpr float kInv4Pi = 0.25f / kPi;
+inline constexpr float kInfinity = 1e30f;
+
+inline float sqr(float x) { return x * x; }
+inline float safe_sqrt(float x) { return std::sqrt(std::max(x, 0.0f)); }
+inline float luminance(const Color& c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
+inline float max_component(const Color& c) { return std::max(c.r, std::max(c.g, c.b)); }
+inline bool is_finite(const Color& c) {
+    return std::isfinite(c.r) && std::isfinite(c.g) && std::isfinite(c.b);
+}
+inline bool is_black(const Color& c) { return c.r == 0.0f && c.g == 0.0f && c.b == 0.0f; }
+
+/// sRGB electro-optical transfer function (IEC 61966-2-1): encoded value -> linear.
+inline float srgb_to_linear(float v) {
+    return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+}
+/// Inverse of srgb_to_linear, for PNG previews.
+inline float linear_to_srgb(float v) {
+    return v <= 0.0031308f ? v * 12.92f : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+}
+
+/// Power heuristic with beta = 2 (Veach 1997, section 9.2.4).
+inline float power_heuristic(float pdf_a, float pdf_b) {
+    const float a = pdf_a * pdf_a, b = pdf_b * pdf_b;
+    return a + b > 0.0f ? a / (a + b) : 0.0f;
+}
+
+/// Orthonormal basis; z is the normal. Directions are transformed with to_local/to_world.
+struct Frame {
+    vec3 x{1, 0, 0}, y{0, 1, 0}, z{0, 0, 1};
+
+    /// Builds a frame around unit vector n (Duff et al. 2017, "Building an Orthonormal
+    /// Basis, Revisited", JCGT 6(1)).
+    static Frame from_z(const vec3& n) {
+        Frame f;
+        const float sign = std::copysign(1.0f, n.z);
+        const float a = -1.0f / (sign + n.z);
+        const float b = n.x * n.y * a;
+        f.x = vec3(1.0f + sign * n.x * n.x * a, sign * b, -sign * n.x);
+        f.y = vec3(b, sign + n.y * n.y * a, -n.y);
+        f.z = n;
+        return f;
+    }
+    /// Frame with z = n and x as close as possible to t (Gram-Schmidt); falls back to from_z.
+    static Frame from_zx(const vec3& n, const vec3& t) {
+        const vec3 tx = t - n * glm::dot(n, t);
+        const float len2 = glm::dot(tx, tx);
+        if (!(len2 > 1e-12f)) return from_z(n);
+        Frame f;
+        f.z = n;
+        f.x = tx / std::sqrt(len2);
+        f.y = glm::cross(n, f.x);
+        return f;
+    }
+    vec3 to_local(const vec3& v) const { return {glm::dot(v, x), glm::dot(v, y), glm::dot(v, z)}; }
+    vec3 to_world(const vec3& v) const { return x * v.x + y * v.y + z * v.z; }
+};
+
+/// Offsets a ray origin along the geometric normal by an amount scaled with the coordinate
+/// magnitude, so that the new ray does not re-hit the surface it leaves (cf. Embree tutorials,
+/// Waechter and Binder, "A Fast and Robust Method for Avoiding Self-Intersection", RTG 2019).
+inline vec3 offset_ray_origin(const vec3& p, const vec3& n_geometric, const vec3& dir) {
+    const float magnitude = std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z), 1.0f});
+    const float eps = 1e-4f * magnitude;
+    const vec3 n = glm::dot(n_geometric, dir) < 0.0f ? -n_geometric : n_geometric;
+    return p + n * eps;
+}
+
+}  // namespace relief

@@ -1,0 +1,99 @@
+// renderer/math/sampler.h: deterministic per-pixel sample generation.
+//
+// Every sample value is a pure function of (seed, pixel, sample index, dimension), so images
+// are bit-identical whatever the thread count or tile order. Two generators:
+//  - "independent": hashed uniform random numbers;
+//  - "sobol" (default): a padded 2D low-discrepancy sequence. Each dimension pair draws the
+//    first two dimensions of Sobol' (van der Corput and Sobol' dimension 2, a (0,2)-sequence)
+//    with Owen scrambling by hashing (Laine and Karras 2011; Burley, "Practical Hash-based
+//    Owen Scrambling", JCGT 9(4), 2020) and a per-pair shuffled sample index.
+#pragma once
+
+#include "renderer/math/math.h"
+
+namespace relief {
+
+/// 32-bit integer hash (Wang-style "lowbias32", Chris Wellons' hash prospector).
+inline uint32_t hash_u32(uint32_t x) {
+    x ^= x >> 16;
+    x *= 0x7feb352dU;
+    x ^= x >> 15;
+    x *= 0x846ca68bU;
+    x ^= x >> 16;
+    return x;
+}
+inline uint32_t hash_combine(uint32_t a, uint32_t b) { return hash_u32(a ^ (hash_u32(b) + 0x9e3779b9U)); }
+inline float u32_to_unit_float(uint32_t v) {
+    return std::min(float(v >> 8) * 0x1p-24f, 0x1.fffffep-1f);
+}
+
+inline uint32_t reverse_bits(uint32_t v) {
+    v = ((v >> 1) & 0x55555555U) | ((v & 0x55555555U) << 1);
+    v = ((v >> 2) & 0x33333333U) | ((v & 0x33333333U) << 2);
+    v = ((v >> 4) & 0x0F0F0F0FU) | ((v & 0x0F0F0F0FU) << 4);
+    v = ((v >> 8) & 0x00FF00FFU) | ((v & 0x00FF00FFU) << 8);
+    return (v >> 16) | (v << 16);
+}
+
+/// Sobol' dimension 2 (the one after van der Corput), in normal bit order.
+inline uint32_t sobol_dim2(uint32_t index) {
+    uint32_t v = 1U << 31, r = 0;
+    for (; index; index >>= 1, v ^= v >> 1)
+        if (index & 1U) r ^= v;
+    return r;
+}
+
+/// Nested uniform scrambling of a reversed-bit value (Laine-Karras permutation).
+inline uint32_t laine_karras_permutation(uint32_t x, uint32_t seed) {
+    x += seed;
+    x ^= x * 0x6c50b47cU;
+    x ^= x * 0xb82f1e52U;
+    x ^= x * 0xc7afe638U;
+    x ^= x * 0x8d22f6e6U;
+    return x;
+}
+inline uint32_t nested_uniform_scramble(uint32_t x, uint32_t seed) {
+    return reverse_bits(laine_karras_permutation(reverse_bits(x), seed));
+}
+
+enum class SamplerKind { Sobol, Independent };
+
+/// The sample stream of one pixel sample. Cheap to construct; no allocation.
+class PixelSampler {
+  public:
+    PixelSampler(SamplerKind kind, uint32_t seed, uint32_t px, uint32_t py, uint32_t index)
+        : m_kind(kind),
+          m_key(hash_combine(hash_combine(seed, px), py)),
+          m_index(index) {}
+
+    float get_1d() {
+        const uint32_t d = m_dimension++;
+        return u32_to_unit_float(hash_combine(hash_combine(m_key, m_index), d * 0x68bc21ebU + 1));
+    }
+
+    vec2 get_2d() {
+        const uint32_t d = m_dimension;
+        m_dimension += 2;
+        if (m_kind == SamplerKind::Independent) {
+            const uint32_t h = hash_combine(hash_combine(m_key, m_index), d * 0x02e5be93U + 7);
+            return vec2(u32_to_unit_float(h), u32_to_unit_float(hash_u32(h ^ 0xa511e9b3U)));
+        }
+        const uint32_t pair_seed = hash_combine(m_key, d);
+        // Shuffle the index per dimension pair so that pairs are decorrelated (padding).
+        const uint32_t shuffled = nested_uniform_scramble(m_index, pair_seed);
+        const uint32_t x = reverse_bits(shuffled);        // van der Corput
+        const uint32_t y = sobol_dim2(shuffled);  // Sobol' dimension 2
+        return vec2(u32_to_unit_float(nested_uniform_scramble(x, hash_u32(pair_seed ^ 1U))),
+                    u32_to_unit_float(nested_uniform_scramble(y, hash_u32(pair_seed ^ 2U))));
+    }
+
+    uint32_t key() const { return hash_combine(m_key, m_index); }
+
+  private:
+    SamplerKind m_kind;
+    uint32_t m_key;
+    uint32_t m_index;
+    uint32_t m_dimension = 0;
+};
+
+}  // namespace relief

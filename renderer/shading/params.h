@@ -1,0 +1,103 @@
+// renderer/shading/params.h: plugin parameter schemas and validated parameter values.
+//
+// The schema is the single source of truth for parsing, defaults, ranges, `relief plugins`
+// and docs/plugins.md. Params validates a JSON object against a schema, reporting every
+// problem with its JSON path, and then answers typed queries.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "renderer/math/math.h"
+#include "renderer/shading/texture.h"
+#include "renderer/util/error.h"
+
+namespace relief {
+
+enum class ParamType {
+    Bool,
+    Int,
+    Float,
+    String,
+    Enum,        ///< a string from ParamSpec::enum_values
+    Color,       ///< [r, g, b], linear
+    Vec3,        ///< [x, y, z]
+    FloatTexture,  ///< number, or {"texture": file, ...} (see docs/scene-format.md)
+    ColorTexture,  ///< [r, g, b] (or [r, g, b, a]), or {"texture": file, "factor": [...], ...}
+};
+const char* param_type_name(ParamType type);
+
+/// One declared parameter.
+struct ParamSpec {
+    std::string name;
+    ParamType type = ParamType::Float;
+    nlohmann::json default_value;  ///< null = required
+    double min = -1e300;           ///< inclusive range for Int/Float (and texture factors)
+    double max = 1e300;
+    std::vector<std::string> enum_values;
+    std::string doc;
+    bool srgb = false;  ///< textures of this parameter default to "colorspace": "srgb"
+};
+
+enum class PluginKind { Bsdf, Detail };
+
+/// What a detail plugin needs from geometry preparation.
+struct DetailNeeds {
+    bool tangents = false;
+    bool height = false;
+    bool geometry = false;  ///< displacement: the mesh must be tessellated and displaced
+};
+
+/// Name, summary and schema of a plugin.
+struct PluginInfo {
+    std::string name;
+    PluginKind kind = PluginKind::Bsdf;
+    std::string summary;
+    std::vector<ParamSpec> params;
+    DetailNeeds needs;
+};
+
+/// A texture-or-constant parameter: value = factor * texture(uv) (texture optional).
+struct TextureParam {
+    vec4 factor{1.0f};
+    TextureId texture = kNoTexture;
+    int uv_set = 0;
+    int channel = 0;  ///< FloatTexture: which channel of the image (glTF: roughness G, metal B)
+    bool has_texture() const { return texture != kNoTexture; }
+};
+
+/// Validated parameters of one plugin instance.
+class Params {
+  public:
+    /// Validates `values` against `info`: unknown keys, wrong types, out-of-range values and
+    /// missing required ones are added to `problems` (with `file` and `path`). Textures are
+    /// registered in `textures`, relative paths resolved against `base_dir`.
+    Params(const PluginInfo& info, const nlohmann::json& values, const std::string& file,
+           const std::string& path, const std::string& base_dir, TextureStore& textures,
+           ProblemList& problems);
+
+    bool get_bool(const std::string& name) const;
+    int get_int(const std::string& name) const;
+    float get_float(const std::string& name) const;
+    std::string get_string(const std::string& name) const;
+    Color get_color(const std::string& name) const;
+    vec3 get_vec3(const std::string& name) const;
+    TextureParam get_texture(const std::string& name) const;
+    /// True when the user gave the parameter (not the default).
+    bool has(const std::string& name) const;
+
+    const PluginInfo& info() const { return *m_info; }
+
+  private:
+    const ParamSpec& spec(const std::string& name) const;
+    const nlohmann::json& value(const std::string& name) const;
+
+    const PluginInfo* m_info;
+    nlohmann::json m_values;  ///< user values merged over defaults
+    nlohmann::json m_given;
+    std::vector<std::pair<std::string, TextureParam>> m_textures;
+};
+
+}  // namespace relief

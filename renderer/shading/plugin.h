@@ -1,0 +1,99 @@
+// renderer/shading/plugin.h: the two plugin interfaces (BSDFs and detail techniques) and the
+// registry through which each plugin file registers itself (RELIEF_REGISTER_PLUGIN).
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "renderer/shading/params.h"
+#include "renderer/shading/shading_point.h"
+
+namespace relief {
+
+/// A sampled direction. `f` is the BSDF value (not divided by pdf, no cosine).
+struct BsdfSample {
+    vec3 wi{0.0f};    ///< local shading frame, unit
+    Color f{0.0f};
+    float pdf = 0.0f;
+    bool delta = false;
+};
+
+/// Per-hit BSDF state: the plugin resolves its textures once into this buffer (no allocation),
+/// and eval/sample/pdf then work on it in the local shading frame (z = n_shading).
+struct BsdfInstance {
+    static constexpr int kMaxFloats = 32;
+    float data[kMaxFloats] = {};
+    Color albedo{0.0f};    ///< for the albedo AOV and the raster integrator
+    float opacity = 1.0f;  ///< coverage in [0,1] (glTF alpha)
+};
+
+class Plugin {
+  public:
+    virtual ~Plugin() = default;
+};
+
+/// A BSDF. Directions are unit vectors in the local shading frame pointing away from the
+/// surface; the cosine factor is applied by the integrator, not here.
+class BsdfPlugin : public Plugin {
+  public:
+    /// Reads textures at the shading point and fills `out`.
+    virtual void setup(const ShadingPoint& sp, BsdfInstance& out) const = 0;
+    virtual Color eval(const BsdfInstance& b, const vec3& wo, const vec3& wi) const = 0;
+    virtual float pdf(const BsdfInstance& b, const vec3& wo, const vec3& wi) const = 0;
+    /// `u_lobe` picks a lobe, `u` warps to a direction. Returns pdf == 0 on failure.
+    virtual BsdfSample sample(const BsdfInstance& b, const vec3& wo, float u_lobe,
+                              const vec2& u) const = 0;
+};
+
+/// A detail technique: changes the shading point (uv, position, shading frame) before the BSDF.
+class DetailPlugin : public Plugin {
+  public:
+    virtual void apply(ShadingPoint& sp) const = 0;
+};
+
+/// A registered plugin: its declaration and its factory.
+struct PluginEntry {
+    PluginInfo (*info)() = nullptr;
+    std::function<std::shared_ptr<Plugin>(const Params&)> create;
+};
+
+/// The registry of every plugin linked into the program, sorted by name.
+class PluginRegistry {
+  public:
+    static PluginRegistry& instance();
+    void add(PluginEntry entry);
+    /// nullptr when unknown.
+    const PluginEntry* find(const std::string& name) const;
+    std::vector<PluginInfo> list() const;
+    std::vector<std::string> names(PluginKind kind) const;
+
+  private:
+    std::map<std::string, PluginEntry> m_entries;
+};
+
+/// Creates a plugin instance of the given kind from JSON parameters. Problems (unknown plugin,
+/// wrong kind, bad parameters, a ParamError thrown by the constructor) go to `problems` with
+/// the location; returns nullptr then.
+std::shared_ptr<Plugin> create_plugin(const std::string& name, PluginKind kind,
+                                      const nlohmann::json& params, const std::string& file,
+                                      const std::string& path, const std::string& base_dir,
+                                      TextureStore& textures, ProblemList& problems);
+
+namespace detail {
+struct PluginRegistrar {
+    explicit PluginRegistrar(PluginEntry entry) { PluginRegistry::instance().add(std::move(entry)); }
+};
+}  // namespace detail
+
+}  // namespace relief
+
+/// Registers class T, which provides `static PluginInfo info()` and a constructor from Params.
+#define RELIEF_REGISTER_PLUGIN(T)                                                          \
+    static const ::relief::detail::PluginRegistrar relief_registrar_##T(                   \
+        ::relief::PluginEntry{&T::info, [](const ::relief::Params& p) {                     \
+                                  return std::shared_ptr<::relief::Plugin>(                 \
+                                      std::make_shared<T>(p));                              \
+                              }})

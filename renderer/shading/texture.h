@@ -1,0 +1,72 @@
+// renderer/shading/texture.h: image textures through OpenImageIO's TextureSystem.
+//
+// Every lookup carries uv derivatives (du/dx, dv/dx, du/dy, dv/dy) so filtered lookups with
+// ray differentials need no interface change. Wrap modes are always set explicitly (never the
+// file's default, which maketx writes as black). UVs are glTF's: (0,0) is the image's
+// top-left, which is also OIIO's (s,t) convention, so nothing is flipped.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "renderer/math/math.h"
+
+namespace relief {
+
+using TextureId = int;
+inline constexpr TextureId kNoTexture = -1;
+
+enum class Wrap { Repeat, Mirror, Clamp, Black };
+
+/// What to load and how to read it.
+struct TextureDesc {
+    std::string path;           ///< absolute or relative to the working directory
+    Wrap wrap_s = Wrap::Repeat;
+    Wrap wrap_t = Wrap::Repeat;
+    bool srgb = false;          ///< decode the sRGB transfer function (base colour only)
+};
+
+/// Size limits applied before any pixel is read (absurd headers are rejected).
+inline constexpr int kMaxTextureSize = 32768;
+inline constexpr long long kMaxTexturePixels = 1LL << 28;
+
+/// Owns the OIIO TextureSystem and the table of registered textures. Thread-safe lookups.
+class TextureStore {
+  public:
+    TextureStore();
+    ~TextureStore();
+    TextureStore(const TextureStore&) = delete;
+    TextureStore& operator=(const TextureStore&) = delete;
+
+    /// Registers a texture after checking that the file exists and its header is sane.
+    /// Identical descriptions share one id. Throws InputError naming the file on failure.
+    TextureId add(const TextureDesc& desc);
+
+    /// Filtered RGBA lookup. Missing channels: grey images fill RGB, alpha defaults to 1.
+    /// On a read failure returns magenta and records the error (see take_errors()).
+    vec4 sample(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const;
+
+    /// Full-resolution linear RGB pixels of a texture (for environment importance sampling).
+    void read_rgb(TextureId id, int& width, int& height, std::vector<float>& rgb) const;
+
+    const TextureDesc& desc(TextureId id) const { return m_descs.at(size_t(id)); }
+    int channels(TextureId id) const { return m_channels.at(size_t(id)); }
+    size_t size() const { return m_descs.size(); }
+
+    /// A private folder for images that only exist in memory (GLB buffers, data: URIs),
+    /// created on first use and removed with the store.
+    const std::string& temp_dir();
+
+    /// Read errors met during rendering (each once), for the final report.
+    std::vector<std::string> take_errors() const;
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> m_impl;
+    std::vector<TextureDesc> m_descs;
+    std::vector<int> m_channels;
+    std::string m_temp_dir;
+};
+
+}  // namespace relief
