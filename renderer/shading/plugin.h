@@ -46,6 +46,8 @@ class BsdfPlugin : public Plugin {
     /// `u_lobe` picks a lobe, `u` warps to a direction. Returns pdf == 0 on failure.
     virtual BsdfSample sample(const BsdfInstance& b, const vec3& wo, float u_lobe,
                               const vec2& u) const = 0;
+    /// Radiance the surface emits towards wo (local frame); black unless the plugin emits.
+    virtual Color emitted(const BsdfInstance&, const vec3&) const { return Color(0.0f); }
 };
 
 /// A detail technique: changes the shading point (uv, position, shading frame) before the BSDF.
