@@ -18,6 +18,17 @@ include(ReliefWarnings)
 
 find_package(embree 3.13 CONFIG REQUIRED)
 find_package(OpenImageIO CONFIG REQUIRED)
+# Debian's OpenImageIO 2.4 config lists /usr/include/opencv4 as an include path although
+# Relief needs no OpenCV headers; drop include paths that do not exist so that configuring
+# does not require libopencv-dev.
+get_target_property(_oiio_includes OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
+set(_oiio_existing "")
+foreach(_dir IN LISTS _oiio_includes)
+  if(EXISTS "${_dir}")
+    list(APPEND _oiio_existing "${_dir}")
+  endif()
+endforeach()
+set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_existing}")
 find_package(OpenEXR CONFIG REQUIRED)
 find_package(TinyGLTF CONFIG REQUIRED)
 find_package(glm CONFIG REQUIRED)

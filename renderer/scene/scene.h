@@ -14,7 +14,6 @@ namespace relief {
 class BsdfPlugin;
 class DetailPlugin;
 
-inline constexpr int kMaxUvSets = 4;
 
 /// A triangle mesh already transformed to world space. Triangles whose node transform had a
 /// negative determinant have been re-wound, so cross(p1 - p0, p2 - p0) is always the front side.

@@ -88,13 +88,13 @@ class Params {
     /// True when the user gave the parameter (not the default).
     bool has(const std::string& name) const;
 
-    const PluginInfo& info() const { return *m_info; }
+    const PluginInfo& info() const { return m_info; }
 
   private:
     const ParamSpec& spec(const std::string& name) const;
     const nlohmann::json& value(const std::string& name) const;
 
-    const PluginInfo* m_info;
+    PluginInfo m_info;
     nlohmann::json m_values;  ///< user values merged over defaults
     nlohmann::json m_given;
     std::vector<std::pair<std::string, TextureParam>> m_textures;

@@ -17,6 +17,9 @@ namespace relief {
 using TextureId = int;
 inline constexpr TextureId kNoTexture = -1;
 
+/// How many TEXCOORD_n sets a mesh keeps (glTF asks for at least two).
+inline constexpr int kMaxUvSets = 4;
+
 enum class Wrap { Repeat, Mirror, Clamp, Black };
 
 /// What to load and how to read it.

@@ -1,0 +1,64 @@
+// renderer/accel/accel.h: ray queries against the scene. The only interface to Embree; the
+// implementation (accel.cpp) is the only file in Relief that includes Embree.
+#pragma once
+
+#include <memory>
+
+#include "renderer/scene/scene.h"
+
+namespace relief {
+
+struct Ray {
+    vec3 origin{0.0f};
+    vec3 dir{0.0f, 0.0f, -1.0f};  ///< need not be unit; t is in units of |dir|
+    float tmin = 0.0f;
+    float tmax = kInfinity;
+};
+
+/// The closest hit of a ray.
+struct Hit {
+    float t = kInfinity;
+    uint32_t mesh = 0;  ///< index into Scene::meshes
+    uint32_t prim = 0;  ///< triangle index within the mesh
+    vec2 barycentric{0.0f};  ///< (b1, b2) of vertices 1 and 2
+    vec3 n_geometric{0.0f};  ///< unnormalised cross(p1 - p0, p2 - p0)
+};
+
+/// Decides whether a hit on an alpha-tested surface counts (stochastic coverage). Called only
+/// for meshes whose material is not opaque. Must be thread-safe.
+class AnyHitFilter {
+  public:
+    virtual ~AnyHitFilter() = default;
+    virtual bool accept(uint32_t mesh, uint32_t prim, vec2 barycentric, uint32_t ray_key) const = 0;
+};
+
+/// A built Embree scene over all meshes of a Scene.
+class Accel {
+  public:
+    /// Builds the BVH. Embree device errors become InputError/runtime_error with its message.
+    explicit Accel(const Scene& scene);
+    ~Accel();
+    Accel(const Accel&) = delete;
+    Accel& operator=(const Accel&) = delete;
+
+    /// Closest hit; false when the ray escapes. `ray_key` seeds the stochastic alpha test.
+    bool intersect(const Ray& ray, Hit& hit, uint32_t ray_key = 0) const;
+    /// True when anything blocks the segment [tmin, tmax].
+    bool occluded(const Ray& ray, uint32_t ray_key = 0) const;
+
+    /// Sets the alpha filter (the integrator's); nullptr = all hits count.
+    void set_filter(const AnyHitFilter* filter) { m_filter = filter; }
+    bool has_alpha_geometry() const { return m_has_alpha; }
+
+    /// Build time in seconds and an estimate of memory, for reports.
+    double build_seconds() const { return m_build_seconds; }
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> m_impl;
+    const AnyHitFilter* m_filter = nullptr;
+    bool m_has_alpha = false;
+    double m_build_seconds = 0.0;
+};
+
+}  // namespace relief

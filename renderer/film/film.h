@@ -1,0 +1,64 @@
+// renderer/film/film.h: the image being rendered (beauty + AOV layers) and its EXR/PNG output.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "renderer/math/math.h"
+
+namespace relief {
+
+/// What one camera sample records: radiance, coverage and first-hit attributes.
+struct SampleRecord {
+    Color radiance{0.0f};
+    float coverage = 0.0f;  ///< 1 when the camera ray hit (visible) geometry
+    vec3 normal{0.0f}, geonormal{0.0f}, tangent{0.0f}, position{0.0f};
+    vec2 uv{0.0f};
+    float depth = 0.0f;     ///< camera distance
+    Color albedo{0.0f};
+};
+
+/// One named layer of the output, e.g. {"normal", {"X","Y","Z"}}; "" is the beauty layer.
+struct Layer {
+    std::string name;
+    std::vector<std::string> channels;
+};
+
+/// Per-pixel accumulation. Beauty and coverage are averaged over all samples; attribute layers
+/// over the samples that hit geometry (0 where none did).
+class Film {
+  public:
+    Film(int width, int height);
+    int width() const { return m_width; }
+    int height() const { return m_height; }
+
+    /// Adds a sample to pixel (x, y). Not thread-safe per pixel; tiles own their pixels.
+    void add(int x, int y, const SampleRecord& s);
+    /// Divides the sums (call once, after all samples).
+    void resolve();
+
+    /// Every layer, beauty first, and its channels (channel-major per pixel).
+    static const std::vector<Layer>& layers();
+    /// Interleaved float pixels of all channels of all layers (layers() order).
+    const std::vector<float>& pixels() const { return m_pixels; }
+    int channel_count() const { return m_channels; }
+    /// Value of channel `c` (index into the flattened channel list) at (x, y).
+    float at(int x, int y, int c) const { return m_pixels[(size_t(y) * m_width + x) * m_channels + c]; }
+
+  private:
+    int m_width, m_height, m_channels;
+    std::vector<float> m_pixels;
+    std::vector<float> m_samples;  ///< samples per pixel
+    std::vector<float> m_hits;     ///< hit samples per pixel
+};
+
+/// Writes the film as one layered EXR (temporary file then rename), with `metadata` as string
+/// attributes in the header ("relief:scene", ...). `half` selects the pixel type.
+void write_exr(const Film& film, const std::string& path, bool half,
+               const std::map<std::string, std::string>& metadata);
+
+/// Writes an sRGB 8-bit PNG preview of the beauty layer at the given exposure (stops).
+void write_png_preview(const Film& film, const std::string& path, float exposure);
+
+}  // namespace relief

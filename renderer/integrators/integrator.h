@@ -1,0 +1,57 @@
+// renderer/integrators/integrator.h: what the three integrators share, and their entry points.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "renderer/accel/accel.h"
+#include "renderer/film/film.h"
+#include "renderer/integrators/camera_ray.h"
+#include "renderer/integrators/lights.h"
+#include "renderer/math/sampler.h"
+#include "renderer/shading/shading_point.h"
+
+namespace relief {
+
+/// Read-only state of one render, shared by all threads.
+struct IntegratorContext {
+    const Scene& scene;
+    const Accel& accel;
+    const LightSet& lights;
+    const RenderSettings& settings;
+};
+
+/// A traced ray, recorded for the raw-traversal benchmark.
+struct RecordedRay {
+    Ray ray;
+    bool shadow = false;
+};
+
+/// Per-thread counters (no sharing in the hot loop).
+struct ThreadState {
+    uint64_t rays = 0;
+    uint64_t shadow_rays = 0;
+    std::vector<RecordedRay>* record = nullptr;  ///< bench only
+};
+
+/// Closest surface the ray sees. Back faces of single-sided materials are culled as glTF
+/// requires (the ray continues through them); alpha coverage is the Accel filter's job.
+bool find_surface(const IntegratorContext& ctx, Ray ray, uint32_t ray_key, ThreadState& ts,
+                  Hit& hit);
+/// True when the segment is blocked.
+bool is_occluded(const IntegratorContext& ctx, const Ray& ray, uint32_t ray_key, ThreadState& ts);
+
+/// Unidirectional path tracing with next-event estimation and MIS (Veach 1997) for all lights.
+void trace_path(const IntegratorContext& ctx, const CameraRay& camera_ray, PixelSampler& sampler,
+                ThreadState& ts, SampleRecord& out);
+/// The seed article's fragment shader: albedo * (max(N.L, 0) * 0.8 + 0.2), primary hit only.
+void trace_raster(const IntegratorContext& ctx, const CameraRay& camera_ray, ThreadState& ts,
+                  SampleRecord& out);
+/// First-hit attributes only (no lighting; beauty = 0, coverage set).
+void trace_aov(const IntegratorContext& ctx, const CameraRay& camera_ray, ThreadState& ts,
+               SampleRecord& out);
+
+/// Fills the AOV fields of `out` from the first visible shading point.
+void record_aovs(const ShadingPoint& sp, float distance, const Color& albedo, SampleRecord& out);
+
+}  // namespace relief

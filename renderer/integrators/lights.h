@@ -1,0 +1,79 @@
+// renderer/integrators/lights.h: sampling and evaluating the scene's lights for next-event
+// estimation and multiple importance sampling.
+#pragma once
+
+#include <vector>
+
+#include "renderer/scene/scene.h"
+
+namespace relief {
+
+/// A light sample as seen from a shading point.
+struct LightSample {
+    vec3 wi{0.0f};        ///< unit direction from the point to the light
+    float distance = kInfinity;  ///< to the sampled point (infinite for distant lights)
+    Color li{0.0f};       ///< incident radiance (area/env/sun) or irradiance-like (delta)
+    float pdf = 0.0f;     ///< solid-angle pdf including the light choice; 1 for delta lights
+    bool delta = false;
+};
+
+/// Piecewise-constant 2D distribution over an image (for lat-long environment sampling).
+class Distribution2D {
+  public:
+    void build(const std::vector<float>& weights, int width, int height);
+    /// Samples a continuous (u, v) in [0,1)^2; pdf with respect to (u, v).
+    vec2 sample(const vec2& u, float& pdf) const;
+    float pdf(const vec2& uv) const;
+    bool empty() const { return m_width == 0; }
+
+  private:
+    int m_width = 0, m_height = 0;
+    std::vector<float> m_conditional_cdf;  ///< height rows of width + 1
+    std::vector<float> m_conditional_sum;  ///< per row
+    std::vector<float> m_marginal_cdf;     ///< height + 1
+    float m_total = 0.0f;
+};
+
+/// All lights of a scene, prepared for sampling (environment distributions built once).
+class LightSet {
+  public:
+    explicit LightSet(const Scene& scene);
+
+    bool empty() const { return m_lights.empty(); }
+    size_t size() const { return m_lights.size(); }
+
+    /// Picks a light uniformly and samples it from point p.
+    bool sample(const vec3& p, float u_pick, const vec2& u, LightSample& out) const;
+
+    /// Radiance arriving along an escaped ray (environment + sun discs), and the MIS pdf of
+    /// light sampling having produced that direction (including the light choice).
+    Color escaped(const vec3& dir, float& pdf_light) const;
+
+    /// Closest rect light hit by the ray before t_max: radiance and the light-sampling pdf.
+    bool hit_area(const vec3& origin, const vec3& dir, float t_max, float& t, Color& le,
+                  float& pdf_light) const;
+
+    /// The punctual/directional lights, for the raster integrator: direction towards each.
+    const std::vector<Light>& lights() const { return m_lights; }
+
+  private:
+    struct Env {
+        Color constant{0.0f};
+        int width = 0, height = 0;
+        std::vector<float> rgb;
+        Distribution2D distribution;
+        mat3 rotation{1.0f};
+    };
+    Color env_radiance(const Env& env, const vec3& dir) const;
+    float env_pdf(const Env& env, const vec3& dir) const;
+
+    std::vector<Light> m_lights;
+    std::vector<Env> m_envs;  ///< one per light (empty for non-environment lights)
+};
+
+/// Lat-long mapping: direction (world, +Y up) <-> (u, v) with v = 0 at +Y and u = 0.5
+/// looking along -Z (docs/conventions.md).
+vec2 direction_to_latlong(const vec3& dir);
+vec3 latlong_to_direction(const vec2& uv);
+
+}  // namespace relief

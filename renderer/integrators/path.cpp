@@ -1,0 +1,135 @@
+// renderer/integrators/path.cpp: the path tracer.
+#include "renderer/integrators/integrator.h"
+#include "renderer/integrators/surface.h"
+#include "renderer/shading/plugin.h"
+
+namespace relief {
+
+bool find_surface(const IntegratorContext& ctx, Ray ray, uint32_t ray_key, ThreadState& ts,
+                  Hit& hit) {
+    for (int pass = 0; pass < 16; ++pass) {
+        ++ts.rays;
+        if (ts.record) ts.record->push_back({ray, false});
+        if (!ctx.accel.intersect(ray, hit, ray_key)) return false;
+        const Mesh& mesh = ctx.scene.meshes[hit.mesh];
+        const bool back = glm::dot(hit.n_geometric, ray.dir) > 0.0f;
+        if (!back || ctx.scene.materials[size_t(mesh.material)].double_sided) return true;
+        // Culled back face: continue just beyond it (same ray, later segment).
+        ray.tmin = hit.t * (1.0f + 1e-5f) + 1e-6f;
+    }
+    return false;
+}
+
+bool is_occluded(const IntegratorContext& ctx, const Ray& ray, uint32_t ray_key, ThreadState& ts) {
+    ++ts.shadow_rays;
+    if (ts.record) ts.record->push_back({ray, true});
+    return ctx.accel.occluded(ray, ray_key);
+}
+
+void record_aovs(const ShadingPoint& sp, float distance, const Color& albedo, SampleRecord& out) {
+    out.coverage = 1.0f;
+    out.normal = sp.n_shading;
+    out.geonormal = sp.n_geometric;
+    out.tangent = sp.frame.x;
+    out.uv = sp.uv[0];
+    out.depth = distance;
+    out.position = sp.p;
+    out.albedo = albedo;
+}
+
+void trace_path(const IntegratorContext& ctx, const CameraRay& camera_ray, PixelSampler& sampler,
+                ThreadState& ts, SampleRecord& out) {
+    const RenderSettings& settings = ctx.settings;
+    Ray ray = camera_ray.ray;
+    Color radiance(0.0f), throughput(1.0f);
+    float prev_bsdf_pdf = 0.0f;
+    bool prev_specular = true;  // camera rays count as specular: no MIS on what they see
+    const uint32_t key = sampler.key();
+
+    for (int depth = 0;; ++depth) {
+        Hit hit;
+        const bool found = find_surface(ctx, ray, key + uint32_t(depth), ts, hit);
+        const float t_surface = found ? hit.t : kInfinity;
+
+        // Rect area lights are analytic: hit them before the surface?
+        float t_light, pdf_light;
+        Color le;
+        if (ctx.lights.hit_area(ray.origin, ray.dir, t_surface, t_light, le, pdf_light)) {
+            const float w = prev_specular ? 1.0f : power_heuristic(prev_bsdf_pdf, pdf_light);
+            radiance += throughput * le * w;
+            if (depth == 0) out.coverage = 0.0f;
+            break;
+        }
+        if (!found) {
+            const Color l_env = ctx.lights.escaped(glm::normalize(ray.dir), pdf_light);
+            const float w = prev_specular ? 1.0f : power_heuristic(prev_bsdf_pdf, pdf_light);
+            radiance += throughput * l_env * w;
+            break;
+        }
+
+        ShadingPoint sp;
+        make_shading_point(ctx.scene, ray, depth == 0 ? &camera_ray : nullptr, hit, sp);
+        BsdfInstance bsdf;
+        const BsdfPlugin& plugin = *sp.material->bsdf;
+        plugin.setup(sp, bsdf);
+        const vec3 wo_local = sp.frame.to_local(sp.wo);
+        if (depth == 0) record_aovs(sp, hit.t * glm::length(ray.dir), bsdf.albedo, out);
+
+        // Emission is only seen by BSDF-sampled rays (emissive triangles are not light-sampled).
+        radiance += throughput * plugin.emitted(bsdf, wo_local);
+        if (depth >= settings.max_depth) break;  // max_depth = scattering events per path
+
+        // The geometric normal on the viewer's side: directions below it are inside the object.
+        const vec3 ng = glm::dot(sp.n_geometric, sp.wo) >= 0.0f ? sp.n_geometric : -sp.n_geometric;
+
+        // Next-event estimation.
+        const float u_pick = sampler.get_1d();
+        const vec2 u_light = sampler.get_2d();
+        LightSample ls;
+        if (ctx.lights.sample(sp.p, u_pick, u_light, ls) && glm::dot(ls.wi, ng) > 0.0f) {
+            const vec3 wi_local = sp.frame.to_local(ls.wi);
+            const Color f = plugin.eval(bsdf, wo_local, wi_local);
+            const float cos_i = std::abs(wi_local.z);
+            if (!is_black(f) && cos_i > 0.0f) {
+                Ray shadow;
+                shadow.origin = offset_ray_origin(sp.p, sp.n_geometric, ls.wi);
+                shadow.dir = ls.wi;
+                shadow.tmin = 0.0f;
+                shadow.tmax = std::isfinite(ls.distance) && ls.distance < kInfinity
+                                  ? ls.distance * (1.0f - 1e-4f)
+                                  : kInfinity;
+                if (!is_occluded(ctx, shadow, key ^ 0x5bd1e995U, ts)) {
+                    const float w = ls.delta ? 1.0f
+                                             : power_heuristic(ls.pdf, plugin.pdf(bsdf, wo_local,
+                                                                                  wi_local));
+                    radiance += throughput * f * ls.li * (cos_i * w / ls.pdf);
+                }
+            }
+        }
+
+        // Continue the path by sampling the BSDF.
+        const float u_lobe = sampler.get_1d();
+        const vec2 u_dir = sampler.get_2d();
+        const BsdfSample bs = plugin.sample(bsdf, wo_local, u_lobe, u_dir);
+        if (!(bs.pdf > 0.0f) || is_black(bs.f)) break;
+        const vec3 wi = sp.frame.to_world(bs.wi);
+        if (glm::dot(wi, ng) <= 0.0f) break;  // below the geometric surface
+        throughput *= bs.f * (std::abs(bs.wi.z) / bs.pdf);
+        prev_bsdf_pdf = bs.pdf;
+        prev_specular = bs.delta;
+
+        // Russian roulette (after rr_depth bounces), survival by throughput.
+        if (depth + 1 >= settings.rr_depth) {
+            const float q = std::min(max_component(throughput), 0.95f);
+            if (sampler.get_1d() >= q) break;
+            throughput /= q;
+        }
+        ray.origin = offset_ray_origin(sp.p, sp.n_geometric, wi);
+        ray.dir = wi;
+        ray.tmin = 0.0f;
+        ray.tmax = kInfinity;
+    }
+    out.radiance = radiance;
+}
+
+}  // namespace relief

@@ -1,0 +1,174 @@
+// renderer/integrators/render.cpp: the tile loop, pixel filtering, camera selection.
+#include "renderer/integrators/render.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <chrono>
+#include <mutex>
+
+#include "renderer/shading/plugin.h"
+#include "renderer/util/error.h"
+
+namespace relief {
+
+namespace {
+
+constexpr int kTileSize = 16;
+
+/// glTF alpha coverage at a hit: MASK compares with the cutoff, BLEND is stochastic
+/// (accepted with probability alpha, decided by a hash of the ray and the triangle).
+class MaterialAlphaFilter final : public AnyHitFilter {
+  public:
+    explicit MaterialAlphaFilter(const Scene& scene) : m_scene(scene) {}
+    bool accept(uint32_t mesh_index, uint32_t prim, vec2 barycentric,
+                uint32_t ray_key) const override {
+        const Mesh& mesh = m_scene.meshes[mesh_index];
+        const Material& material = m_scene.materials[size_t(mesh.material)];
+        if (material.alpha_mode == AlphaMode::Opaque) return true;
+        ShadingPoint sp;
+        sp.mesh = &mesh;
+        sp.material = &material;
+        sp.textures = m_scene.textures.get();
+        sp.prim = prim;
+        sp.barycentric = barycentric;
+        const float b1 = barycentric.x, b2 = barycentric.y, b0 = 1.0f - b1 - b2;
+        const uint32_t* idx = &mesh.indices[3 * size_t(prim)];
+        sp.uv_count = int(std::min<size_t>(mesh.uvs.size(), kMaxUvSets));
+        for (int s = 0; s < sp.uv_count; ++s) {
+            const auto& uv = mesh.uvs[size_t(s)];
+            sp.uv[s] = b0 * uv[idx[0]] + b1 * uv[idx[1]] + b2 * uv[idx[2]];
+        }
+        BsdfInstance bsdf;
+        material.bsdf->setup(sp, bsdf);
+        if (material.alpha_mode == AlphaMode::Mask) return bsdf.opacity >= material.alpha_cutoff;
+        const uint32_t h = hash_combine(hash_combine(ray_key, mesh_index), prim);
+        return u32_to_unit_float(h) < bsdf.opacity;
+    }
+
+  private:
+    const Scene& m_scene;
+};
+
+/// Offset of a sample within its pixel, importance-sampled from the pixel filter so that every
+/// sample has weight 1 (pbrt-v4 "filter importance sampling"). Box: uniform in the pixel.
+/// Gaussian: radially truncated at `radius` pixels, sigma = radius / 3.
+vec2 filter_offset(FilterKind kind, float radius, const vec2& u) {
+    if (kind == FilterKind::Box) return u;
+    const float sigma = radius / 3.0f;
+    const float c = 1.0f - std::exp(-radius * radius / (2.0f * sigma * sigma));
+    const float rho = std::sqrt(-2.0f * sigma * sigma * std::log(1.0f - u.x * c));
+    const float phi = 2.0f * kPi * u.y;
+    return vec2(0.5f) + rho * vec2(std::cos(phi), std::sin(phi));
+}
+
+}  // namespace
+
+Camera select_camera(const Scene& scene, const RenderSettings& settings) {
+    const float aspect = float(settings.width) / float(settings.height);
+    if (scene.cameras.empty()) {
+        if (!settings.camera.empty() && settings.camera != "framing" && settings.camera != "0")
+            throw InputError(scene.source + ": --camera " + settings.camera +
+                             ": the scene has no cameras (only the automatic \"framing\" one)");
+        return make_framing_camera(scene, aspect);
+    }
+    if (settings.camera.empty()) return scene.cameras.front();
+    if (settings.camera == "framing") return make_framing_camera(scene, aspect);
+    for (const Camera& c : scene.cameras)
+        if (c.name == settings.camera) return c;
+    char* end = nullptr;
+    const long index = std::strtol(settings.camera.c_str(), &end, 10);
+    if (end && *end == '\0' && index >= 0 && size_t(index) < scene.cameras.size())
+        return scene.cameras[size_t(index)];
+    std::string names;
+    for (size_t i = 0; i < scene.cameras.size(); ++i)
+        names += (i ? ", " : "") + std::to_string(i) + " \"" + scene.cameras[i].name + "\"";
+    throw InputError(scene.source + ": --camera " + settings.camera +
+                     ": no such camera; the scene has " + names + " (and \"framing\")");
+}
+
+Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
+            const RenderOptions& options, RenderStats& stats) {
+    const Camera camera = select_camera(scene, settings);
+    const PinholeCamera pinhole(camera, settings.width, settings.height);
+    const LightSet lights(scene);
+    const MaterialAlphaFilter alpha(scene);
+    accel.set_filter(&alpha);
+    const IntegratorContext ctx{scene, accel, lights, settings};
+
+    Film film(settings.width, settings.height);
+    const int tiles_x = (settings.width + kTileSize - 1) / kTileSize;
+    const int tiles_y = (settings.height + kTileSize - 1) / kTileSize;
+    const int tile_count = tiles_x * tiles_y;
+    if (options.record) options.record->assign(size_t(tile_count), {});
+
+    std::atomic<uint64_t> rays{0}, shadow_rays{0}, bad{0};
+    std::atomic<int> tiles_done{0};
+    std::mutex report_mutex;
+    int bad_x = -1, bad_y = -1;
+    const SamplerKind sampler_kind = settings.sobol ? SamplerKind::Sobol : SamplerKind::Independent;
+
+    const auto start = std::chrono::steady_clock::now();
+    auto render_tile = [&](int tile) {
+        ThreadState ts;
+        if (options.record) ts.record = &(*options.record)[size_t(tile)];
+        const int x0 = (tile % tiles_x) * kTileSize, y0 = (tile / tiles_x) * kTileSize;
+        const int x1 = std::min(x0 + kTileSize, settings.width);
+        const int y1 = std::min(y0 + kTileSize, settings.height);
+        uint64_t tile_bad = 0;
+        int first_bad_x = -1, first_bad_y = -1;
+        for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x)
+                for (int s = 0; s < settings.spp; ++s) {
+                    PixelSampler sampler(sampler_kind, settings.seed, uint32_t(x), uint32_t(y),
+                                         uint32_t(s));
+                    const vec2 offset =
+                        filter_offset(settings.filter, settings.filter_radius, sampler.get_2d());
+                    const CameraRay cr = pinhole.generate(float(x) + offset.x, float(y) + offset.y);
+                    SampleRecord rec;
+                    switch (settings.integrator) {
+                        case IntegratorKind::Path: trace_path(ctx, cr, sampler, ts, rec); break;
+                        case IntegratorKind::Raster: trace_raster(ctx, cr, ts, rec); break;
+                        case IntegratorKind::Aov: trace_aov(ctx, cr, ts, rec); break;
+                    }
+                    if (!is_finite(rec.radiance)) {
+                        if (tile_bad++ == 0) first_bad_x = x, first_bad_y = y;
+                        rec.radiance = Color(0.0f);
+                    }
+                    film.add(x, y, rec);
+                }
+        rays += ts.rays;
+        shadow_rays += ts.shadow_rays;
+        bad += tile_bad;
+        const int done = ++tiles_done;
+        std::lock_guard<std::mutex> lock(report_mutex);
+        if (tile_bad && bad_x < 0) bad_x = first_bad_x, bad_y = first_bad_y;
+        if (options.progress) options.progress(double(done) / double(tile_count));
+    };
+
+    const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<int>(0, tile_count, 1),
+                          [&](const tbb::blocked_range<int>& r) {
+                              for (int t = r.begin(); t != r.end(); ++t) render_tile(t);
+                          });
+    });
+    accel.set_filter(nullptr);
+    film.resolve();
+
+    stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    stats.build_seconds = accel.build_seconds();
+    stats.samples = uint64_t(settings.width) * settings.height * uint64_t(settings.spp);
+    stats.rays = rays;
+    stats.shadow_rays = shadow_rays;
+    stats.bad_samples = bad;
+    stats.bad_x = bad_x;
+    stats.bad_y = bad_y;
+    stats.camera = camera.name;
+    return film;
+}
+
+}  // namespace relief

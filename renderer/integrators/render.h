@@ -1,0 +1,46 @@
+// renderer/integrators/render.h: rendering a scene into a Film, in parallel over tiles.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "renderer/accel/accel.h"
+#include "renderer/film/film.h"
+#include "renderer/integrators/integrator.h"
+
+namespace relief {
+
+/// What a render did, for the summary line and the EXR header.
+struct RenderStats {
+    double seconds = 0.0;        ///< rendering only (not loading or BVH build)
+    double build_seconds = 0.0;  ///< BVH build
+    uint64_t samples = 0;
+    uint64_t rays = 0;           ///< closest-hit rays
+    uint64_t shadow_rays = 0;    ///< occlusion rays
+    uint64_t bad_samples = 0;    ///< NaN/Inf radiance samples (discarded)
+    int bad_x = -1, bad_y = -1;  ///< first pixel with a bad sample
+    std::string camera;
+};
+
+/// Options that do not change the image.
+struct RenderOptions {
+    int threads = 0;  ///< 0 = all cores
+    /// Called with the completed fraction, from whichever thread finished a tile (serialised).
+    std::function<void(double)> progress;
+    /// When set, every ray traced is appended here (bench); one vector per tile, in tile order.
+    std::vector<std::vector<RecordedRay>>* record = nullptr;
+};
+
+/// Picks the camera named (or numbered) in settings.camera; a framing camera when the scene
+/// has none. Throws InputError naming the cameras that exist when the name is unknown.
+Camera select_camera(const Scene& scene, const RenderSettings& settings);
+
+/// Renders the scene with the settings' integrator. Deterministic: the same settings give a
+/// bit-identical film for any thread count. Installs the material alpha filter on `accel`
+/// for the duration of the call.
+Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
+            const RenderOptions& options, RenderStats& stats);
+
+}  // namespace relief

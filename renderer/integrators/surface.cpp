@@ -1,0 +1,143 @@
+// renderer/integrators/surface.cpp
+#include "renderer/integrators/surface.h"
+
+#include "renderer/shading/plugin.h"
+
+namespace relief {
+
+namespace {
+
+/// Solves the 2x2 least-squares system dp = dpdu * du + dpdv * dv for (du, dv).
+vec2 solve_uv_differential(const vec3& dpdu, const vec3& dpdv, const vec3& dp) {
+    const float a00 = glm::dot(dpdu, dpdu), a01 = glm::dot(dpdu, dpdv), a11 = glm::dot(dpdv, dpdv);
+    const float det = a00 * a11 - a01 * a01;
+    if (!(std::abs(det) > 1e-20f)) return vec2(0.0f);
+    const float b0 = glm::dot(dpdu, dp), b1 = glm::dot(dpdv, dp);
+    const vec2 r((a11 * b0 - a01 * b1) / det, (a00 * b1 - a01 * b0) / det);
+    return glm::clamp(r, vec2(-1e8f), vec2(1e8f));
+}
+
+}  // namespace
+
+void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* differentials,
+                        const Hit& hit, ShadingPoint& sp) {
+    const Mesh& mesh = scene.meshes[hit.mesh];
+    const uint32_t i0 = mesh.indices[3 * hit.prim + 0];
+    const uint32_t i1 = mesh.indices[3 * hit.prim + 1];
+    const uint32_t i2 = mesh.indices[3 * hit.prim + 2];
+    const float b1 = hit.barycentric.x, b2 = hit.barycentric.y, b0 = 1.0f - b1 - b2;
+
+    sp.mesh = &mesh;
+    sp.material = &scene.materials[size_t(mesh.material)];
+    sp.textures = scene.textures.get();
+    sp.prim = hit.prim;
+    sp.barycentric = hit.barycentric;
+    const vec3& p0 = mesh.positions[i0];
+    const vec3& p1 = mesh.positions[i1];
+    const vec3& p2 = mesh.positions[i2];
+    // Barycentric interpolation is more precise than origin + t * dir far from the origin.
+    sp.p = b0 * p0 + b1 * p1 + b2 * p2;
+    sp.wo = -glm::normalize(ray.dir);
+
+    const vec3 e1 = p1 - p0, e2 = p2 - p0;
+    vec3 ng = glm::cross(e1, e2);
+    const float ng_len = glm::length(ng);
+    ng = ng_len > 0.0f ? ng / ng_len : vec3(0, 1, 0);
+    sp.back_face = glm::dot(ng, sp.wo) < 0.0f;
+
+    sp.n_smooth = mesh.normals.empty()
+                      ? ng
+                      : b0 * mesh.normals[i0] + b1 * mesh.normals[i1] + b2 * mesh.normals[i2];
+    sp.tangent = mesh.tangents.empty()
+                     ? vec4(0.0f)
+                     : b0 * mesh.tangents[i0] + b1 * mesh.tangents[i1] + b2 * mesh.tangents[i2];
+    if (!mesh.tangents.empty()) sp.tangent.w = mesh.tangents[i0].w < 0.0f ? -1.0f : 1.0f;
+
+    sp.uv_count = int(std::min<size_t>(mesh.uvs.size(), kMaxUvSets));
+    for (int s = 0; s < sp.uv_count; ++s) {
+        const auto& uv = mesh.uvs[size_t(s)];
+        sp.uv[s] = b0 * uv[i0] + b1 * uv[i1] + b2 * uv[i2];
+    }
+    if (sp.uv_count == 0) sp.uv[0] = vec2(b1, b2);
+
+    // dp/du and dp/dv of uv set 0 (pbrt-v4 Triangle::InteractionFromIntersection).
+    sp.dpdu = vec3(0.0f);
+    sp.dpdv = vec3(0.0f);
+    bool uv_ok = false;
+    if (sp.uv_count > 0) {
+        const auto& uv = mesh.uvs[0];
+        const vec2 duv02 = uv[i0] - uv[i2], duv12 = uv[i1] - uv[i2];
+        const vec3 dp02 = p0 - p2, dp12 = p1 - p2;
+        const float det = duv02.x * duv12.y - duv02.y * duv12.x;
+        if (std::abs(det) > 1e-12f) {
+            const float inv = 1.0f / det;
+            sp.dpdu = (duv12.y * dp02 - duv02.y * dp12) * inv;
+            sp.dpdv = (duv02.x * dp12 - duv12.x * dp02) * inv;
+            uv_ok = glm::dot(glm::cross(sp.dpdu, sp.dpdv), glm::cross(sp.dpdu, sp.dpdv)) > 0.0f;
+        }
+    }
+    if (!uv_ok) {
+        const Frame f = Frame::from_z(ng);
+        sp.dpdu = f.x;
+        sp.dpdv = f.y;
+    }
+
+    // Ray differentials: intersect the offset rays with the tangent plane at p.
+    sp.dpdx = sp.dpdy = vec3(0.0f);
+    for (int s = 0; s < kMaxUvSets; ++s) sp.duv_dx[s] = sp.duv_dy[s] = vec2(0.0f);
+    if (differentials) {
+        const vec3& o = ray.origin;
+        const float d = glm::dot(ng, sp.p);
+        const float den_x = glm::dot(ng, differentials->dir_dx);
+        const float den_y = glm::dot(ng, differentials->dir_dy);
+        if (std::abs(den_x) > 1e-12f && std::abs(den_y) > 1e-12f) {
+            const float tx = (d - glm::dot(ng, o)) / den_x;
+            const float ty = (d - glm::dot(ng, o)) / den_y;
+            if (std::isfinite(tx) && std::isfinite(ty)) {
+                sp.dpdx = o + tx * differentials->dir_dx - sp.p;
+                sp.dpdy = o + ty * differentials->dir_dy - sp.p;
+            }
+        }
+        // Per uv set: the chain rule through that set's own dp/du, dp/dv.
+        for (int s = 0; s < sp.uv_count; ++s) {
+            vec3 dpdu = sp.dpdu, dpdv = sp.dpdv;
+            if (s > 0) {
+                const auto& uv = mesh.uvs[size_t(s)];
+                const vec2 duv02 = uv[i0] - uv[i2], duv12 = uv[i1] - uv[i2];
+                const float det = duv02.x * duv12.y - duv02.y * duv12.x;
+                if (!(std::abs(det) > 1e-12f)) continue;
+                const float inv = 1.0f / det;
+                dpdu = (duv12.y * (p0 - p2) - duv02.y * (p1 - p2)) * inv;
+                dpdv = (duv02.x * (p1 - p2) - duv12.x * (p0 - p2)) * inv;
+            }
+            sp.duv_dx[s] = solve_uv_differential(dpdu, dpdv, sp.dpdx);
+            sp.duv_dy[s] = solve_uv_differential(dpdu, dpdv, sp.dpdy);
+        }
+    }
+
+    // Orientation: on double-sided materials a back-face hit sees the surface from its back,
+    // so the normals are reversed (glTF 2.0, "double-sided"); the detail stack then works on
+    // the flipped frame and the final normal is the reversed one.
+    sp.n_geometric = ng;
+    if (sp.back_face && sp.material->double_sided) {
+        sp.n_geometric = -ng;
+        sp.n_smooth = -sp.n_smooth;
+    }
+    const float ns_len = glm::length(sp.n_smooth);
+    sp.n_shading = ns_len > 0.0f ? sp.n_smooth / ns_len : sp.n_geometric;
+    sp.depth_offset = 0.0f;
+
+    for (const auto& detail : sp.material->detail) detail->apply(sp);
+
+    // An interpolated or perturbed normal can face away from the viewer although the
+    // geometry faces it; bend it just enough that wo lies above the shading hemisphere
+    // (cf. Cycles ensure_valid_reflection), so the path does not turn black.
+    if (!sp.back_face || sp.material->double_sided) {
+        const float cos_o = glm::dot(sp.wo, sp.n_shading);
+        constexpr float kMinCos = 0.01f;
+        if (cos_o < kMinCos) sp.n_shading = glm::normalize(sp.n_shading + (kMinCos - cos_o) * sp.wo);
+    }
+    sp.build_frame();
+}
+
+}  // namespace relief

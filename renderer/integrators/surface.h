@@ -1,0 +1,17 @@
+// renderer/integrators/surface.h: from an Embree hit to a ready-to-shade ShadingPoint.
+#pragma once
+
+#include "renderer/integrators/camera_ray.h"
+#include "renderer/shading/shading_point.h"
+
+namespace relief {
+
+/// Interpolates vertex attributes at `hit`, orients normals for double-sided materials,
+/// computes dp/du, dp/dv and (when `differentials` is given) uv derivatives per pixel by
+/// intersecting the offset rays with the tangent plane (Igehy 1999; pbrt-v4
+/// SurfaceInteraction::ComputeDifferentials). Then runs the material's detail stack and builds
+/// the shading frame.
+void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* differentials,
+                        const Hit& hit, ShadingPoint& sp);
+
+}  // namespace relief

@@ -1,0 +1,67 @@
+// renderer/shading/plugin.cpp: the plugin registry and plugin creation with located errors.
+#include "renderer/shading/plugin.h"
+
+namespace relief {
+
+PluginRegistry& PluginRegistry::instance() {
+    static PluginRegistry registry;
+    return registry;
+}
+
+void PluginRegistry::add(PluginEntry entry) {
+    const std::string name = entry.info().name;
+    m_entries[name] = std::move(entry);
+}
+
+const PluginEntry* PluginRegistry::find(const std::string& name) const {
+    const auto it = m_entries.find(name);
+    return it == m_entries.end() ? nullptr : &it->second;
+}
+
+std::vector<PluginInfo> PluginRegistry::list() const {
+    std::vector<PluginInfo> out;
+    for (const auto& [name, entry] : m_entries) out.push_back(entry.info());
+    return out;
+}
+
+std::vector<std::string> PluginRegistry::names(PluginKind kind) const {
+    std::vector<std::string> out;
+    for (const auto& [name, entry] : m_entries)
+        if (entry.info().kind == kind) out.push_back(name);
+    return out;
+}
+
+static std::string join_names(const std::vector<std::string>& names) {
+    std::string s;
+    for (size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
+    return s.empty() ? "(none)" : s;
+}
+
+std::shared_ptr<Plugin> create_plugin(const std::string& name, PluginKind kind,
+                                      const nlohmann::json& params, const std::string& file,
+                                      const std::string& path, const std::string& base_dir,
+                                      TextureStore& textures, ProblemList& problems) {
+    const PluginRegistry& registry = PluginRegistry::instance();
+    const PluginEntry* entry = registry.find(name);
+    const char* kind_name = kind == PluginKind::Bsdf ? "BSDF" : "detail";
+    if (!entry || entry->info().kind != kind) {
+        problems.add(file, join_path(path, "type"),
+                     "unknown " + std::string(kind_name) + " plugin \"" + name +
+                         "\"; expected one of " + join_names(registry.names(kind)));
+        return nullptr;
+    }
+    const PluginInfo info = entry->info();
+    const size_t before = problems.size();
+    const Params p(info, params, file, path, base_dir, textures, problems);
+    if (problems.size() != before) return nullptr;
+    try {
+        return entry->create(p);
+    } catch (const ParamError& e) {
+        problems.add(file, join_path(path, e.param()), e.what());
+    } catch (const InputError& e) {
+        problems.add(file, path, e.what());
+    }
+    return nullptr;
+}
+
+}  // namespace relief

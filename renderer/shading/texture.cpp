@@ -1,0 +1,167 @@
+// renderer/shading/texture.cpp: TextureStore on OpenImageIO's TextureSystem.
+#include "renderer/shading/texture.h"
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/texture.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <mutex>
+#include <set>
+
+#include "renderer/util/error.h"
+
+namespace relief {
+
+namespace fs = std::filesystem;
+using OIIO::TextureOpt;
+
+struct TextureStore::Impl {
+    OIIO::TextureSystem* system = nullptr;
+    std::vector<OIIO::TextureSystem::TextureHandle*> handles;
+    std::vector<std::string> files;  ///< what OIIO reads (a converted copy for sRGB images)
+    mutable std::mutex error_mutex;
+    mutable std::set<std::string> errors;
+};
+
+TextureStore::TextureStore() : m_impl(std::make_unique<Impl>()) {
+    // A private (unshared) system so that tests and renders do not see each other's state.
+    m_impl->system = OIIO::TextureSystem::create(false);
+    m_impl->system->attribute("automip", 1);
+    m_impl->system->attribute("autotile", 64);
+    m_impl->system->attribute("accept_untiled", 1);
+    m_impl->system->attribute("accept_unmipped", 1);
+    m_impl->system->attribute("max_memory_MB", 2048.0f);
+}
+
+TextureStore::~TextureStore() {
+    OIIO::TextureSystem::destroy(m_impl->system, true);
+    if (!m_temp_dir.empty()) {
+        std::error_code ec;
+        fs::remove_all(m_temp_dir, ec);
+    }
+}
+
+const std::string& TextureStore::temp_dir() {
+    if (m_temp_dir.empty()) {
+        std::string pattern = (fs::temp_directory_path() / "relief-XXXXXX").string();
+        if (!mkdtemp(pattern.data())) throw InputError("cannot create a temporary folder in " +
+                                                       fs::temp_directory_path().string());
+        m_temp_dir = pattern;
+    }
+    return m_temp_dir;
+}
+
+static OIIO::TextureOpt::Wrap to_oiio(Wrap w) {
+    switch (w) {
+        case Wrap::Repeat: return TextureOpt::WrapPeriodic;
+        case Wrap::Mirror: return TextureOpt::WrapMirror;
+        case Wrap::Clamp: return TextureOpt::WrapClamp;
+        case Wrap::Black: return TextureOpt::WrapBlack;
+    }
+    return TextureOpt::WrapPeriodic;
+}
+
+TextureId TextureStore::add(const TextureDesc& desc) {
+    for (size_t i = 0; i < m_descs.size(); ++i) {
+        const TextureDesc& d = m_descs[i];
+        if (d.path == desc.path && d.wrap_s == desc.wrap_s && d.wrap_t == desc.wrap_t &&
+            d.srgb == desc.srgb)
+            return TextureId(i);
+    }
+    std::error_code ec;
+    if (!fs::is_regular_file(desc.path, ec))
+        throw InputError(desc.path + ": " +
+                         (fs::exists(desc.path, ec) ? "not a regular file" : "image file not found"));
+
+    // Check the header before reading pixels: absurd sizes are refused.
+    auto input = OIIO::ImageInput::open(desc.path);
+    if (!input) throw InputError(desc.path + ": cannot read image: " + OIIO::geterror());
+    const OIIO::ImageSpec spec = input->spec();
+    input->close();
+    if (spec.width <= 0 || spec.height <= 0 || spec.width > kMaxTextureSize ||
+        spec.height > kMaxTextureSize ||
+        (long long)spec.width * spec.height > kMaxTexturePixels || spec.depth > 1)
+        throw InputError(desc.path + ": image size " + std::to_string(spec.width) + "x" +
+                         std::to_string(spec.height) + " is outside the accepted range (1.." +
+                         std::to_string(kMaxTextureSize) + " per side)");
+    if (spec.nchannels < 1 || spec.nchannels > 4)
+        throw InputError(desc.path + ": " + std::to_string(spec.nchannels) +
+                         " channels; textures need 1 to 4");
+
+    // Read every pixel once now: a truncated file must fail here, not in the middle of a
+    // render (OIIO reports "premature end" only through the error state).
+    OIIO::ImageBuf buf(desc.path);
+    if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT) || buf.has_error())
+        throw InputError(desc.path + ": cannot read image: " + buf.geterror());
+
+    std::string file = desc.path;
+    if (desc.srgb) {
+        // OIIO 2.4 filters stored values; decode sRGB before filtering by converting the image
+        // once into a linear, tiled, MIP-mapped half-float texture.
+        const int colour_channels = std::min(spec.nchannels, 3);
+        const OIIO::ROI roi = buf.roi();
+        for (OIIO::ImageBuf::Iterator<float> it(buf, roi); !it.done(); ++it)
+            for (int c = 0; c < colour_channels; ++c) it[c] = srgb_to_linear(it[c]);
+        OIIO::ImageSpec config;
+        config.attribute("maketx:filtername", "box");
+        config.attribute("wrapmodes", "periodic,periodic");
+        config.format = OIIO::TypeDesc::HALF;
+        file = (fs::path(temp_dir()) / ("tex" + std::to_string(m_descs.size()) + ".exr")).string();
+        if (!OIIO::ImageBufAlgo::make_texture(OIIO::ImageBufAlgo::MakeTxTexture, buf, file, config))
+            throw InputError(desc.path + ": cannot convert to a linear texture: " +
+                             OIIO::geterror());
+    }
+    OIIO::TextureSystem::TextureHandle* handle =
+        m_impl->system->get_texture_handle(OIIO::ustring(file));
+    if (!handle) throw InputError(desc.path + ": cannot open as a texture");
+    m_impl->handles.push_back(handle);
+    m_impl->files.push_back(file);
+    m_descs.push_back(desc);
+    m_channels.push_back(spec.nchannels);
+    return TextureId(m_descs.size() - 1);
+}
+
+vec4 TextureStore::sample(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const {
+    const TextureDesc& d = m_descs[size_t(id)];
+    TextureOpt opt;
+    opt.swrap = to_oiio(d.wrap_s);
+    opt.twrap = to_oiio(d.wrap_t);
+    const int n = m_channels[size_t(id)];
+    float result[4] = {0, 0, 0, 1};
+    OIIO::TextureSystem::Perthread* thread_info = m_impl->system->get_perthread_info();
+    const bool ok = m_impl->system->texture(m_impl->handles[size_t(id)], thread_info, opt, uv.x,
+                                            uv.y, duv_dx.x, duv_dx.y, duv_dy.x, duv_dy.y, n,
+                                            result);
+    if (!ok) {
+        const std::string message = m_impl->system->geterror();
+        std::lock_guard<std::mutex> lock(m_impl->error_mutex);
+        m_impl->errors.insert(d.path + ": " + message);
+        return vec4(1, 0, 1, 1);
+    }
+    if (n == 1) return vec4(result[0], result[0], result[0], 1.0f);
+    if (n == 2) return vec4(result[0], result[0], result[0], result[1]);
+    return vec4(result[0], result[1], result[2], n == 4 ? result[3] : 1.0f);
+}
+
+void TextureStore::read_rgb(TextureId id, int& width, int& height, std::vector<float>& rgb) const {
+    OIIO::ImageBuf buf(m_impl->files[size_t(id)]);
+    if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT) || buf.has_error())
+        throw InputError(m_descs[size_t(id)].path + ": cannot read image: " + buf.geterror());
+    width = buf.spec().width;
+    height = buf.spec().height;
+    const int n = buf.nchannels();
+    std::vector<float> all(size_t(width) * height * n);
+    buf.get_pixels(buf.roi(), OIIO::TypeDesc::FLOAT, all.data());
+    rgb.resize(size_t(width) * height * 3);
+    for (size_t i = 0; i < size_t(width) * height; ++i)
+        for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = all[i * n + (n >= 3 ? c : 0)];
+}
+
+std::vector<std::string> TextureStore::take_errors() const {
+    std::lock_guard<std::mutex> lock(m_impl->error_mutex);
+    return {m_impl->errors.begin(), m_impl->errors.end()};
+}
+
+}  // namespace relief

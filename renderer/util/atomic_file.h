@@ -1,0 +1,15 @@
+// renderer/util/atomic_file.h: write-to-temporary-then-rename, so that an existing result is
+// never left half-overwritten.
+#pragma once
+
+#include <functional>
+#include <string>
+
+namespace relief {
+
+/// Calls `write(tmp_path)` with a temporary name in the destination's folder (same extension,
+/// so format detection by extension still works), then renames it over `path`. On any failure
+/// the temporary file is removed and the exception propagates; `path` is untouched.
+void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write);
+
+}  // namespace relief

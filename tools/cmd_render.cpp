@@ -1,0 +1,61 @@
+// tools/cmd_render.cpp: `relief render SCENE -o OUT.exr`.
+#include <cstdio>
+#include <filesystem>
+
+#include "renderer/accel/accel.h"
+#include "renderer/film/film.h"
+#include "renderer/integrators/render.h"
+#include "renderer/scene/detail_mode.h"
+#include "renderer/scene/load.h"
+#include "renderer/util/error.h"
+#include "renderer/util/progress.h"
+#include "tools/commands.h"
+#include "tools/render_options.h"
+
+namespace relief::tools {
+
+Runner add_render_command(CLI::App& app) {
+    CLI::App* cmd = app.add_subcommand("render", "Render a scene file (.json) or a glTF (.gltf/.glb)");
+    auto opts = std::make_shared<RenderCliOptions>();
+    auto out = std::make_shared<std::string>();
+    auto png = std::make_shared<bool>(true);
+    cmd->add_option("scene", opts->scene, "Scene file or glTF asset")->required();
+    cmd->add_option("-o,--output", *out, "Output layered EXR (a PNG preview is written beside it)")
+        ->required();
+    cmd->add_flag("!--no-png", *png, "Do not write the PNG preview");
+    add_render_options(*cmd, *opts);
+    return [opts, out, png]() {
+        Scene scene = load_scene(opts->scene);
+        apply_render_options(*opts, scene.settings);
+        apply_detail_mode(scene, scene.settings.detail);
+        const std::filesystem::path out_path(*out);
+        if (out_path.extension() != ".exr")
+            throw InputError(*out + ": the output must be an .exr file");
+
+        Accel accel(scene);
+        Progress progress("render", opts->quiet);
+        RenderOptions ro;
+        ro.threads = opts->threads;
+        ro.progress = [&progress](double f) { progress.update(f); };
+        RenderStats stats;
+        Film film = render(scene, accel, scene.settings, ro, stats);
+        progress.finish();
+
+        write_exr(film, *out, scene.settings.half_float, render_metadata(scene, stats));
+        std::string png_path;
+        if (*png) {
+            png_path = std::filesystem::path(*out).replace_extension(".png").string();
+            write_png_preview(film, png_path, scene.settings.exposure);
+        }
+        for (const std::string& e : scene.textures->take_errors())
+            std::fprintf(stderr, "relief: warning: texture read failed: %s\n", e.c_str());
+        if (stats.bad_samples)
+            std::fprintf(stderr,
+                         "relief: warning: %llu NaN/Inf samples discarded (first at pixel %d, %d)\n",
+                         (unsigned long long)stats.bad_samples, stats.bad_x, stats.bad_y);
+        if (!opts->quiet) print_summary(scene, stats, *out, png_path);
+        return 0;
+    };
+}
+
+}  // namespace relief::tools

@@ -1,0 +1,54 @@
+// tools/relief.cpp: the `relief` program. Dispatches to subcommands; every error becomes one
+// clear message and an exit code (0 success, 1 comparison failed, 2 bad input or usage).
+#include <xmmintrin.h>
+#include <pmmintrin.h>
+
+#include <cstdio>
+#include <map>
+
+#include "renderer/util/error.h"
+#include "tools/commands.h"
+
+int main(int argc, char** argv) {
+    // Denormals flushed to zero (Embree tutorials): avoids slow paths in traversal and shading.
+    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+
+    CLI::App app{"Relief: a path tracer for comparing surface-detail techniques", "relief"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", std::string("relief ") + RELIEF_VERSION);
+    std::map<CLI::App*, relief::tools::Runner> runners;
+    auto add = [&](relief::tools::Runner (*make)(CLI::App&)) {
+        const size_t before = app.get_subcommands({}).size();
+        relief::tools::Runner run = make(app);
+        auto subs = app.get_subcommands({});
+        if (subs.size() > before) runners[subs.back()] = std::move(run);
+    };
+    add(relief::tools::add_render_command);
+    add(relief::tools::add_diff_command);
+    add(relief::tools::add_plugins_command);
+    add(relief::tools::add_bench_command);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        app.exit(e);
+        return 2;
+    }
+    try {
+        for (CLI::App* sub : app.get_subcommands())
+            if (runners.count(sub)) return runners[sub]();
+        return 2;
+    } catch (const relief::InputError& e) {
+        std::fprintf(stderr, "relief: error: %s\n", e.what());
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "relief: error: %s\n", e.what());
+        return 2;
+    }
+}

@@ -1,0 +1,94 @@
+// tools/render_options.cpp
+#include "tools/render_options.h"
+
+#include <cstdio>
+
+#include "renderer/util/error.h"
+#include "renderer/util/progress.h"
+
+namespace relief::tools {
+
+void add_render_options(CLI::App& cmd, RenderCliOptions& o) {
+    cmd.add_option("--spp", o.spp, "Samples per pixel")->check(CLI::Range(1, 1 << 20));
+    cmd.add_option("--width", o.width, "Image width in pixels")->check(CLI::Range(1, 16384));
+    cmd.add_option("--height", o.height, "Image height in pixels")->check(CLI::Range(1, 16384));
+    cmd.add_option("--seed", o.seed, "Random seed (same seed, same image)");
+    cmd.add_option("--threads", o.threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 1024));
+    cmd.add_option("--camera", o.camera, "Camera name or index (\"framing\" = automatic)");
+    cmd.add_option("--integrator", o.integrator, "path, raster or aov")
+        ->check(CLI::IsMember({"path", "raster", "aov"}));
+    cmd.add_option("--detail", o.detail,
+                   "Detail mode for every material: none, normal, bump, parallax, pom, "
+                   "displacement (default: as authored)");
+    cmd.add_option("--max-depth", o.max_depth, "Maximum scattering events per path")
+        ->check(CLI::Range(0, 1024));
+    cmd.add_option("--filter", o.filter, "Pixel filter: box or gaussian")
+        ->check(CLI::IsMember({"box", "gaussian"}));
+    cmd.add_option("--sampler", o.sampler, "sobol (low discrepancy) or independent")
+        ->check(CLI::IsMember({"sobol", "independent"}));
+    cmd.add_option("--exposure", o.exposure, "PNG preview exposure in stops");
+    cmd.add_flag("--float", o.full_float, "Write 32-bit float EXR channels (default: half)");
+    cmd.add_flag("-q,--quiet", o.quiet, "No progress and no summary");
+}
+
+void apply_render_options(const RenderCliOptions& o, RenderSettings& s) {
+    if (o.spp) s.spp = *o.spp;
+    if (o.width) s.width = *o.width;
+    if (o.height) s.height = *o.height;
+    if (o.seed) s.seed = *o.seed;
+    if (o.max_depth) s.max_depth = *o.max_depth;
+    if (o.camera) s.camera = *o.camera;
+    if (o.detail) s.detail = *o.detail;
+    if (o.exposure) s.exposure = *o.exposure;
+    if (o.full_float) s.half_float = false;
+    if (o.filter) s.filter = *o.filter == "box" ? FilterKind::Box : FilterKind::Gaussian;
+    if (o.sampler) s.sobol = *o.sampler == "sobol";
+    if (o.integrator) {
+        s.integrator = *o.integrator == "raster" ? IntegratorKind::Raster
+                       : *o.integrator == "aov" ? IntegratorKind::Aov
+                                                : IntegratorKind::Path;
+    }
+}
+
+static const char* integrator_name(IntegratorKind k) {
+    switch (k) {
+        case IntegratorKind::Path: return "path";
+        case IntegratorKind::Raster: return "raster";
+        case IntegratorKind::Aov: return "aov";
+    }
+    return "?";
+}
+
+std::map<std::string, std::string> render_metadata(const Scene& scene, const RenderStats& stats) {
+    const RenderSettings& s = scene.settings;
+    char seconds[32];
+    std::snprintf(seconds, sizeof seconds, "%.3f", stats.seconds);
+    return {
+        {"relief:scene", scene.source},
+        {"relief:detail", s.detail.empty() ? "as-authored" : s.detail},
+        {"relief:integrator", integrator_name(s.integrator)},
+        {"relief:spp", std::to_string(s.spp)},
+        {"relief:seed", std::to_string(s.seed)},
+        {"relief:resolution", std::to_string(s.width) + "x" + std::to_string(s.height)},
+        {"relief:max_depth", std::to_string(s.max_depth)},
+        {"relief:camera", stats.camera},
+        {"relief:render_seconds", seconds},
+        {"relief:version", RELIEF_VERSION},
+        {"Software", std::string("Relief ") + RELIEF_VERSION},
+    };
+}
+
+void print_summary(const Scene& scene, const RenderStats& stats, const std::string& exr,
+                   const std::string& png) {
+    const double rays = double(stats.rays + stats.shadow_rays);
+    std::fprintf(stderr,
+                 "rendered %s in %s (BVH %s, %s triangles): %s samples, %s rays, %s rays/s\n",
+                 scene.source.c_str(), format_seconds(stats.seconds).c_str(),
+                 format_seconds(stats.build_seconds).c_str(),
+                 format_count(double(scene.triangle_count())).c_str(),
+                 format_count(double(stats.samples)).c_str(), format_count(rays).c_str(),
+                 format_count(stats.seconds > 0 ? rays / stats.seconds : 0.0).c_str());
+    std::fprintf(stderr, "wrote %s%s%s\n", exr.c_str(), png.empty() ? "" : " and ", png.c_str());
+}
+
+}  // namespace relief::tools
