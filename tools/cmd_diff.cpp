@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "renderer/film/image_diff.h"
 #include "renderer/util/atomic_file.h"

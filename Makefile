@@ -1,0 +1,42 @@
+# The two commands for a fresh machine:
+#   make demo   installs what is missing, builds Release, renders the built-in demo scene
+#   make test   installs what is missing, builds, runs every test
+# Other targets: build, sanitize (address+undefined build running the tests), bench, format.
+
+BUILD ?= build
+JOBS ?= $(shell nproc)
+DEMO_OUT ?= out/demo.exr
+
+.PHONY: deps configure build demo test sanitize bench format clean
+
+deps:
+	@scripts/install-deps.sh
+
+configure: deps
+	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+
+build: configure
+	@cmake --build $(BUILD) -j $(JOBS)
+
+demo: build
+	@mkdir -p $(dir $(DEMO_OUT))
+	$(BUILD)/tools/relief render scenes/demo.json -o $(DEMO_OUT)
+	@echo "demo images: $(DEMO_OUT) (layered EXR) and $(DEMO_OUT:.exr=.png) (preview)"
+
+test: build
+	@cd $(BUILD) && ctest --output-on-failure -j 2
+
+sanitize: deps
+	@cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DRELIEF_SANITIZE=address,undefined >/dev/null
+	@cmake --build build-asan -j $(JOBS)
+	@cd build-asan && ASAN_OPTIONS=detect_leaks=0 ctest --output-on-failure -j 2
+
+bench: build
+	$(BUILD)/tools/relief bench scenes/demo.json --width 512 --height 512 --spp 16
+
+format:
+	@clang-format -i $$(git ls-files '*.cpp' '*.h')
+
+clean:
+	rm -rf $(BUILD) build-asan out

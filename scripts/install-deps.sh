@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages Relief needs to build, test and run, when any is missing.
+# As root it uses apt-get; otherwise it names the missing packages and how to install them.
+set -euo pipefail
+
+packages=(
+  cmake ninja-build g++ pkg-config
+  libembree-dev libopenimageio-dev openimageio-tools libopenexr-dev libtinygltf-dev
+  libglm-dev libtbb-dev libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
+  libfmt-dev python3
+)
+[ "${RELIEF_WITH_NODE:-0}" = 1 ] && packages+=(nodejs npm)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+echo "relief: installing missing Debian packages: ${missing[*]}" >&2
+if [ "$(id -u)" -ne 0 ]; then
+  echo "relief: not root; run:  sudo apt-get install -y ${missing[*]}" >&2
+  exit 2
+fi
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -q >/dev/null
+apt-get install -y -q --no-install-recommends "${missing[@]}"

@@ -1,0 +1,269 @@
+// tests/render/analytic_test.cpp: renders whose correct answer is known in closed form.
+#include <OpenImageIO/imageio.h>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <cstring>
+
+#include "renderer/integrators/lights.h"
+#include "tests/render/render_fixture.h"
+
+namespace relief::test {
+namespace {
+
+/// A 4 x 4 m Lambert plane facing +Y, seen from straight above through a narrow camera so that
+/// every pixel sees the plane.
+Scene lambert_plane_scene(float albedo) {
+    Scene scene = empty_scene();
+    Mesh plane = make_plane(4.0f, 1);
+    plane.material = add_material(scene, "diffuse", {{"reflectance", {albedo, albedo, albedo}}});
+    scene.meshes.push_back(plane);
+    scene.cameras.push_back(look_at(vec3(0, 3, 0), vec3(0, 0, 0), 30.0f, vec3(0, 0, -1)));
+    scene.settings.width = 32;
+    scene.settings.height = 32;
+    scene.settings.spp = 4;
+    scene.settings.filter = FilterKind::Box;
+    scene.settings.max_depth = 4;
+    return scene;
+}
+
+/// Compares each pixel's radiance with expected(position) (relative error bound `tolerance`).
+template <class Expected>
+void expect_radiance(const Film& film, Expected expected, float tolerance) {
+    const int r = film_channel("R"), px = film_channel("position.X");
+    int checked = 0;
+    float worst = 0.0f;
+    for (int y = 0; y < film.height(); ++y)
+        for (int x = 0; x < film.width(); ++x) {
+            if (film.at(x, y, film_channel("A")) < 1.0f) continue;
+            const vec3 p(film.at(x, y, px), film.at(x, y, px + 1), film.at(x, y, px + 2));
+            const float want = expected(p);
+            const float got = film.at(x, y, r);
+            worst = std::max(worst, std::abs(got - want) / want);
+            ++checked;
+        }
+    EXPECT_GT(checked, film.width() * film.height() / 2);
+    EXPECT_LT(worst, tolerance) << "worst relative radiance error over " << checked << " pixels";
+}
+
+// L = albedo * E * cos(theta) / pi for a delta sun of irradiance E at elevation 60 degrees.
+// The sun is a delta light and nothing else is in the scene, so there is no noise: the bound
+// only covers float rounding and the non-linearity of the position average within a pixel.
+TEST(Analytic, LambertPlaneUnderDeltaSun) {
+    Scene scene = lambert_plane_scene(0.5f);
+    Light sun;
+    sun.type = LightType::Directional;
+    sun.intensity = 3.0f;
+    const float elevation = glm::radians(60.0f);
+    sun.direction = -vec3(std::cos(elevation), std::sin(elevation), 0.0f);
+    scene.lights.push_back(sun);
+    const Film film = render_scene(scene);
+    const float want = 0.5f * 3.0f * std::sin(elevation) / kPi;
+    expect_radiance(film, [&](const vec3&) { return want; }, 1e-4f);
+}
+
+// A sun disc of 0.53 degrees sampled by cone sampling: the radiance is chosen so that E holds at
+// normal incidence; at 60 degrees elevation the disc integrates to E cos(theta) up to the
+// variation of cos over the disc (< 1e-4) plus Monte Carlo noise of the cone samples (which is
+// small because the integrand hardly varies over 0.27 degrees): bound 5e-3.
+TEST(Analytic, LambertPlaneUnderSunDisc) {
+    Scene scene = lambert_plane_scene(0.8f);
+    Light sun;
+    sun.type = LightType::Directional;
+    sun.intensity = 2.0f;
+    sun.angular_diameter = glm::radians(0.53f);
+    const float elevation = glm::radians(60.0f);
+    sun.direction = -vec3(0.0f, std::sin(elevation), std::cos(elevation));
+    scene.lights.push_back(sun);
+    const Film film = render_scene(scene);
+    const float want = 0.8f * 2.0f * std::sin(elevation) / kPi;
+    expect_radiance(film, [&](const vec3&) { return want; }, 5e-3f);
+}
+
+// Inverse-square law: a point light of intensity I (W/sr) at height h gives
+// E(p) = I cos(theta) / d^2 = I h / d^3 on the plane, so L(p) = albedo E / pi.
+TEST(Analytic, PointLightInverseSquare) {
+    Scene scene = lambert_plane_scene(0.6f);
+    Light point;
+    point.type = LightType::Point;
+    point.intensity = 5.0f;
+    point.position = vec3(0.3f, 0.7f, -0.2f);
+    scene.lights.push_back(point);
+    const Film film = render_scene(scene);
+    expect_radiance(
+        film,
+        [&](const vec3& p) {
+            const float d = glm::length(point.position - p);
+            return 0.6f * 5.0f * point.position.y / (d * d * d) / kPi;
+        },
+        2e-3f);
+}
+
+/// Irradiance at p (normal n) from a uniform rect light of radiance L, by Lambert's polygon
+/// formula: E = L/2 * sum_i angle_i * (n . normalize(r_i x r_i+1)) with r_i = corner_i - p.
+float rect_irradiance(const Light& l, const vec3& p, const vec3& n) {
+    const vec3 c = l.position;
+    const vec3 corners[4] = {c - 0.5f * l.edge_u - 0.5f * l.edge_v, c + 0.5f * l.edge_u - 0.5f * l.edge_v,
+                             c + 0.5f * l.edge_u + 0.5f * l.edge_v, c - 0.5f * l.edge_u + 0.5f * l.edge_v};
+    float sum = 0.0f;
+    for (int i = 0; i < 4; ++i) {
+        const vec3 a = glm::normalize(corners[i] - p), b = glm::normalize(corners[(i + 1) % 4] - p);
+        const float angle = std::acos(std::clamp(glm::dot(a, b), -1.0f, 1.0f));
+        sum += angle * glm::dot(n, glm::normalize(glm::cross(a, b)));
+    }
+    return std::abs(0.5f * l.intensity * sum);
+}
+
+// A rect area light over a Lambert plane exercises light sampling, BSDF sampling and their MIS
+// weights together. 256 spp: the per-pixel estimate's relative standard error is below 1%, so
+// the mean over all pixels of the relative error must be within 1% and every pixel within 6%.
+TEST(Analytic, RectLightMatchesLambertPolygonFormula) {
+    Scene scene = lambert_plane_scene(0.5f);
+    scene.settings.spp = 256;
+    scene.settings.width = scene.settings.height = 16;
+    Light rect;
+    rect.type = LightType::Rect;
+    rect.position = vec3(0.2f, 1.0f, 0.0f);
+    rect.edge_u = vec3(0.8f, 0.0f, 0.0f);
+    rect.edge_v = vec3(0.0f, 0.0f, -0.5f);  // cross(u, v) = -Y: emits downwards
+    rect.intensity = 4.0f;
+    scene.lights.push_back(rect);
+    // The camera sits above the light's plane; hide the light from it by looking from below it.
+    scene.cameras[0] = look_at(vec3(0, 0.9f, 0), vec3(0, 0, 0), 60.0f, vec3(0, 0, -1));
+    const Film film = render_scene(scene);
+    double mean_error = 0.0, worst = 0.0;
+    int n = 0;
+    const int px = film_channel("position.X");
+    for (int y = 0; y < film.height(); ++y)
+        for (int x = 0; x < film.width(); ++x) {
+            const vec3 p(film.at(x, y, px), film.at(x, y, px + 1), film.at(x, y, px + 2));
+            const float want = 0.5f * rect_irradiance(rect, p, vec3(0, 1, 0)) / kPi;
+            const float got = film.at(x, y, film_channel("G"));
+            const double e = std::abs(got - want) / want;
+            mean_error += e;
+            worst = std::max(worst, e);
+            ++n;
+        }
+    EXPECT_LT(mean_error / n, 0.01);
+    EXPECT_LT(worst, 0.06);
+}
+
+// White furnace: a closed albedo-1 Lambert sphere in a uniform environment of radiance 1 reflects
+// exactly 1 everywhere (all energy is eventually returned). 64 spp and depth 64; the mean over
+// the sphere's pixels must be within 1% (Russian roulette and path truncation at depth 64 cost
+// less than 1e-3 for a convex object, which reflects at most once before escaping).
+TEST(Analytic, WhiteFurnaceLambertSphere) {
+    Scene scene = empty_scene();
+    Mesh sphere = make_uv_sphere(1.0f, 64);
+    sphere.material = add_material(scene, "diffuse", {{"reflectance", {1.0, 1.0, 1.0}}});
+    scene.meshes.push_back(sphere);
+    Light env;
+    env.type = LightType::Environment;
+    env.intensity = 1.0f;
+    scene.lights.push_back(env);
+    scene.cameras.push_back(look_at(vec3(0, 0, 4), vec3(0, 0, 0), 20.0f));
+    scene.settings.width = scene.settings.height = 24;
+    scene.settings.spp = 64;
+    scene.settings.max_depth = 64;
+    const Film film = render_scene(scene);
+    double sum = 0.0;
+    int n = 0;
+    for (int y = 0; y < film.height(); ++y)
+        for (int x = 0; x < film.width(); ++x)
+            if (film.at(x, y, film_channel("A")) == 1.0f) {
+                sum += film.at(x, y, film_channel("R"));
+                ++n;
+            }
+    ASSERT_GT(n, 50);
+    EXPECT_NEAR(sum / n, 1.0, 0.01);
+}
+
+// The seed article's shader, exactly: albedo * (max(N.L, 0) * 0.8 + 0.2), independent of the
+// light's intensity and distance.
+TEST(Analytic, RasterIntegratorIsTheArticleShader) {
+    Scene scene = lambert_plane_scene(0.5f);
+    scene.settings.integrator = IntegratorKind::Raster;
+    Light sun;
+    sun.type = LightType::Directional;
+    sun.intensity = 123.0f;
+    const float elevation = glm::radians(30.0f);
+    sun.direction = -vec3(std::cos(elevation), std::sin(elevation), 0.0f);
+    scene.lights.push_back(sun);
+    const Film film = render_scene(scene);
+    const float want = 0.5f * (std::sin(elevation) * 0.8f + 0.2f);
+    expect_radiance(film, [&](const vec3&) { return want; }, 1e-5f);
+}
+
+// Same seed, same image, whatever the thread count: bit-identical films.
+TEST(Determinism, OneAndTwoThreadsGiveIdenticalImages) {
+    Scene scene = lambert_plane_scene(0.7f);
+    Mesh sphere = make_uv_sphere(0.5f, 24);
+    sphere.material = scene.meshes[0].material;
+    transform_mesh(sphere, glm::translate(mat4(1.0f), vec3(0, 0.5f, 0)));
+    scene.meshes.push_back(sphere);
+    Light env;
+    env.type = LightType::Environment;
+    env.intensity = 0.5f;
+    scene.lights.push_back(env);
+    scene.settings.width = 40;
+    scene.settings.height = 24;
+    scene.settings.filter = FilterKind::Gaussian;
+    const Film one = render_scene(scene, 1);
+    const Film two = render_scene(scene, 2);
+    ASSERT_EQ(one.pixels().size(), two.pixels().size());
+    EXPECT_EQ(0, std::memcmp(one.pixels().data(), two.pixels().data(),
+                             one.pixels().size() * sizeof(float)));
+    scene.settings.seed = 7;
+    const Film other_seed = render_scene(scene, 2);
+    EXPECT_NE(0, std::memcmp(one.pixels().data(), other_seed.pixels().data(),
+                             one.pixels().size() * sizeof(float)))
+        << "a different seed must change the noise";
+}
+
+// Lat-long environment importance sampling: the irradiance on an upward plane from an
+// environment map equals the sum over texels of L * cos(theta) * solid angle. The map has a
+// small bright patch, so a wrong pdf would show as bias or as noise far above the bound.
+TEST(Analytic, EnvironmentMapIrradianceMatchesQuadrature) {
+    Scene scene = lambert_plane_scene(1.0f);
+    scene.settings.spp = 256;
+    scene.settings.width = scene.settings.height = 8;
+    scene.settings.max_depth = 1;
+    const int w = 64, h = 32;
+    std::vector<float> rgb(size_t(w) * h * 3, 0.1f);
+    for (int y = 6; y < 9; ++y)
+        for (int x = 20; x < 24; ++x)
+            for (int c = 0; c < 3; ++c) rgb[(size_t(y) * w + x) * 3 + c] = 50.0f;
+    const std::string path = scene.textures->temp_dir() + "/env.exr";
+    {
+        OIIO_NAMESPACE::ImageSpec spec(w, h, 3, OIIO_NAMESPACE::TypeDesc::FLOAT);
+        auto out = OIIO_NAMESPACE::ImageOutput::create(path);
+        ASSERT_TRUE(out && out->open(path, spec));
+        ASSERT_TRUE(out->write_image(OIIO_NAMESPACE::TypeDesc::FLOAT, rgb.data()));
+        out->close();
+    }
+    Light env;
+    env.type = LightType::Environment;
+    env.env_map = scene.textures->add({path, Wrap::Repeat, Wrap::Clamp, false});
+    scene.lights.push_back(env);
+    double irradiance = 0.0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            // Integrate each texel's cos-weighted solid angle finely (texels are constant).
+            for (int sy = 0; sy < 8; ++sy)
+                for (int sx = 0; sx < 8; ++sx) {
+                    const vec2 uv((x + (sx + 0.5f) / 8.0f) / w, (y + (sy + 0.5f) / 8.0f) / h);
+                    const vec3 d = latlong_to_direction(uv);
+                    const double d_omega = (2.0 * kPi / w / 8) * (kPi / h / 8) * std::sin(uv.y * kPi);
+                    irradiance += rgb[(size_t(y) * w + x) * 3] * std::max(d.y, 0.0f) * d_omega;
+                }
+        }
+    const float want = float(irradiance / kPi);
+    const Film film = render_scene(scene);
+    double sum = 0.0;
+    for (int y = 0; y < film.height(); ++y)
+        for (int x = 0; x < film.width(); ++x) sum += film.at(x, y, film_channel("R"));
+    // 64 pixels x 256 spp with importance sampling: standard error of the mean below 0.5%.
+    EXPECT_NEAR(sum / (film.width() * film.height()) / want, 1.0, 0.02);
+}
+
+}  // namespace
+}  // namespace relief::test

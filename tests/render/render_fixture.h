@@ -1,0 +1,70 @@
+// tests/render/render_fixture.h: building small analytic scenes in code and rendering them.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "renderer/accel/accel.h"
+#include "renderer/integrators/render.h"
+#include "renderer/scene/shapes.h"
+#include "renderer/shading/plugin.h"
+
+namespace relief::test {
+
+/// Adds a material with the given BSDF plugin and JSON parameters; returns its index.
+inline int add_material(Scene& scene, const std::string& plugin, const nlohmann::json& params,
+                        bool double_sided = false) {
+    ProblemList problems;
+    auto p = create_plugin(plugin, PluginKind::Bsdf, params, "test", "material", "",
+                           *scene.textures, problems);
+    EXPECT_TRUE(problems.empty()) << (problems.empty() ? "" : problems.items().front());
+    Material m;
+    m.name = plugin;
+    m.bsdf = std::dynamic_pointer_cast<const BsdfPlugin>(p);
+    m.double_sided = double_sided;
+    scene.materials.push_back(m);
+    return int(scene.materials.size() - 1);
+}
+
+inline Scene empty_scene() {
+    Scene scene;
+    scene.source = "test scene";
+    scene.textures = std::make_shared<TextureStore>();
+    return scene;
+}
+
+/// Camera at `eye` looking at `target`.
+inline Camera look_at(const vec3& eye, const vec3& target, float yfov_degrees,
+                      const vec3& up = vec3(0, 1, 0)) {
+    Camera c;
+    c.name = "test";
+    const vec3 f = glm::normalize(target - eye);
+    const vec3 r = glm::normalize(glm::cross(f, up));
+    const vec3 u = glm::cross(r, f);
+    c.camera_to_world = mat4(vec4(r, 0), vec4(u, 0), vec4(-f, 0), vec4(eye, 1));
+    c.yfov = glm::radians(yfov_degrees);
+    return c;
+}
+
+inline Film render_scene(const Scene& scene, int threads = 0) {
+    Accel accel(scene);
+    RenderOptions options;
+    options.threads = threads;
+    RenderStats stats;
+    return render(scene, accel, scene.settings, options, stats);
+}
+
+/// Channel index of a named film channel ("R", "position.X", ...).
+inline int film_channel(const std::string& name) {
+    int c = 0;
+    for (const Layer& l : Film::layers())
+        for (const std::string& ch : l.channels) {
+            if ((l.name.empty() ? ch : l.name + "." + ch) == name) return c;
+            ++c;
+        }
+    ADD_FAILURE() << "no film channel " << name;
+    return 0;
+}
+
+}  // namespace relief::test
