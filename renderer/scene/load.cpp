@@ -1,0 +1,65 @@
+// renderer/scene/load.cpp: dispatch by extension to the scene file or the glTF loader.
+#include "renderer/scene/load.h"
+
+#include <cctype>
+#include <filesystem>
+
+#include "renderer/scene/gltf_loader.h"
+#include "renderer/scene/scene_file.h"
+#include "renderer/util/error.h"
+
+namespace relief {
+
+namespace fs = std::filesystem;
+
+void add_default_lights(Scene& scene) {
+    Light sky;
+    sky.type = LightType::Environment;
+    sky.name = "default sky";
+    sky.intensity = 1.0f;
+    scene.lights.push_back(sky);
+
+    // Sunlight from above, in front and to the left of the default view (+Z), so that relief
+    // casts visible shadows; 3 W/m^2 against the sky's pi W/m^2 on a horizontal surface.
+    Light sun;
+    sun.type = LightType::Directional;
+    sun.name = "default sun";
+    sun.direction = glm::normalize(vec3(0.4f, -1.0f, -0.6f));
+    sun.intensity = 3.0f;
+    sun.angular_diameter = glm::radians(0.53f);
+    scene.lights.push_back(sun);
+}
+
+namespace {
+
+Scene load_gltf_scene(const std::string& path) {
+    Scene scene;
+    scene.source = path;
+    scene.textures = std::make_shared<TextureStore>();
+    append_gltf(path, mat4(1.0f), scene);
+    if (scene.cameras.empty()) {
+        const RenderSettings& s = scene.settings;
+        scene.cameras.push_back(make_framing_camera(scene, float(s.width) / float(s.height)));
+    }
+    if (scene.lights.empty()) add_default_lights(scene);
+    return scene;
+}
+
+}  // namespace
+
+Scene load_scene(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (ext == ".json") return load_scene_file(path);
+    if (ext == ".gltf" || ext == ".glb") {
+        std::error_code ec;
+        if (!fs::is_regular_file(path, ec))
+            throw InputError(path +
+                             (fs::exists(path, ec) ? ": not a regular file" : ": file not found"));
+        return load_gltf_scene(path);
+    }
+    throw InputError(path + ": unsupported scene file type \"" + ext +
+                     "\"; expected a scene file (.json) or a glTF asset (.gltf, .glb)");
+}
+
+}  // namespace relief

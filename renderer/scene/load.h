@@ -1,0 +1,20 @@
+// renderer/scene/load.h: one entry point that loads any scene the tools accept.
+#pragma once
+
+#include <string>
+
+#include "renderer/scene/scene.h"
+
+namespace relief {
+
+/// Loads a scene by its file extension (case-insensitive): ".json" is a Relief scene file
+/// (docs/scene-format.md); ".gltf"/".glb" is a glTF asset rendered as it is, with default
+/// settings, a framing camera when it has no camera, and a constant sky plus a sun when it has
+/// no lights. Anything else, and any problem in the file, is an InputError naming the file.
+Scene load_scene(const std::string& path);
+
+/// Adds the lights used for a glTF asset that brings none: a constant environment of
+/// radiance 1 and a sun from the front-left above, so that its shape and relief are visible.
+void add_default_lights(Scene& scene);
+
+}  // namespace relief
