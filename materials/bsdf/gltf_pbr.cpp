@@ -1,0 +1,226 @@
+// materials/bsdf/gltf_pbr.cpp: the glTF 2.0 metallic-roughness material.
+//
+// The BRDF is the one of the glTF 2.0 specification, Appendix B ("BRDF Implementation"):
+//
+//   material        = mix(dielectric_brdf, metal_brdf, metallic)
+//   dielectric_brdf = fresnel_mix(ior, base = diffuse_brdf(base_color),
+//                                 layer = specular_brdf(alpha))
+//   metal_brdf      = conductor_fresnel(f0 = base_color, bsdf = specular_brdf(alpha))
+//
+// with alpha = roughness^2, Schlick's Fresnel on V.H (F0 = ((1 - ior) / (1 + ior))^2, 0.04 for
+// the default ior 1.5), diffuse_brdf = base_color / pi and
+// specular_brdf = D G / (4 |N.L| |N.V|), D the GGX distribution. For G the appendix writes the
+// separable Smith form; Relief uses the height-correlated Smith form (Heitz 2014), which the
+// appendix's own reference recommends and which the Khronos sample renderer uses.
+//
+// Energy, as measured by tests/stat/bsdf_stat_test.cpp, and kept on purpose to match glTF:
+//  - the GGX layer is single scattering: rough surfaces lose the light that bounces between
+//    microfacets (a white metal of roughness 1 reflects 1 - ln 2 = 31% at normal incidence);
+//  - fresnel_mix weights the diffuse base by 1 - F(V.H), not by what the layer reflects from
+//    wo, so a smooth white dielectric reflects more than 1 at grazing angles (~1.6 at 85
+//    degrees). An energy-conserving coupling would need albedo scaling (Kulla and Conty 2017).
+//
+// The BRDF is one-sided reflection in the shading frame: zero when wo or wi is below the
+// shading horizon. Emission is on the front side only.
+//
+// Sampling picks the GGX visible-normal lobe (Heitz 2018) or a cosine lobe with a probability
+// from the Fresnel-weighted estimate of the two lobes' reflectance at wo; sample() returns the
+// full BRDF and the mixture pdf, so that MIS sees exactly pdf().
+#include "renderer/math/sampling.h"
+#include "renderer/shading/microfacet.h"
+#include "renderer/shading/plugin.h"
+#include "renderer/shading/texture_param.h"
+
+namespace relief {
+
+namespace {
+
+// BsdfInstance::data layout; kOcclusion is read by the raster integrator.
+constexpr int kBaseColor = 0;  // [0..2] base colour, linear RGB in [0, 1]
+constexpr int kMetallic = 3;   // metallic in [0, 1]
+constexpr int kAlpha = 4;      // GGX alpha = roughness^2, clamped to >= kMinGgxAlpha
+constexpr int kF0 = 5;         // dielectric normal-incidence reflectance from ior
+constexpr int kEmission = 6;   // [6..8] emitted radiance = emissive * emissive_strength
+constexpr int kOcclusion = 9;  // 1 + occlusion_strength * (occlusion - 1)
+
+/// Probability of sampling the specular lobe for the given instance and wo.z > 0.
+float specular_probability(const float* d, float cos_o) {
+    const Color base(d[kBaseColor], d[kBaseColor + 1], d[kBaseColor + 2]);
+    const float metallic = d[kMetallic];
+    const float f_dielectric = fresnel_schlick(d[kF0], cos_o);
+    const float diffuse_weight = (1.0f - metallic) * (1.0f - f_dielectric) * luminance(base);
+    if (!(diffuse_weight > 0.0f)) return 1.0f;
+    const float specular_weight =
+        (1.0f - metallic) * f_dielectric + metallic * luminance(fresnel_schlick(base, cos_o));
+    // Keep both lobes sampled often enough that neither leaves high-variance gaps.
+    return std::clamp(specular_weight / (specular_weight + diffuse_weight), 0.1f, 0.9f);
+}
+
+}  // namespace
+
+class GltfPbr final : public BsdfPlugin {
+  public:
+    /// Name, summary and parameter schema.
+    static PluginInfo info();
+    /// Reads every parameter of the schema.
+    explicit GltfPbr(const Params& params);
+
+    void setup(const ShadingPoint& sp, BsdfInstance& out) const override;
+    Color eval(const BsdfInstance& b, const vec3& wo, const vec3& wi) const override;
+    float pdf(const BsdfInstance& b, const vec3& wo, const vec3& wi) const override;
+    BsdfSample sample(const BsdfInstance& b, const vec3& wo, float u_lobe,
+                      const vec2& u) const override;
+    Color emitted(const BsdfInstance& b, const vec3& wo) const override;
+
+  private:
+    TextureParam m_base_color;
+    TextureParam m_metallic;
+    TextureParam m_roughness;
+    TextureParam m_occlusion;
+    float m_occlusion_strength;
+    TextureParam m_emissive;
+    float m_emissive_strength;
+    float m_f0;
+};
+
+PluginInfo GltfPbr::info() {
+    PluginInfo info;
+    info.name = "gltf_pbr";
+    info.kind = PluginKind::Bsdf;
+    info.summary =
+        "glTF 2.0 metallic-roughness BRDF (spec Appendix B): Lambert base under a GGX layer, "
+        "blended with a GGX conductor by metallic";
+    auto add = [&info](const char* name, ParamType type, nlohmann::json default_value, double min,
+                       double max, bool srgb, const char* doc) {
+        ParamSpec spec;
+        spec.name = name;
+        spec.type = type;
+        spec.default_value = std::move(default_value);
+        spec.min = min;
+        spec.max = max;
+        spec.srgb = srgb;
+        spec.doc = doc;
+        info.params.push_back(std::move(spec));
+    };
+    add("base_color", ParamType::ColorTexture, nlohmann::json::array({1.0, 1.0, 1.0, 1.0}), 0.0,
+        1.0, true,
+        "Base colour RGBA (glTF baseColorFactor * baseColorTexture, sRGB textures): the "
+        "diffuse colour of dielectrics and F0 of metals. Alpha is the coverage (opacity).");
+    add("metallic", ParamType::FloatTexture, 1.0, 0.0, 1.0, false,
+        "Metalness: 0 = dielectric, 1 = conductor, linear blend between (glTF metallicFactor; "
+        "the glTF metallicRoughnessTexture holds it in channel 2, blue).");
+    add("roughness", ParamType::FloatTexture, 1.0, 0.0, 1.0, false,
+        "Perceptual roughness; GGX alpha = roughness^2, clamped below at 1e-3 (glTF "
+        "roughnessFactor; the metallicRoughnessTexture holds it in channel 1, green).");
+    add("occlusion", ParamType::FloatTexture, 1.0, 0.0, 1.0, false,
+        "Baked ambient occlusion (glTF occlusionTexture, channel 0, red). The path tracer "
+        "ignores it; the raster integrator reads 1 + occlusion_strength * (occlusion - 1) from "
+        "BsdfInstance::data[9] for its ambient term.");
+    add("occlusion_strength", ParamType::Float, 1.0, 0.0, 1.0, false,
+        "How much of the occlusion applies (glTF occlusionTexture.strength).");
+    add("emissive", ParamType::ColorTexture, nlohmann::json::array({0.0, 0.0, 0.0}), 0.0, 1.0, true,
+        "Emitted colour, linear RGB (glTF emissiveFactor * emissiveTexture, sRGB textures); "
+        "emitted from the front side only.");
+    add("emissive_strength", ParamType::Float, 1.0, 0.0, 1e6, false,
+        "Multiplier of the emission (KHR_materials_emissive_strength).");
+    add("ior", ParamType::Float, 1.5, 1.0, 3.0, false,
+        "Index of refraction of the dielectric: F0 = ((1 - ior) / (1 + ior))^2 "
+        "(KHR_materials_ior; 1.5 gives F0 = 0.04).");
+    return info;
+}
+
+GltfPbr::GltfPbr(const Params& params)
+    : m_base_color(params.get_texture("base_color")),
+      m_metallic(params.get_texture("metallic")),
+      m_roughness(params.get_texture("roughness")),
+      m_occlusion(params.get_texture("occlusion")),
+      m_occlusion_strength(params.get_float("occlusion_strength")),
+      m_emissive(params.get_texture("emissive")),
+      m_emissive_strength(params.get_float("emissive_strength")),
+      m_f0(f0_from_ior(params.get_float("ior"))) {}
+
+void GltfPbr::setup(const ShadingPoint& sp, BsdfInstance& out) const {
+    const vec4 base = glm::clamp(eval_texture(m_base_color, sp), vec4(0.0f), vec4(1.0f));
+    const float metallic = std::clamp(eval_float_texture(m_metallic, sp), 0.0f, 1.0f);
+    const float roughness = eval_float_texture(m_roughness, sp);
+    const float occlusion = std::clamp(eval_float_texture(m_occlusion, sp), 0.0f, 1.0f);
+    const Color emission =
+        glm::max(Color(eval_texture(m_emissive, sp)), Color(0.0f)) * m_emissive_strength;
+    float* d = out.data;
+    d[kBaseColor] = base.x;
+    d[kBaseColor + 1] = base.y;
+    d[kBaseColor + 2] = base.z;
+    d[kMetallic] = metallic;
+    d[kAlpha] = ggx_alpha_from_roughness(roughness);
+    d[kF0] = m_f0;
+    d[kEmission] = emission.x;
+    d[kEmission + 1] = emission.y;
+    d[kEmission + 2] = emission.z;
+    d[kOcclusion] = 1.0f + m_occlusion_strength * (occlusion - 1.0f);
+    out.albedo = Color(base);
+    out.opacity = base.w;
+}
+
+Color GltfPbr::eval(const BsdfInstance& b, const vec3& wo, const vec3& wi) const {
+    if (wo.z <= 0.0f || wi.z <= 0.0f) return Color(0.0f);
+    const float* d = b.data;
+    const Color base(d[kBaseColor], d[kBaseColor + 1], d[kBaseColor + 2]);
+    const float metallic = d[kMetallic];
+    const float alpha = d[kAlpha];
+    // Every term is written symmetrically in wo and wi (V.H as the mean of V.H and L.H, which
+    // are equal for the exact half vector; commuting products), so that reciprocity holds to
+    // the last bit rather than to rounding.
+    const vec3 h = glm::normalize(wo + wi);
+    const float cos_vh = std::max(0.5f * (glm::dot(wo, h) + glm::dot(wi, h)), 0.0f);
+    // specular_brdf = D G2 / (4 N.L N.V), the same microfacet layer for both blends.
+    const float specular =
+        ggx_d(h, alpha) * ggx_g2_height_correlated(wo, wi, alpha) / (4.0f * (wo.z * wi.z));
+    // fresnel_mix: the diffuse base takes what the Schlick-weighted layer does not reflect.
+    const float f_dielectric = fresnel_schlick(d[kF0], cos_vh);
+    const Color dielectric = (1.0f - f_dielectric) * kInvPi * base + Color(f_dielectric * specular);
+    // conductor_fresnel: Schlick with F0 = base colour.
+    const Color metal = fresnel_schlick(base, cos_vh) * specular;
+    return (1.0f - metallic) * dielectric + metallic * metal;
+}
+
+float GltfPbr::pdf(const BsdfInstance& b, const vec3& wo, const vec3& wi) const {
+    if (wo.z <= 0.0f || wi.z <= 0.0f) return 0.0f;
+    const float p_specular = specular_probability(b.data, wo.z);
+    const vec3 h = glm::normalize(wo + wi);
+    const float pdf_specular = ggx_reflection_pdf(wo, h, b.data[kAlpha]);
+    return p_specular * pdf_specular + (1.0f - p_specular) * cosine_hemisphere_pdf(wi.z);
+}
+
+BsdfSample GltfPbr::sample(const BsdfInstance& b, const vec3& wo, float u_lobe,
+                           const vec2& u) const {
+    BsdfSample s;
+    if (wo.z <= 0.0f) return s;
+    const float p_specular = specular_probability(b.data, wo.z);
+    vec3 wi;
+    if (u_lobe < p_specular) {
+        const vec3 h = ggx_sample_visible_normal(wo, b.data[kAlpha], u);
+        wi = reflect_about(wo, h);
+    } else {
+        wi = sample_cosine_hemisphere(u);
+    }
+    // Reflections of wo about a visible normal can still point below the horizon.
+    if (wi.z <= 0.0f) return s;
+    wi = glm::normalize(wi);
+    s.pdf = pdf(b, wo, wi);
+    if (!(s.pdf > 0.0f)) {
+        s.pdf = 0.0f;
+        return s;
+    }
+    s.wi = wi;
+    s.f = eval(b, wo, wi);
+    return s;
+}
+
+Color GltfPbr::emitted(const BsdfInstance& b, const vec3& wo) const {
+    if (wo.z <= 0.0f) return Color(0.0f);
+    return Color(b.data[kEmission], b.data[kEmission + 1], b.data[kEmission + 2]);
+}
+
+RELIEF_REGISTER_PLUGIN(GltfPbr);
+
+}  // namespace relief
