@@ -1,0 +1,463 @@
+// tests/stat/bsdf_stat_test.cpp: statistical tests of every BSDF plugin and of the GGX core.
+//
+// For a grid of roughness, metallic and outgoing polar angles (down to grazing, 85 degrees):
+//  - chi-square goodness of fit of sample() against pdf() (tests/stat/chi2.h);
+//  - energy: the Monte Carlo directional albedo agrees with a quadrature of eval() * cos, which
+//    ties sample()'s weights to eval(), and is <= 1 within 3 standard errors wherever the model
+//    must conserve energy (glTF's own layer coupling does not at grazing angles; see
+//    GltfPbr.SpecFresnelMixGainsEnergyAtGrazing);
+//  - reciprocity of eval();
+//  - sample() returns eval() and pdf() of the direction it returns;
+//  - white furnaces: Lambert reflects exactly 1; GGX metals reflect <= 1 and lose only the
+//    known single-scattering energy.
+// A test that cannot fail is a defect, so the chi-square routine is also shown to reject
+// deliberately wrong samplers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "renderer/math/sampling.h"
+#include "renderer/shading/microfacet.h"
+#include "tests/stat/bsdf_fixture.h"
+#include "tests/stat/chi2.h"
+
+namespace relief::stat {
+namespace {
+
+// The grid shared by the gltf_pbr tests.
+constexpr float kRoughnesses[] = {0.05f, 0.2f, 0.5f, 1.0f};
+constexpr float kMetallics[] = {0.0f, 0.5f, 1.0f};
+constexpr float kThetasDegrees[] = {0.0f, 30.0f, 60.0f, 85.0f};
+constexpr float kDiffuseThetasDegrees[] = {0.0f, 60.0f, 85.0f};
+constexpr float kVndfAlphas[] = {0.01f, 0.3f, 1.0f};
+constexpr float kVndfThetasDegrees[] = {0.0f, 60.0f, 85.0f};
+
+// Significance. Every chi-square test of a correct sampler in this file must pass; with
+// kFamilyAlpha = 0.01 the whole family fails by chance with probability 1%, and each single
+// test is held to the Sidak-corrected level 1 - (1 - 0.01)^(1 / kChi2Tests) (about 1.9e-4).
+constexpr int kChi2Tests =
+    int(std::size(kRoughnesses) * std::size(kMetallics) * std::size(kThetasDegrees)) +
+    int(std::size(kDiffuseThetasDegrees)) +
+    int(std::size(kVndfAlphas) * std::size(kVndfThetasDegrees));
+constexpr double kFamilyAlpha = 0.01;
+const double kTestSignificance = sidak_significance(kFamilyAlpha, kChi2Tests);
+
+// Base colour of the sampling tests: coloured, so that metallic blends are not grey.
+const nlohmann::json kTestBaseColor = nlohmann::json::array({0.8, 0.6, 0.3, 1.0});
+
+struct GltfCase {
+    float roughness;
+    float metallic;
+    float theta_degrees;
+};
+
+std::vector<GltfCase> gltf_grid() {
+    std::vector<GltfCase> grid;
+    for (const float r : kRoughnesses)
+        for (const float m : kMetallics)
+            for (const float t : kThetasDegrees) grid.push_back({r, m, t});
+    return grid;
+}
+
+std::string case_name(const testing::TestParamInfo<GltfCase>& info) {
+    char name[96];
+    std::snprintf(name, sizeof(name), "rough%03d_metal%03d_theta%02d",
+                  int(std::lround(info.param.roughness * 100)),
+                  int(std::lround(info.param.metallic * 100)),
+                  int(std::lround(info.param.theta_degrees)));
+    return name;
+}
+
+BsdfUnderTest gltf_bsdf(float roughness, float metallic, const nlohmann::json& base_color) {
+    return setup_bsdf(
+        "gltf_pbr", {{"base_color", base_color}, {"roughness", roughness}, {"metallic", metallic}});
+}
+
+// sample() as a direction sampler for chi2_test.
+std::function<DirectionSample(TestRng&)> sampler_of(const BsdfUnderTest& b, const vec3& wo) {
+    return [&b, wo](TestRng& rng) {
+        const float u_lobe = rng.next_float();
+        const BsdfSample s = b.plugin->sample(b.instance, wo, u_lobe, rng.next_vec2());
+        return DirectionSample{s.wi, s.pdf > 0.0f};
+    };
+}
+std::function<double(const vec3&)> density_of(const BsdfUnderTest& b, const vec3& wo) {
+    return [&b, wo](const vec3& wi) { return double(b.plugin->pdf(b.instance, wo, wi)); };
+}
+
+void expect_chi2_passes(const Chi2Result& r) {
+    EXPECT_EQ(r.below_horizon, 0) << "valid samples below the horizon";
+    EXPECT_EQ(r.in_empty_cell, 0) << "samples where the pdf integrates to 0";
+    EXPECT_GT(r.p_value, kTestSignificance)
+        << "chi2 = " << r.statistic << ", dof = " << r.dof << ", pdf mass " << r.density_mass
+        << ", failed " << r.failed << ", largest terms " << r.worst_cells;
+    std::printf("    chi2 %.1f dof %d p %.4f mass %.6f failed %ld pooled %d\n", r.statistic, r.dof,
+                r.p_value, r.density_mass, r.failed, r.pooled_cells);
+}
+
+Chi2Config chi2_config(uint64_t seed) {
+    Chi2Config c;
+    c.seed = seed;
+    return c;
+}
+
+uint64_t case_seed(const GltfCase& c) {
+    return 1000003ULL * uint64_t(c.roughness * 100) + 1009ULL * uint64_t(c.metallic * 100) +
+           uint64_t(c.theta_degrees) + 17ULL;
+}
+
+// ---------------------------------------------------------------------------------------------
+// gltf_pbr over the grid.
+
+class GltfPbrStat : public testing::TestWithParam<GltfCase> {};
+
+TEST_P(GltfPbrStat, SampleMatchesPdfChiSquare) {
+    const GltfCase c = GetParam();
+    const BsdfUnderTest b = gltf_bsdf(c.roughness, c.metallic, kTestBaseColor);
+    const vec3 wo = direction_at_theta(c.theta_degrees);
+    expect_chi2_passes(chi2_test(sampler_of(b, wo), density_of(b, wo), chi2_config(case_seed(c))));
+}
+
+TEST_P(GltfPbrStat, AlbedoMatchesQuadrature) {
+    // The Monte Carlo albedo from sample()'s weights f cos / pdf must equal an independent
+    // quadrature of eval() cos: this ties sample() to eval() (the chi-square test ties it to
+    // pdf()). White base colour, so every channel is the same.
+    const GltfCase c = GetParam();
+    const BsdfUnderTest b = gltf_bsdf(c.roughness, c.metallic, {1.0, 1.0, 1.0, 1.0});
+    const vec3 wo = direction_at_theta(c.theta_degrees);
+    const AlbedoEstimate e = estimate_albedo(b, wo, 200000, case_seed(c) + 5);
+    const double quadrature = integrate_hemisphere([&](const vec3& wi) {
+        return double(b.plugin->eval(b.instance, wo, wi).x) * double(wi.z);
+    });
+    std::printf("    white albedo %.5f +- %.5f, quadrature %.5f\n", e.mean.x, e.standard_error.x,
+                quadrature);
+    EXPECT_NEAR(e.mean.x, quadrature, 4.0 * e.standard_error.x + 1e-4);
+}
+
+TEST_P(GltfPbrStat, EnergyAtMostOne) {
+    // What must conserve energy, whatever glTF's coupling of the layers does (see
+    // GltfPbr.SpecFresnelMixGainsEnergyAtGrazing): with a black base colour the material is the
+    // Schlick-weighted GGX layer alone (F <= 1, single scattering), for every metallic; with a
+    // white base and metallic 1 it is a white conductor. Both are <= 1 at every wo.
+    const GltfCase c = GetParam();
+    const vec3 wo = direction_at_theta(c.theta_degrees);
+    const BsdfUnderTest layer = gltf_bsdf(c.roughness, c.metallic, {0.0, 0.0, 0.0, 1.0});
+    const AlbedoEstimate e = estimate_albedo(layer, wo, 200000, case_seed(c) + 7);
+    std::printf("    black-base albedo %.5f +- %.5f\n", e.mean.x, e.standard_error.x);
+    for (int k = 0; k < 3; ++k) EXPECT_LE(e.mean[k], 1.0f + 3.0f * e.standard_error[k]);
+    const BsdfUnderTest conductor = gltf_bsdf(c.roughness, 1.0f, {1.0, 1.0, 1.0, 1.0});
+    const AlbedoEstimate m = estimate_albedo(conductor, wo, 200000, case_seed(c) + 9);
+    for (int k = 0; k < 3; ++k) EXPECT_LE(m.mean[k], 1.0f + 3.0f * m.standard_error[k]);
+}
+
+TEST_P(GltfPbrStat, Reciprocity) {
+    const GltfCase c = GetParam();
+    const BsdfUnderTest b = gltf_bsdf(c.roughness, c.metallic, kTestBaseColor);
+    TestRng rng(case_seed(c) + 11);
+    for (int k = 0; k < 20000; ++k) {
+        const vec3 wo = sample_cosine_hemisphere(rng.next_vec2());
+        const vec3 wi = sample_cosine_hemisphere(rng.next_vec2());
+        if (wo.z <= 0.0f || wi.z <= 0.0f) continue;
+        const Color f_oi = b.plugin->eval(b.instance, wo, wi);
+        const Color f_io = b.plugin->eval(b.instance, wi, wo);
+        for (int ch = 0; ch < 3; ++ch) {
+            ASSERT_NEAR(f_oi[ch], f_io[ch], 1e-5f * std::max(std::abs(f_oi[ch]), 1e-30f))
+                << "wo (" << wo.x << ", " << wo.y << ", " << wo.z << ") wi (" << wi.x << ", "
+                << wi.y << ", " << wi.z << ")";
+        }
+    }
+}
+
+TEST_P(GltfPbrStat, SampleReturnsEvalAndPdf) {
+    const GltfCase c = GetParam();
+    const BsdfUnderTest b = gltf_bsdf(c.roughness, c.metallic, kTestBaseColor);
+    const vec3 wo = direction_at_theta(c.theta_degrees);
+    TestRng rng(case_seed(c) + 23);
+    int valid = 0;
+    for (int k = 0; k < 20000; ++k) {
+        const float u_lobe = rng.next_float();
+        const BsdfSample s = b.plugin->sample(b.instance, wo, u_lobe, rng.next_vec2());
+        if (s.pdf == 0.0f) continue;
+        ++valid;
+        ASSERT_TRUE(std::isfinite(s.pdf) && s.pdf > 0.0f);
+        ASSERT_TRUE(is_finite(s.f));
+        ASSERT_FALSE(s.delta);
+        ASSERT_GT(s.wi.z, 0.0f);
+        ASSERT_NEAR(glm::length(s.wi), 1.0f, 1e-5f);
+        const Color f = b.plugin->eval(b.instance, wo, s.wi);
+        const float p = b.plugin->pdf(b.instance, wo, s.wi);
+        ASSERT_NEAR(s.pdf, p, 1e-5f * p);
+        for (int ch = 0; ch < 3; ++ch) ASSERT_NEAR(s.f[ch], f[ch], 1e-5f * f[ch]);
+    }
+    EXPECT_GT(valid, 10000);
+}
+
+INSTANTIATE_TEST_SUITE_P(Grid, GltfPbrStat, testing::ValuesIn(gltf_grid()), case_name);
+
+// ---------------------------------------------------------------------------------------------
+// gltf_pbr specifics.
+
+TEST(GltfPbr, OneSidedReflection) {
+    const BsdfUnderTest b = gltf_bsdf(0.5f, 0.5f, kTestBaseColor);
+    const vec3 up = direction_at_theta(30.0f);
+    const vec3 down(up.x, up.y, -up.z);
+    EXPECT_EQ(b.plugin->eval(b.instance, up, down), Color(0.0f));
+    EXPECT_EQ(b.plugin->eval(b.instance, down, up), Color(0.0f));
+    EXPECT_EQ(b.plugin->pdf(b.instance, up, down), 0.0f);
+    EXPECT_EQ(b.plugin->pdf(b.instance, down, up), 0.0f);
+    EXPECT_EQ(b.plugin->sample(b.instance, down, 0.5f, vec2(0.3f, 0.7f)).pdf, 0.0f);
+}
+
+TEST(GltfPbr, EmissionFrontSideOnlyAndOpacityFromAlpha) {
+    const BsdfUnderTest b = setup_bsdf("gltf_pbr", {{"base_color", {1.0, 1.0, 1.0, 0.25}},
+                                                    {"emissive", {0.5, 0.25, 1.0}},
+                                                    {"emissive_strength", 4.0},
+                                                    {"occlusion", 0.5},
+                                                    {"occlusion_strength", 0.5}});
+    const vec3 up = direction_at_theta(40.0f);
+    const Color e = b.plugin->emitted(b.instance, up);
+    EXPECT_FLOAT_EQ(e.x, 2.0f);
+    EXPECT_FLOAT_EQ(e.y, 1.0f);
+    EXPECT_FLOAT_EQ(e.z, 4.0f);
+    EXPECT_EQ(b.plugin->emitted(b.instance, vec3(up.x, up.y, -up.z)), Color(0.0f));
+    EXPECT_FLOAT_EQ(b.instance.opacity, 0.25f);
+    // Documented slot for the raster integrator: 1 + strength * (occlusion - 1).
+    EXPECT_FLOAT_EQ(b.instance.data[9], 0.75f);
+    const BsdfUnderTest plain = gltf_bsdf(0.5f, 0.0f, kTestBaseColor);
+    EXPECT_EQ(plain.plugin->emitted(plain.instance, up), Color(0.0f));
+}
+
+TEST(GltfPbr, MatchesSpecFormulaAtOnePoint) {
+    // An independent evaluation of glTF 2.0 Appendix B at one configuration, written out in
+    // double precision, with the height-correlated Smith visibility.
+    const double rough = 0.4, metallic = 0.3, base[3] = {0.8, 0.6, 0.3};
+    const BsdfUnderTest b = gltf_bsdf(float(rough), float(metallic), kTestBaseColor);
+    const vec3 wo = glm::normalize(vec3(0.3f, -0.2f, 0.8f));
+    const vec3 wi = glm::normalize(vec3(-0.5f, 0.4f, 0.6f));
+    const dvec3 o(wo), i(wi), h = glm::normalize(o + i);
+    const double a = rough * rough, a2 = a * a;
+    const double nh = h.z, nl = i.z, nv = o.z, vh = glm::dot(o, h);
+    const double d_denom = nh * nh * (a2 - 1.0) + 1.0;
+    const double d = a2 / (std::numbers::pi * d_denom * d_denom);
+    const double v = 0.5 / (nl * std::sqrt(nv * nv * (1.0 - a2) + a2) +
+                            nv * std::sqrt(nl * nl * (1.0 - a2) + a2));
+    const double schlick = std::pow(1.0 - vh, 5.0);
+    const double f_dielectric = 0.04 + 0.96 * schlick;
+    const Color f = b.plugin->eval(b.instance, wo, wi);
+    for (int ch = 0; ch < 3; ++ch) {
+        const double dielectric =
+            (1.0 - f_dielectric) * base[ch] / std::numbers::pi + f_dielectric * v * d;
+        const double metal = (base[ch] + (1.0 - base[ch]) * schlick) * v * d;
+        const double expected = (1.0 - metallic) * dielectric + metallic * metal;
+        EXPECT_NEAR(f[ch], expected, 1e-4 * expected) << "channel " << ch;
+    }
+}
+
+TEST(GltfPbr, WhiteFurnaceMetal) {
+    // base_color 1, metallic 1: F = 1, so the albedo is the GGX single-scattering albedo
+    // E(wo) = E_vndf[G2 / G1(wo)] <= 1. Single scattering loses the light that bounces more
+    // than once between microfacets (Kulla and Conty, "Revisiting Physically Based Shading at
+    // Imageworks", SIGGRAPH 2017 course), the more the rougher. Tested: <= 1 everywhere,
+    // > 0.95 for roughness 0.05 at normal incidence, never increasing with roughness, and the
+    // closed form at roughness 1 (alpha 1) and normal incidence: there D = 1 / pi and
+    // G2 = 2 cos_i / (1 + cos_i), so E = integral_0^1 mu / (1 + mu) d mu = 1 - ln 2 = 0.3069.
+    for (const float theta : kThetasDegrees) {
+        float previous = 2.0f;
+        for (const float roughness : kRoughnesses) {
+            const BsdfUnderTest b = gltf_bsdf(roughness, 1.0f, {1.0, 1.0, 1.0, 1.0});
+            const AlbedoEstimate e = estimate_albedo(b, direction_at_theta(theta), 200000, 77);
+            std::printf("    furnace metal roughness %.2f theta %2.0f: albedo %.4f +- %.4f\n",
+                        roughness, theta, e.mean.x, e.standard_error.x);
+            EXPECT_LE(e.mean.x, 1.0f + 3.0f * e.standard_error.x);
+            EXPECT_LT(e.mean.x, previous + 3.0f * e.standard_error.x);
+            previous = e.mean.x;
+            if (roughness == 0.05f && theta == 0.0f) {
+                EXPECT_GT(e.mean.x, 0.95f);
+            }
+            if (roughness == 1.0f && theta == 0.0f) {
+                EXPECT_NEAR(e.mean.x, 1.0 - std::log(2.0), 3.0 * e.standard_error.x + 1e-4);
+            }
+        }
+    }
+}
+
+TEST(GltfPbr, SpecFresnelMixGainsEnergyAtGrazing) {
+    // A property of the glTF 2.0 Appendix B model that Relief keeps on purpose: fresnel_mix
+    // weights the diffuse base by 1 - F(V.H), not by the light the layer actually reflects
+    // from wo, so a smooth white dielectric reflects more than it receives at grazing angles
+    // (an energy-conserving coupling needs albedo scaling, Kulla and Conty 2017, as discussed
+    // in KhronosGroup/glTF pull request 1717 that wrote the appendix; see also issue 1853).
+    // Changing the coupling is a conscious decision that updates this test and the plugin's
+    // documentation, not a silent fix.
+    const BsdfUnderTest b = gltf_bsdf(0.05f, 0.0f, {1.0, 1.0, 1.0, 1.0});
+    const AlbedoEstimate normal = estimate_albedo(b, direction_at_theta(0.0f), 200000, 31);
+    const AlbedoEstimate grazing = estimate_albedo(b, direction_at_theta(85.0f), 200000, 32);
+    std::printf("    white smooth dielectric: albedo %.4f at 0 deg, %.4f at 85 deg\n",
+                normal.mean.x, grazing.mean.x);
+    EXPECT_LE(normal.mean.x, 1.0f + 3.0f * normal.standard_error.x);
+    EXPECT_GT(grazing.mean.x, 1.2f);
+}
+
+// ---------------------------------------------------------------------------------------------
+// diffuse.
+
+class DiffuseStat : public testing::TestWithParam<float> {};
+
+TEST_P(DiffuseStat, SampleMatchesPdfChiSquare) {
+    const BsdfUnderTest b = setup_bsdf("diffuse", {{"reflectance", {0.7, 0.5, 0.2}}});
+    const vec3 wo = direction_at_theta(GetParam());
+    expect_chi2_passes(
+        chi2_test(sampler_of(b, wo), density_of(b, wo), chi2_config(uint64_t(GetParam()) + 3)));
+}
+
+INSTANTIATE_TEST_SUITE_P(Thetas, DiffuseStat, testing::ValuesIn(kDiffuseThetasDegrees),
+                         [](const testing::TestParamInfo<float>& param_info) {
+                             return "theta" + std::to_string(int(param_info.param));
+                         });
+
+TEST(Diffuse, WhiteFurnaceIsOne) {
+    const BsdfUnderTest b = setup_bsdf("diffuse", {{"reflectance", {1.0, 1.0, 1.0}}});
+    EXPECT_EQ(b.instance.albedo, Color(1.0f));
+    for (const float theta : kDiffuseThetasDegrees) {
+        const vec3 wo = direction_at_theta(theta);
+        // Cosine sampling makes every weight exactly reflectance, so the estimate is 1 up to
+        // float rounding (its standard error is 0); the quadrature checks the same integral
+        // without the sampler.
+        const AlbedoEstimate e = estimate_albedo(b, wo, 100000, 5);
+        EXPECT_NEAR(e.mean.x, 1.0f, 3.0f * e.standard_error.x + 1e-5f);
+        const double quadrature = integrate_hemisphere([&](const vec3& wi) {
+            return double(b.plugin->eval(b.instance, wo, wi).x) * double(wi.z);
+        });
+        EXPECT_NEAR(quadrature, 1.0, 1e-5);
+    }
+}
+
+TEST(Diffuse, ReciprocalOneSidedAndConsistent) {
+    const BsdfUnderTest b = setup_bsdf("diffuse", {{"reflectance", {0.7, 0.5, 0.2}}});
+    EXPECT_FLOAT_EQ(b.instance.albedo.y, 0.5f);
+    TestRng rng(9);
+    for (int k = 0; k < 10000; ++k) {
+        const vec3 wo = sample_cosine_hemisphere(rng.next_vec2());
+        const vec3 wi = sample_cosine_hemisphere(rng.next_vec2());
+        if (wo.z <= 0.0f || wi.z <= 0.0f) continue;
+        ASSERT_EQ(b.plugin->eval(b.instance, wo, wi), b.plugin->eval(b.instance, wi, wo));
+        const BsdfSample s = b.plugin->sample(b.instance, wo, 0.5f, rng.next_vec2());
+        if (s.pdf == 0.0f) continue;
+        ASSERT_NEAR(s.pdf, b.plugin->pdf(b.instance, wo, s.wi), 1e-6f);
+        ASSERT_EQ(s.f, b.plugin->eval(b.instance, wo, s.wi));
+    }
+    const vec3 down(0.0f, 0.6f, -0.8f), up(0.0f, 0.6f, 0.8f);
+    EXPECT_EQ(b.plugin->eval(b.instance, up, down), Color(0.0f));
+    EXPECT_EQ(b.plugin->pdf(b.instance, down, up), 0.0f);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The GGX core (renderer/shading/microfacet.h), independent of any plugin.
+
+struct VndfCase {
+    float alpha;
+    float theta_degrees;
+};
+
+std::vector<VndfCase> vndf_grid() {
+    std::vector<VndfCase> grid;
+    for (const float a : kVndfAlphas)
+        for (const float t : kVndfThetasDegrees) grid.push_back({a, t});
+    return grid;
+}
+
+class GgxVndf : public testing::TestWithParam<VndfCase> {};
+
+TEST_P(GgxVndf, NormalisationAndSampling) {
+    const VndfCase c = GetParam();
+    const vec3 wo = direction_at_theta(c.theta_degrees);
+    // Projected microfacet area is the macro-surface area: integral of D(h) h.z = 1; the
+    // visible normals' pdf integrates to 1 (Heitz 2018, eq. 2).
+    const double projected = integrate_hemisphere(
+        [&](const vec3& h) { return double(ggx_d(h, c.alpha)) * double(h.z); });
+    EXPECT_NEAR(projected, 1.0, 1e-4);
+    const auto density = [&](const vec3& h) {
+        return double(ggx_visible_normal_pdf(wo, h, c.alpha));
+    };
+    EXPECT_NEAR(integrate_hemisphere(density), 1.0, 1e-4);
+    const auto sampler = [&](TestRng& rng) {
+        return DirectionSample{ggx_sample_visible_normal(wo, c.alpha, rng.next_vec2()), true};
+    };
+    expect_chi2_passes(chi2_test(sampler, density, chi2_config(uint64_t(c.alpha * 1000) + 7)));
+}
+
+INSTANTIATE_TEST_SUITE_P(Grid, GgxVndf, testing::ValuesIn(vndf_grid()),
+                         [](const testing::TestParamInfo<VndfCase>& param_info) {
+                             return "alpha" + std::to_string(int(param_info.param.alpha * 1000)) +
+                                    "_theta" + std::to_string(int(param_info.param.theta_degrees));
+                         });
+
+// ---------------------------------------------------------------------------------------------
+// Power: the chi-square routine must reject wrong samplers at the same significance.
+
+TEST(Chi2Power, RejectsPdfOffByTenPercent) {
+    const BsdfUnderTest b = gltf_bsdf(0.5f, 0.5f, kTestBaseColor);
+    const vec3 wo = direction_at_theta(30.0f);
+    const auto wrong_pdf = [&](const vec3& wi) {
+        return 1.1 * double(b.plugin->pdf(b.instance, wo, wi));
+    };
+    const Chi2Result r = chi2_test(sampler_of(b, wo), wrong_pdf, chi2_config(101));
+    std::printf("    pdf * 1.1: chi2 %.1f dof %d p %.3g\n", r.statistic, r.dof, r.p_value);
+    EXPECT_LT(r.p_value, kTestSignificance);
+}
+
+TEST(Chi2Power, RejectsSamplerWithWrongRoughness) {
+    // Samples from roughness 0.55, claims the pdf of roughness 0.5.
+    const BsdfUnderTest sampled = gltf_bsdf(0.55f, 1.0f, kTestBaseColor);
+    const BsdfUnderTest claimed = gltf_bsdf(0.5f, 1.0f, kTestBaseColor);
+    const vec3 wo = direction_at_theta(30.0f);
+    const Chi2Result r =
+        chi2_test(sampler_of(sampled, wo), density_of(claimed, wo), chi2_config(102));
+    std::printf("    roughness 0.55 vs 0.5: chi2 %.1f dof %d p %.3g\n", r.statistic, r.dof,
+                r.p_value);
+    EXPECT_LT(r.p_value, kTestSignificance);
+}
+
+TEST(Chi2Power, RejectsUniformSamplingAgainstCosinePdf) {
+    const BsdfUnderTest b = setup_bsdf("diffuse", {{"reflectance", {0.5, 0.5, 0.5}}});
+    const vec3 wo = direction_at_theta(0.0f);
+    const auto uniform = [](TestRng& rng) {
+        vec3 w = sample_uniform_sphere(rng.next_vec2());
+        w.z = std::abs(w.z);
+        return DirectionSample{w, true};
+    };
+    const Chi2Result r = chi2_test(uniform, density_of(b, wo), chi2_config(103));
+    std::printf("    uniform vs cosine: chi2 %.1f dof %d p %.3g\n", r.statistic, r.dof, r.p_value);
+    EXPECT_LT(r.p_value, kTestSignificance);
+}
+
+TEST(Chi2Power, DetectsSamplesBelowTheHorizon) {
+    const BsdfUnderTest b = setup_bsdf("diffuse", {{"reflectance", {0.5, 0.5, 0.5}}});
+    const vec3 wo = direction_at_theta(0.0f);
+    const auto leaky = [&](TestRng& rng) {
+        const float u_lobe = rng.next_float();
+        BsdfSample s = b.plugin->sample(b.instance, wo, u_lobe, rng.next_vec2());
+        if (u_lobe < 0.001f) s.wi.z = -s.wi.z;
+        return DirectionSample{s.wi, s.pdf > 0.0f};
+    };
+    const Chi2Config config = chi2_config(104);
+    const Chi2Result r = chi2_test(leaky, density_of(b, wo), config);
+    EXPECT_GT(r.below_horizon, 0);
+}
+
+TEST(Chi2, UpperTailMatchesKnownValues) {
+    // Reference quantiles of the chi-square distribution (Abramowitz and Stegun, table 26.8).
+    EXPECT_NEAR(chi2_upper_tail(3.841, 1.0), 0.05, 2e-4);
+    EXPECT_NEAR(chi2_upper_tail(18.307, 10.0), 0.05, 2e-4);
+    EXPECT_NEAR(chi2_upper_tail(23.209, 10.0), 0.01, 1e-4);
+    EXPECT_NEAR(chi2_upper_tail(124.342, 100.0), 0.05, 2e-4);
+    EXPECT_NEAR(chi2_upper_tail(100.0, 100.0), 0.4813, 1e-3);
+    EXPECT_NEAR(sidak_significance(0.01, 1), 0.01, 1e-12);
+}
+
+}  // namespace
+}  // namespace relief::stat
