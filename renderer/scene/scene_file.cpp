@@ -156,11 +156,17 @@ void SceneFileLoader::check_render_camera() {
     const auto& cameras = m_scene.cameras;
     if (cam.is_string()) {
         const std::string name = cam.get<std::string>();
+        // "framing" is the automatic camera that frames the scene, available in every scene.
+        if (name == "framing") {
+            m_scene.settings.camera = name;
+            return;
+        }
         std::vector<std::string> names;
         for (const Camera& c : cameras) names.push_back(c.name);
         if (std::find(names.begin(), names.end(), name) == names.end()) {
-            m_ctx.error(m_render_camera_path,
-                        "no camera named \"" + name + "\"; the cameras are " + join_names(names));
+            m_ctx.error(m_render_camera_path, "no camera named \"" + name + "\"; the cameras are " +
+                                                  join_names(names) +
+                                                  " (and \"framing\", the automatic one)");
             return;
         }
         m_scene.settings.camera = name;

@@ -332,6 +332,15 @@ TEST(SceneFile, OverflowingNumbersAreReportedAtTheirPathWithTheOtherProblems) {
     EXPECT_EQ(e.find("got null"), std::string::npos) << "the overflow is reported once:\n" << e;
 }
 
+TEST(SceneFile, DeeplyNestedJsonIsRefusedWithoutExhaustingTheStack) {
+    const size_t depth = 100000;
+    const std::string text =
+        "{\"render\": " + std::string(depth, '[') + std::string(depth, ']') + "}";
+    const std::string e = load_error(text, "deep.json");
+    EXPECT_CONTAINS(e, "deep.json: render");
+    EXPECT_CONTAINS(e, "nested deeper than 128 levels");
+}
+
 TEST(SceneFile, DuplicateKeysAreErrors) {
     EXPECT_CONTAINS(load_error(R"({"render": {"spp": 4, "spp": 8}})"), "render.spp: duplicate key");
 }
@@ -358,6 +367,8 @@ TEST(SceneFile, RenderCameraMustNameAnExistingCamera) {
         {"position": [0, 0, 2], "look_at": [0, 0, 0]}]})",
                                      "cams.json");
     EXPECT_EQ(s.settings.camera, "1");
+    EXPECT_EQ(parse_scene_file(R"({"render": {"camera": "framing"}})", "f.json").settings.camera,
+              "framing");
     EXPECT_EQ(s.cameras[1].name, "camera1");
 }
 
