@@ -12,6 +12,7 @@ function(relief_add_test_folder folder)
                         relief_warnings GTest::gtest_main OpenImageIO::OpenImageIO embree)
   target_compile_definitions(relief_${folder}_tests PRIVATE
     RELIEF_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
+    RELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     RELIEF_SHARED_DIR="${RELIEF_SHARED_DIR}"
     RELIEF_BINARY="$<TARGET_FILE:relief>")
   add_dependencies(relief_${folder}_tests relief)

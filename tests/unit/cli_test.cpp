@@ -1,0 +1,154 @@
+// tests/unit/cli_test.cpp: the `relief` program end to end: exit codes, messages, outputs.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "renderer/shading/plugin_docs.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunResult {
+    int exit_code = -1;
+    std::string output;  ///< stdout and stderr together
+};
+
+RunResult run(const std::string& args) {
+    const std::string cmd = std::string(RELIEF_BINARY) + " " + args + " 2>&1";
+    RunResult r;
+    FILE* pipe = popen(cmd.c_str(), "r");
+    if (!pipe) return r;
+    std::array<char, 4096> buf;
+    size_t n;
+    while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+    const int status = pclose(pipe);
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+fs::path temp_dir() {
+    const fs::path dir = fs::temp_directory_path() / ("relief-cli-test-" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    return dir;
+}
+
+std::vector<fs::path> bad_files() {
+    std::vector<fs::path> out;
+    const fs::path root = fs::path(RELIEF_FIXTURES_DIR) / "bad";
+    if (!fs::exists(root)) return out;
+    for (const auto& e : fs::recursive_directory_iterator(root)) {
+        const std::string ext = e.path().extension().string();
+        if (e.is_regular_file() && (ext == ".json" || ext == ".gltf" || ext == ".glb"))
+            out.push_back(e.path());
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+TEST(Cli, HelpOnEverySubcommand) {
+    for (const char* sub : {"render", "diff", "plugins", "bench"}) {
+        const RunResult r = run(std::string(sub) + " --help");
+        EXPECT_EQ(r.exit_code, 0) << sub << ": " << r.output;
+        EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
+    }
+}
+
+TEST(Cli, UsageErrorsExitWithTwo) {
+    EXPECT_EQ(run("").exit_code, 2);
+    EXPECT_EQ(run("no-such-command").exit_code, 2);
+    EXPECT_EQ(run("render").exit_code, 2);  // scene and -o are required
+    EXPECT_EQ(run("render x.json -o y.exr --spp 0").exit_code, 2);
+    EXPECT_EQ(run("render x.json -o y.exr --integrator magic").exit_code, 2);
+}
+
+// Every file of the bad-input corpus gets exit code 2 and one message naming the file; the
+// renderer never crashes on it and writes no output.
+TEST(Cli, BadInputCorpusExitsWithTwoAndNamesTheFile) {
+    const auto files = bad_files();
+    if (files.empty()) GTEST_SKIP() << "no bad-input corpus under tests/fixtures/bad";
+    const fs::path out = temp_dir() / "bad.exr";
+    for (const fs::path& f : files) {
+        const RunResult r = run("render '" + f.string() + "' -o '" + out.string() + "' --quiet");
+        EXPECT_EQ(r.exit_code, 2) << f << "\n" << r.output;
+        EXPECT_NE(r.output.find(f.filename().string()), std::string::npos)
+            << f << ": the message must name the file\n" << r.output;
+        EXPECT_EQ(r.output.find("terminate"), std::string::npos) << r.output;
+        EXPECT_FALSE(fs::exists(out)) << f;
+    }
+}
+
+TEST(Cli, MissingSceneFileIsExitTwo) {
+    const RunResult r = run("render /nonexistent/scene.json -o /tmp/never.exr");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.output.find("/nonexistent/scene.json"), std::string::npos) << r.output;
+}
+
+// Renders the demo scene small, checks the layered EXR and the PNG, then checks `relief diff`:
+// identical images give RMSE 0 and exit 0; --fail-above below the real error gives exit 1.
+TEST(Cli, RenderWritesLayeredExrAndDiffThresholds) {
+    const fs::path dir = temp_dir();
+    const std::string scene = std::string(RELIEF_SOURCE_DIR) + "/scenes/demo.json";
+    const fs::path a = dir / "a.exr", b = dir / "b.exr";
+    RunResult r = run("render '" + scene + "' -o '" + a.string() +
+                      "' --width 48 --height 32 --spp 2 --seed 1");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("rays/s"), std::string::npos) << "summary line: " << r.output;
+    EXPECT_TRUE(fs::exists(a));
+    EXPECT_TRUE(fs::exists(dir / "a.png"));
+    r = run("render '" + scene + "' -o '" + b.string() + "' --width 48 --height 32 --spp 2 --seed 2 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_TRUE(r.output.empty()) << "--quiet prints nothing: " << r.output;
+
+    r = run("diff '" + a.string() + "' '" + a.string() + "' --layers beauty,normal,depth --json");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("\"rmse\": 0,"), std::string::npos) << r.output;
+
+    r = run("diff '" + a.string() + "' '" + b.string() + "' --fail-above 1e-9");
+    EXPECT_EQ(r.exit_code, 1) << "different seeds differ: " << r.output;
+    r = run("diff '" + a.string() + "' '" + b.string() + "' --fail-above 1e9 -o '" +
+            (dir / "err.exr").string() + "'");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "err.exr"));
+    EXPECT_TRUE(fs::exists(dir / "err.png"));
+    r = run("diff '" + a.string() + "' '" + b.string() + "' --layers nosuchlayer");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    fs::remove_all(dir);
+}
+
+// A failing render must leave an existing result untouched.
+TEST(Cli, FailedRenderKeepsExistingOutput) {
+    const fs::path dir = temp_dir();
+    const fs::path out = dir / "keep.exr";
+    { std::ofstream(out) << "previous result"; }
+    const RunResult r = run("render /nonexistent.gltf -o '" + out.string() + "'");
+    EXPECT_EQ(r.exit_code, 2);
+    std::ifstream in(out);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    EXPECT_EQ(ss.str(), "previous result");
+    fs::remove_all(dir);
+}
+
+// docs/plugins.md is generated from the schemas; it must match them exactly.
+TEST(Cli, PluginDocsAreInSyncWithSchemas) {
+    const fs::path doc = fs::path(RELIEF_SOURCE_DIR) / "docs/plugins.md";
+    std::ifstream in(doc);
+    ASSERT_TRUE(in) << doc;
+    std::stringstream ss;
+    ss << in.rdbuf();
+    EXPECT_EQ(ss.str(), relief::plugins_markdown())
+        << "regenerate with: build/tools/relief plugins --markdown > docs/plugins.md";
+    const RunResult r = run("plugins");
+    EXPECT_EQ(r.exit_code, 0);
+    EXPECT_NE(r.output.find("gltf_pbr"), std::string::npos);
+    EXPECT_NE(r.output.find("diffuse"), std::string::npos);
+}
+
+}  // namespace
