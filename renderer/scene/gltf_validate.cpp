@@ -531,7 +531,8 @@ class DocumentChecker {
         return std::nullopt;
     }
 
-    /// Resolves a relative file uri inside the asset's folder; "" after reporting.
+    /// Resolves a relative file uri inside the asset's folder; "" after reporting. The check is
+    /// lexical (no absolute path, no ".." above the folder); symbolic links are followed.
     std::string resolve_uri(const std::string& uri, const std::string& path) {
         const std::string shown = describe(json(uri));
         std::string decoded;

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "renderer/shading/plugin.h"
 #include "renderer/util/error.h"
 
 namespace relief {
@@ -203,6 +204,25 @@ TEST(GltfLoader, SceneSelection) {
     ASSERT_EQ(roots.meshes.size(), 3u);
 }
 
+TEST(GltfLoader, TangentsWithoutNormalsAreIgnored) {
+    const Scene scene = load(fixture("tangent_without_normal.gltf"));
+    ASSERT_EQ(scene.meshes.size(), 1u);
+    EXPECT_TRUE(scene.meshes[0].normals.empty());
+    EXPECT_TRUE(scene.meshes[0].tangents.empty());
+}
+
+TEST(GltfLoader, ZeroLengthNormalsFallBackToFlatShading) {
+    testing::internal::CaptureStderr();
+    const Scene scene = load(fixture("zero_normal.gltf"));
+    const std::string err = testing::internal::GetCapturedStderr();
+    ASSERT_EQ(scene.meshes.size(), 1u);
+    EXPECT_TRUE(scene.meshes[0].normals.empty());
+    EXPECT_TRUE(scene.meshes[0].tangents.empty());
+    EXPECT_NE(err.find("attributes.NORMAL: zero-length normals; using flat shading"),
+              std::string::npos)
+        << err;
+}
+
 TEST(GltfLoader, CamerasAndPunctualLights) {
     testing::internal::CaptureStderr();
     const Scene scene = load(fixture("camera_lights.gltf"));
@@ -300,6 +320,35 @@ TEST(GltfLoader, MaterialsTexturesAndWrapModes) {
     }
     EXPECT_EQ(written, 2);
     EXPECT_TRUE(has_texture(store, ".png", Wrap::Repeat, Wrap::Repeat, true));
+}
+
+TEST(GltfLoader, MaterialParametersReachTheBsdf) {
+    const Scene scene = load(fixture("materials.gltf"));
+    ShadingPoint sp;
+    sp.textures = scene.textures.get();
+    sp.uv_count = 2;
+    sp.uv[0] = sp.uv[1] = vec2(0.125f, 0.125f);  // centre of checker.png's white texel (0, 0)
+    BsdfInstance textured;
+    scene.materials[0].bsdf->setup(sp, textured);
+    // baseColorFactor times a lookup of checker.png through sampler 0 (mirror, clamp; sRGB).
+    TextureId base = kNoTexture;
+    for (size_t i = 0; i < scene.textures->size(); ++i) {
+        const TextureDesc& d = scene.textures->desc(TextureId(i));
+        if (fs::path(d.path).filename() == "checker.png" && d.wrap_s == Wrap::Mirror) base = int(i);
+    }
+    ASSERT_NE(base, kNoTexture);
+    const vec4 texel = scene.textures->sample(base, sp.uv[0], vec2(0.0f), vec2(0.0f));
+    EXPECT_GT(texel.x, 0.5f);
+    expect_near(textured.albedo, Color(1.0f, 0.5f, 0.25f) * Color(texel), 1e-5f);
+    EXPECT_NEAR(textured.opacity, 1.0f, 1e-5f);
+    // The data: URI image (10, 250, 10), sRGB-decoded, times emissiveStrength 4.
+    const Color emission(srgb_to_linear(10.0f / 255.0f), srgb_to_linear(250.0f / 255.0f),
+                         srgb_to_linear(10.0f / 255.0f));
+    expect_near(scene.materials[0].bsdf->emitted(textured, vec3(0, 0, 1)), 4.0f * emission, 1e-2f);
+    BsdfInstance plain;
+    scene.materials[1].bsdf->setup(sp, plain);
+    expect_near(plain.albedo, Color(1.0f), 1e-6f);
+    expect_near(scene.materials[1].bsdf->emitted(plain, vec3(0, 0, 1)), Color(0.0f), 0.0f);
 }
 
 TEST(GltfLoader, BinaryGlbWithEmbeddedImage) {
@@ -457,6 +506,24 @@ TEST(GltfLoader, FifoUriIsRefusedWithoutBlocking) {
     fs::remove_all(dir);
     EXPECT_NE(message.find("buffers[0].uri"), std::string::npos) << message;
     EXPECT_NE(message.find("is not a regular file"), std::string::npos) << message;
+}
+
+TEST(GltfLoader, UrisArePercentDecodedAndPlusIsLiteral) {
+    // tinygltf decodes '+' as a space; Relief resolves the uri itself and maps tinygltf's
+    // request back to the right file.
+    const fs::path dir =
+        fs::temp_directory_path() / ("relief-gltf-uri-" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    fs::copy_file(fixture("interleaved.bin"), dir / "a+b c.bin");
+    {
+        std::ifstream in(fixture("interleaved.gltf"));
+        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        text.replace(text.find("interleaved.bin"), 15, "a+b%20c.bin");
+        std::ofstream(dir / "uri.gltf") << text;
+    }
+    const std::string message = load_error((dir / "uri.gltf").string());
+    fs::remove_all(dir);
+    EXPECT_EQ(message, "");
 }
 
 /// The Khronos TextureCoordinateTest sample (shared data), as .gltf and as .glb.
