@@ -312,7 +312,6 @@ class GltfLoader {
         std::error_code ec;
         const fs::path absolute = fs::absolute(path, ec);
         m_base_dir = (ec ? fs::path(path) : absolute).parent_path().lexically_normal().string();
-        if (!m_scene.textures) m_scene.textures = std::make_shared<TextureStore>();
     }
 
     GltfImport run() {
@@ -323,6 +322,7 @@ class GltfLoader {
                 names += (names.empty() ? "" : ", ") + e;
             warn(m_file, "", "ignoring unsupported extensions: " + names);
         }
+        if (!m_scene.textures) m_scene.textures = std::make_shared<TextureStore>();
         build_materials();
         traverse();
         m_problems.throw_if_any("cannot load " + m_file);
@@ -660,8 +660,9 @@ class GltfLoader {
         m_cameras.push_back(std::move(cam));
     }
 
-    void add_light(size_t index, const tinygltf::Node& node, const glm::dmat4& world) {
+    void add_light(size_t index, size_t node_index, const glm::dmat4& world) {
         const tinygltf::Light& l = m_model.lights[index];
+        const tinygltf::Node& node = m_model.nodes[node_index];
         Light light;
         light.type = l.type == "directional" ? LightType::Directional
                      : l.type == "spot"      ? LightType::Spot
@@ -677,7 +678,7 @@ class GltfLoader {
         light.inner_cone = float(l.spot.innerConeAngle);
         light.outer_cone = float(l.spot.outerConeAngle);
         if (!all_finite(light.direction)) {
-            warn(m_file, join_path("nodes", size_t(&node - m_model.nodes.data())),
+            warn(m_file, join_path("nodes", node_index),
                  "the light's node transform is singular; light skipped");
             return;
         }
@@ -710,7 +711,7 @@ class GltfLoader {
             if (node.camera >= 0) add_camera(size_t(node.camera), node, world);
             const json* light = find_member(m_doc.at("nodes").at(index),
                                             {"extensions", "KHR_lights_punctual", "light"});
-            if (light) add_light(light->get<size_t>(), node, world);
+            if (light) add_light(light->get<size_t>(), index, world);
             for (auto it = node.children.rbegin(); it != node.children.rend(); ++it)
                 stack.emplace_back(size_t(*it), world);
         }

@@ -196,8 +196,9 @@ class Checker {
         }
         const uint64_t x = v.get<uint64_t>();
         if (x >= count || x > kMaxInt) {
-            error(path, "index " + std::to_string(x) + " is out of range: the file has " +
-                            (count ? std::to_string(count) + " " + target : std::string("no ") + target));
+            error(path,
+                  "index " + std::to_string(x) + " is out of range: the file has " +
+                      (count ? std::to_string(count) + " " + target : std::string("no ") + target));
             return std::nullopt;
         }
         return x;
@@ -823,10 +824,11 @@ class DocumentChecker {
         });
     }
 
-    void check_texture_info(const json& obj, const char* key, const std::string& path,
-                            std::vector<UvUse>& uses) {
+    /// Checks a textureInfo member and records its uv set; returns it (nullptr if absent/bad).
+    const json* check_texture_info(const json& obj, const char* key, const std::string& path,
+                                   std::vector<UvUse>& uses) {
         const json* info = m_check.object(obj, key, path);
-        if (!info) return;
+        if (!info) return nullptr;
         const std::string p = join_path(path, key);
         const auto index = m_check.index(*info, "index", p, count("textures"), "textures", true);
         const auto set = m_check.uint(*info, "texCoord", p, false, 0, kMaxInt);
@@ -838,9 +840,10 @@ class DocumentChecker {
             m_check.error(join_path(p, "texCoord"),
                           "TEXCOORD_" + std::to_string(*set) + " is beyond the " +
                               std::to_string(kMaxUvSets) + " UV sets Relief keeps");
-            return;
+            return info;
         }
         uses.push_back(UvUse{p, set.value_or(0)});
+        return info;
     }
 
     void check_materials() {
@@ -856,11 +859,9 @@ class DocumentChecker {
                 check_texture_info(*pbr, "baseColorTexture", pp, uses);
                 check_texture_info(*pbr, "metallicRoughnessTexture", pp, uses);
             }
-            check_texture_info(m, "normalTexture", path, uses);
-            if (const json* normal = m_check.object(m, "normalTexture", path))
+            if (const json* normal = check_texture_info(m, "normalTexture", path, uses))
                 m_check.number(*normal, "scale", join_path(path, "normalTexture"), false);
-            check_texture_info(m, "occlusionTexture", path, uses);
-            if (const json* occlusion = m_check.object(m, "occlusionTexture", path))
+            if (const json* occlusion = check_texture_info(m, "occlusionTexture", path, uses))
                 m_check.number(*occlusion, "strength", join_path(path, "occlusionTexture"), false,
                                closed(0, 1));
             check_texture_info(m, "emissiveTexture", path, uses);

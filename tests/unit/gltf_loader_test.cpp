@@ -485,6 +485,13 @@ TEST(GltfLoader, FailedImportLeavesTheSceneUnchanged) {
     EXPECT_EQ(scene.materials.size(), 1u);
 }
 
+TEST(GltfLoader, InvalidFileDoesNotTouchTheScene) {
+    Scene scene;
+    EXPECT_THROW(append_gltf(bad_fixture("many_problems.gltf"), mat4(1.0f), scene), InputError);
+    EXPECT_EQ(scene.textures, nullptr);
+    EXPECT_TRUE(scene.source.empty());
+}
+
 TEST(GltfLoader, MissingFileIsAnInputError) {
     const std::string message = load_error(fixture("does_not_exist.gltf"));
     EXPECT_NE(message.find("does_not_exist.gltf: file not found"), std::string::npos) << message;
