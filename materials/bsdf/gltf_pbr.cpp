@@ -162,7 +162,9 @@ void GltfPbr::setup(const ShadingPoint& sp, BsdfInstance& out) const {
 }
 
 Color GltfPbr::eval(const BsdfInstance& b, const vec3& wo, const vec3& wi) const {
-    if (wo.z <= 0.0f || wi.z <= 0.0f) return Color(0.0f);
+    // The product test also catches cosines so small that N.L N.V underflows to 0.
+    const float cos_product = wo.z * wi.z;
+    if (wo.z <= 0.0f || wi.z <= 0.0f || !(cos_product > 0.0f)) return Color(0.0f);
     const float* d = b.data;
     const Color base(d[kBaseColor], d[kBaseColor + 1], d[kBaseColor + 2]);
     const float metallic = d[kMetallic];
@@ -170,11 +172,13 @@ Color GltfPbr::eval(const BsdfInstance& b, const vec3& wo, const vec3& wi) const
     // Every term is written symmetrically in wo and wi (V.H as the mean of V.H and L.H, which
     // are equal for the exact half vector; commuting products), so that reciprocity holds to
     // the last bit rather than to rounding.
-    const vec3 h = glm::normalize(wo + wi);
+    // An undefined half vector means wo = -wi at the horizon, where f cos vanishes anyway.
+    vec3 h;
+    if (!reflection_half_vector(wo, wi, h)) return Color(0.0f);
     const float cos_vh = std::max(0.5f * (glm::dot(wo, h) + glm::dot(wi, h)), 0.0f);
     // specular_brdf = D G2 / (4 N.L N.V), the same microfacet layer for both blends.
     const float specular =
-        ggx_d(h, alpha) * ggx_g2_height_correlated(wo, wi, alpha) / (4.0f * (wo.z * wi.z));
+        ggx_d(h, alpha) * ggx_g2_height_correlated(wo, wi, alpha) / (4.0f * cos_product);
     // fresnel_mix: the diffuse base takes what the Schlick-weighted layer does not reflect.
     const float f_dielectric = fresnel_schlick(d[kF0], cos_vh);
     const Color dielectric = (1.0f - f_dielectric) * kInvPi * base + Color(f_dielectric * specular);
@@ -186,8 +190,9 @@ Color GltfPbr::eval(const BsdfInstance& b, const vec3& wo, const vec3& wi) const
 float GltfPbr::pdf(const BsdfInstance& b, const vec3& wo, const vec3& wi) const {
     if (wo.z <= 0.0f || wi.z <= 0.0f) return 0.0f;
     const float p_specular = specular_probability(b.data, wo.z);
-    const vec3 h = glm::normalize(wo + wi);
-    const float pdf_specular = ggx_reflection_pdf(wo, h, b.data[kAlpha]);
+    vec3 h;
+    const float pdf_specular =
+        reflection_half_vector(wo, wi, h) ? ggx_reflection_pdf(wo, h, b.data[kAlpha]) : 0.0f;
     return p_specular * pdf_specular + (1.0f - p_specular) * cosine_hemisphere_pdf(wi.z);
 }
 

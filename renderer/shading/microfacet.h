@@ -97,6 +97,16 @@ inline float ggx_visible_normal_pdf(const vec3& wo, const vec3& h, float alpha) 
     return ggx_g1(wo, alpha) * std::max(glm::dot(wo, h), 0.0f) * ggx_d(h, alpha) / wo.z;
 }
 
+/// Half vector of a reflection pair, normalize(wo + wi). Returns false when it is undefined:
+/// wo and wi (nearly) opposite, which for a pair above the horizon means both at the horizon.
+inline bool reflection_half_vector(const vec3& wo, const vec3& wi, vec3& h) {
+    const vec3 sum = wo + wi;
+    const float len2 = glm::dot(sum, sum);
+    if (!(len2 > 1e-12f)) return false;
+    h = sum / std::sqrt(len2);
+    return true;
+}
+
 /// Mirror reflection of wo about the unit normal h.
 inline vec3 reflect_about(const vec3& wo, const vec3& h) { return 2.0f * glm::dot(wo, h) * h - wo; }
 

@@ -12,11 +12,14 @@
 //    known single-scattering energy.
 // A test that cannot fail is a defect, so the chi-square routine is also shown to reject
 // deliberately wrong samplers.
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -229,6 +232,65 @@ TEST(GltfPbr, EmissionFrontSideOnlyAndOpacityFromAlpha) {
     EXPECT_FLOAT_EQ(b.instance.data[9], 0.75f);
     const BsdfUnderTest plain = gltf_bsdf(0.5f, 0.0f, kTestBaseColor);
     EXPECT_EQ(plain.plugin->emitted(plain.instance, up), Color(0.0f));
+}
+
+// A constant RGBA float image in a fresh temporary folder (removed by the caller's store).
+std::string write_constant_image(const std::string& name, const float rgba[4]) {
+    const std::string path = test_texture_store().temp_dir() + "/" + name;
+    OIIO::ImageSpec spec(4, 4, 4, OIIO::TypeDesc::FLOAT);
+    OIIO::ImageBuf buf(spec);
+    OIIO::ImageBufAlgo::fill(buf, OIIO::cspan<float>(rgba, 4));
+    if (!buf.write(path)) throw std::runtime_error("cannot write " + path);
+    return path;
+}
+
+TEST(GltfPbr, ReadsTexturesChannelsAndFactors) {
+    // glTF packs metallic in B (channel 2) and roughness in G (channel 1) of one image; the
+    // factor multiplies the texel; base colour textures are sRGB-decoded and their alpha is
+    // the opacity.
+    const float mr_texel[4] = {0.9f, 0.6f, 0.5f, 1.0f};
+    const float base_texel[4] = {0.5f, 0.5f, 0.5f, 0.4f};
+    const std::string mr = write_constant_image("metal_rough.exr", mr_texel);
+    const std::string base = write_constant_image("base.exr", base_texel);
+    const BsdfUnderTest b = setup_bsdf(
+        "gltf_pbr", {{"base_color", {{"texture", base}, {"factor", {1.0, 0.5, 1.0, 1.0}}}},
+                     {"metallic", {{"texture", mr}, {"channel", 2}, {"factor", 0.5}}},
+                     {"roughness", {{"texture", mr}, {"channel", 1}, {"factor", 0.5}}},
+                     {"occlusion", {{"texture", mr}, {"channel", 0}}},
+                     {"occlusion_strength", 1.0}});
+    const float decoded = srgb_to_linear(0.5f);
+    EXPECT_NEAR(b.instance.albedo.x, decoded, 2e-3f);
+    EXPECT_NEAR(b.instance.albedo.y, 0.5f * decoded, 2e-3f);
+    EXPECT_NEAR(b.instance.opacity, 0.4f, 1e-3f);
+    EXPECT_NEAR(b.instance.data[3], 0.25f, 1e-3f);             // metallic = 0.5 * B
+    EXPECT_NEAR(b.instance.data[4], sqr(0.5f * 0.6f), 1e-3f);  // alpha = (0.5 * G)^2
+    EXPECT_NEAR(b.instance.data[9], 0.9f, 1e-3f);              // occlusion = R
+}
+
+TEST(GltfPbr, FiniteAtExtremes) {
+    // Roughness 0 (alpha clamped to kMinGgxAlpha), directions at the horizon and at the
+    // normal, mirror pairs: every value stays finite and non-negative.
+    const float cosines[] = {1e-30f, 1e-7f, 1e-3f, 0.5f, 1.0f};
+    for (const float roughness : {0.0f, 0.05f, 1.0f})
+        for (const float metallic : {0.0f, 1.0f}) {
+            const BsdfUnderTest b = gltf_bsdf(roughness, metallic, kTestBaseColor);
+            for (const float co : cosines)
+                for (const float ci : cosines)
+                    for (const float sign : {1.0f, -1.0f}) {
+                        const vec3 wo(safe_sqrt(1.0f - co * co), 0.0f, co);
+                        const vec3 wi(sign * safe_sqrt(1.0f - ci * ci), 0.0f, ci);
+                        const Color f = b.plugin->eval(b.instance, wo, wi);
+                        const float p = b.plugin->pdf(b.instance, wo, wi);
+                        ASSERT_TRUE(is_finite(f) && f.x >= 0.0f && f.y >= 0.0f && f.z >= 0.0f)
+                            << roughness << " " << metallic << " " << co << " " << ci;
+                        ASSERT_TRUE(std::isfinite(p) && p >= 0.0f);
+                        for (const float u_lobe : {0.05f, 0.95f}) {
+                            const BsdfSample s = b.plugin->sample(b.instance, wo, u_lobe,
+                                                                  vec2(ci, 0.5f * co + 0.25f));
+                            ASSERT_TRUE(is_finite(s.f) && std::isfinite(s.pdf) && s.pdf >= 0.0f);
+                        }
+                    }
+        }
 }
 
 TEST(GltfPbr, MatchesSpecFormulaAtOnePoint) {
