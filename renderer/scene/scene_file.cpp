@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -50,6 +51,23 @@ std::string lower_extension(const fs::path& p) {
     std::string ext = p.extension().string();
     for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
     return ext;
+}
+
+/// A number meaning every component, or an array of `n` numbers, each within `range`, into
+/// out[0..n); `form` names the array in messages ("[x, y, z]"). Wrong components keep their
+/// value.
+void read_uniform_or_components(JsonContext& ctx, const json& v, const std::string& path,
+                                const Range& range, const char* form, int n, float* out) {
+    double x = 0.0;
+    if (v.is_number()) {
+        if (read_number(ctx, v, path, range, x)) std::fill(out, out + n, float(x));
+    } else if (v.is_array() && v.size() == size_t(n)) {
+        for (int k = 0; k < n; ++k)
+            if (read_number(ctx, v[size_t(k)], join_path(path, size_t(k)), range, x))
+                out[k] = float(x);
+    } else {
+        ctx.error(path, std::string("expected a number or ") + form + ", got " + describe_json(v));
+    }
 }
 
 class SceneFileLoader {
@@ -354,14 +372,8 @@ std::optional<mat4> SceneFileLoader::read_placement(ObjectReader& r) {
         vec3 scale(1.0f);
         if (const json* sv = tr.find("scale")) {
             const std::string spath = tr.path_of("scale");
-            double s = 1.0;
-            if (sv->is_number()) {
-                if (read_number(m_ctx, *sv, spath, Range::any(), s)) scale = vec3(float(s));
-            } else if (sv->is_array()) {
-                read_vec3(m_ctx, *sv, spath, Range::any(), scale);
-            } else {
-                m_ctx.error(spath, "expected a number or [x, y, z], got " + describe_json(*sv));
-            }
+            read_uniform_or_components(m_ctx, *sv, spath, Range::any(), "[x, y, z]", 3,
+                                       glm::value_ptr(scale));
             if (scale.x == 0.0f || scale.y == 0.0f || scale.z == 0.0f)
                 m_ctx.error(spath, "must not be zero (the object would be flattened)");
         }
@@ -431,19 +443,9 @@ void SceneFileLoader::read_shape(ObjectReader& r, const std::optional<mat4>& tra
     }
     mesh.name = r.get_string("name", r.path() + " (" + shape + ")");
     vec2 uv_scale(1.0f);
-    if (const json* uv = r.find("uv_scale")) {
-        const std::string path = r.path_of("uv_scale");
-        double s = 1.0;
-        if (uv->is_number()) {
-            if (read_number(m_ctx, *uv, path, Range::above(0.0), s)) uv_scale = vec2(float(s));
-        } else if (uv->is_array() && uv->size() == 2) {
-            for (size_t k = 0; k < 2; ++k)
-                if (read_number(m_ctx, (*uv)[k], join_path(path, k), Range::above(0.0), s))
-                    uv_scale[int(k)] = float(s);
-        } else {
-            m_ctx.error(path, "expected a number or [u, v], got " + describe_json(*uv));
-        }
-    }
+    if (const json* uv = r.find("uv_scale"))
+        read_uniform_or_components(m_ctx, *uv, r.path_of("uv_scale"), Range::above(0.0), "[u, v]",
+                                   2, glm::value_ptr(uv_scale));
     for (vec2& uv : mesh.uvs[0]) uv *= uv_scale;
     mesh.material = material_ref(r.require("material"), r.path_of("material"));
     if (transform) transform_mesh(mesh, *transform);
