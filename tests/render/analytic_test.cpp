@@ -124,7 +124,7 @@ TEST(Analytic, RectLightMatchesLambertPolygonFormula) {
     rect.type = LightType::Rect;
     rect.position = vec3(0.2f, 1.0f, 0.0f);
     rect.edge_u = vec3(0.8f, 0.0f, 0.0f);
-    rect.edge_v = vec3(0.0f, 0.0f, -0.5f);  // cross(u, v) = -Y: emits downwards
+    rect.edge_v = vec3(0.0f, 0.0f, 0.5f);  // cross(+X, +Z) = -Y: emits downwards
     rect.intensity = 4.0f;
     scene.lights.push_back(rect);
     // The camera sits above the light's plane; hide the light from it by looking from below it.
