@@ -58,21 +58,26 @@ struct GltfCase {
     float theta_degrees;
 };
 
-std::vector<GltfCase> gltf_grid() {
-    std::vector<GltfCase> grid;
-    for (const float r : kRoughnesses)
-        for (const float m : kMetallics)
-            for (const float t : kThetasDegrees) grid.push_back({r, m, t});
-    return grid;
+// Every (metallic, theta) case of one roughness, each under a SCOPED_TRACE naming it. One test
+// per roughness rather than per case: ctest runs each test in its own process, and start-up
+// (the OpenImageIO stack) costs ~0.4 s, more than most cases.
+template <typename Body>
+void for_each_case(float roughness, bool every_theta, const Body& body) {
+    for (const float metallic : kMetallics)
+        for (const float theta : kThetasDegrees) {
+            if (!every_theta && theta != kThetasDegrees[0]) continue;
+            const GltfCase c{roughness, metallic, theta};
+            char name[96];
+            std::snprintf(name, sizeof(name), "roughness %.2f metallic %.2f theta_o %.0f deg",
+                          roughness, metallic, theta);
+            SCOPED_TRACE(name);
+            std::printf("    [%s]\n", name);
+            body(c);
+        }
 }
 
-std::string case_name(const testing::TestParamInfo<GltfCase>& info) {
-    char name[96];
-    std::snprintf(name, sizeof(name), "rough%03d_metal%03d_theta%02d",
-                  int(std::lround(info.param.roughness * 100)),
-                  int(std::lround(info.param.metallic * 100)),
-                  int(std::lround(info.param.theta_degrees)));
-    return name;
+std::string roughness_name(const testing::TestParamInfo<float>& param_info) {
+    return "rough" + std::to_string(int(std::lround(param_info.param * 100)));
 }
 
 BsdfUnderTest gltf_bsdf(float roughness, float metallic, const nlohmann::json& base_color) {
@@ -114,31 +119,34 @@ uint64_t case_seed(const GltfCase& c) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// gltf_pbr over the grid.
+// gltf_pbr over the grid; the test parameter is the roughness.
 
-class GltfPbrStat : public testing::TestWithParam<GltfCase> {};
+class GltfPbrStat : public testing::TestWithParam<float> {};
 
 TEST_P(GltfPbrStat, SampleMatchesPdfChiSquare) {
-    const GltfCase c = GetParam();
-    const BsdfUnderTest b = gltf_bsdf(c.roughness, c.metallic, kTestBaseColor);
-    const vec3 wo = direction_at_theta(c.theta_degrees);
-    expect_chi2_passes(chi2_test(sampler_of(b, wo), density_of(b, wo), chi2_config(case_seed(c))));
+    for_each_case(GetParam(), true, [](const GltfCase& c) {
+        const BsdfUnderTest b = gltf_bsdf(c.roughness, c.metallic, kTestBaseColor);
+        const vec3 wo = direction_at_theta(c.theta_degrees);
+        expect_chi2_passes(
+            chi2_test(sampler_of(b, wo), density_of(b, wo), chi2_config(case_seed(c))));
+    });
 }
 
 TEST_P(GltfPbrStat, AlbedoMatchesQuadrature) {
     // The Monte Carlo albedo from sample()'s weights f cos / pdf must equal an independent
     // quadrature of eval() cos: this ties sample() to eval() (the chi-square test ties it to
     // pdf()). White base colour, so every channel is the same.
-    const GltfCase c = GetParam();
-    const BsdfUnderTest b = gltf_bsdf(c.roughness, c.metallic, {1.0, 1.0, 1.0, 1.0});
-    const vec3 wo = direction_at_theta(c.theta_degrees);
-    const AlbedoEstimate e = estimate_albedo(b, wo, 200000, case_seed(c) + 5);
-    const double quadrature = integrate_hemisphere([&](const vec3& wi) {
-        return double(b.plugin->eval(b.instance, wo, wi).x) * double(wi.z);
+    for_each_case(GetParam(), true, [](const GltfCase& c) {
+        const BsdfUnderTest b = gltf_bsdf(c.roughness, c.metallic, {1.0, 1.0, 1.0, 1.0});
+        const vec3 wo = direction_at_theta(c.theta_degrees);
+        const AlbedoEstimate e = estimate_albedo(b, wo, 200000, case_seed(c) + 5);
+        const double quadrature = integrate_hemisphere([&](const vec3& wi) {
+            return double(b.plugin->eval(b.instance, wo, wi).x) * double(wi.z);
+        });
+        std::printf("    white albedo %.5f +- %.5f, quadrature %.5f\n", e.mean.x,
+                    e.standard_error.x, quadrature);
+        EXPECT_NEAR(e.mean.x, quadrature, 4.0 * e.standard_error.x + 1e-4);
     });
-    std::printf("    white albedo %.5f +- %.5f, quadrature %.5f\n", e.mean.x, e.standard_error.x,
-                quadrature);
-    EXPECT_NEAR(e.mean.x, quadrature, 4.0 * e.standard_error.x + 1e-4);
 }
 
 TEST_P(GltfPbrStat, EnergyAtMostOne) {
@@ -146,60 +154,66 @@ TEST_P(GltfPbrStat, EnergyAtMostOne) {
     // GltfPbr.SpecFresnelMixGainsEnergyAtGrazing): with a black base colour the material is the
     // Schlick-weighted GGX layer alone (F <= 1, single scattering), for every metallic; with a
     // white base and metallic 1 it is a white conductor. Both are <= 1 at every wo.
-    const GltfCase c = GetParam();
-    const vec3 wo = direction_at_theta(c.theta_degrees);
-    const BsdfUnderTest layer = gltf_bsdf(c.roughness, c.metallic, {0.0, 0.0, 0.0, 1.0});
-    const AlbedoEstimate e = estimate_albedo(layer, wo, 200000, case_seed(c) + 7);
-    std::printf("    black-base albedo %.5f +- %.5f\n", e.mean.x, e.standard_error.x);
-    for (int k = 0; k < 3; ++k) EXPECT_LE(e.mean[k], 1.0f + 3.0f * e.standard_error[k]);
-    const BsdfUnderTest conductor = gltf_bsdf(c.roughness, 1.0f, {1.0, 1.0, 1.0, 1.0});
-    const AlbedoEstimate m = estimate_albedo(conductor, wo, 200000, case_seed(c) + 9);
-    for (int k = 0; k < 3; ++k) EXPECT_LE(m.mean[k], 1.0f + 3.0f * m.standard_error[k]);
+    for_each_case(GetParam(), true, [](const GltfCase& c) {
+        const vec3 wo = direction_at_theta(c.theta_degrees);
+        const BsdfUnderTest layer = gltf_bsdf(c.roughness, c.metallic, {0.0, 0.0, 0.0, 1.0});
+        const AlbedoEstimate e = estimate_albedo(layer, wo, 200000, case_seed(c) + 7);
+        std::printf("    black-base albedo %.5f +- %.5f\n", e.mean.x, e.standard_error.x);
+        for (int k = 0; k < 3; ++k) EXPECT_LE(e.mean[k], 1.0f + 3.0f * e.standard_error[k]);
+        if (c.metallic != 1.0f) return;
+        const BsdfUnderTest conductor = gltf_bsdf(c.roughness, 1.0f, {1.0, 1.0, 1.0, 1.0});
+        const AlbedoEstimate m = estimate_albedo(conductor, wo, 200000, case_seed(c) + 9);
+        std::printf("    white conductor albedo %.5f +- %.5f\n", m.mean.x, m.standard_error.x);
+        for (int k = 0; k < 3; ++k) EXPECT_LE(m.mean[k], 1.0f + 3.0f * m.standard_error[k]);
+    });
 }
 
 TEST_P(GltfPbrStat, Reciprocity) {
-    const GltfCase c = GetParam();
-    const BsdfUnderTest b = gltf_bsdf(c.roughness, c.metallic, kTestBaseColor);
-    TestRng rng(case_seed(c) + 11);
-    for (int k = 0; k < 20000; ++k) {
-        const vec3 wo = sample_cosine_hemisphere(rng.next_vec2());
-        const vec3 wi = sample_cosine_hemisphere(rng.next_vec2());
-        if (wo.z <= 0.0f || wi.z <= 0.0f) continue;
-        const Color f_oi = b.plugin->eval(b.instance, wo, wi);
-        const Color f_io = b.plugin->eval(b.instance, wi, wo);
-        for (int ch = 0; ch < 3; ++ch) {
-            ASSERT_NEAR(f_oi[ch], f_io[ch], 1e-5f * std::max(std::abs(f_oi[ch]), 1e-30f))
-                << "wo (" << wo.x << ", " << wo.y << ", " << wo.z << ") wi (" << wi.x << ", "
-                << wi.y << ", " << wi.z << ")";
+    // eval() does not depend on a fixed wo, so the theta cases are not repeated.
+    for_each_case(GetParam(), false, [](const GltfCase& c) {
+        const BsdfUnderTest b = gltf_bsdf(c.roughness, c.metallic, kTestBaseColor);
+        TestRng rng(case_seed(c) + 11);
+        for (int k = 0; k < 20000; ++k) {
+            const vec3 wo = sample_cosine_hemisphere(rng.next_vec2());
+            const vec3 wi = sample_cosine_hemisphere(rng.next_vec2());
+            if (wo.z <= 0.0f || wi.z <= 0.0f) continue;
+            const Color f_oi = b.plugin->eval(b.instance, wo, wi);
+            const Color f_io = b.plugin->eval(b.instance, wi, wo);
+            for (int ch = 0; ch < 3; ++ch) {
+                ASSERT_NEAR(f_oi[ch], f_io[ch], 1e-5f * std::max(std::abs(f_oi[ch]), 1e-30f))
+                    << "wo (" << wo.x << ", " << wo.y << ", " << wo.z << ") wi (" << wi.x << ", "
+                    << wi.y << ", " << wi.z << ")";
+            }
         }
-    }
+    });
 }
 
 TEST_P(GltfPbrStat, SampleReturnsEvalAndPdf) {
-    const GltfCase c = GetParam();
-    const BsdfUnderTest b = gltf_bsdf(c.roughness, c.metallic, kTestBaseColor);
-    const vec3 wo = direction_at_theta(c.theta_degrees);
-    TestRng rng(case_seed(c) + 23);
-    int valid = 0;
-    for (int k = 0; k < 20000; ++k) {
-        const float u_lobe = rng.next_float();
-        const BsdfSample s = b.plugin->sample(b.instance, wo, u_lobe, rng.next_vec2());
-        if (s.pdf == 0.0f) continue;
-        ++valid;
-        ASSERT_TRUE(std::isfinite(s.pdf) && s.pdf > 0.0f);
-        ASSERT_TRUE(is_finite(s.f));
-        ASSERT_FALSE(s.delta);
-        ASSERT_GT(s.wi.z, 0.0f);
-        ASSERT_NEAR(glm::length(s.wi), 1.0f, 1e-5f);
-        const Color f = b.plugin->eval(b.instance, wo, s.wi);
-        const float p = b.plugin->pdf(b.instance, wo, s.wi);
-        ASSERT_NEAR(s.pdf, p, 1e-5f * p);
-        for (int ch = 0; ch < 3; ++ch) ASSERT_NEAR(s.f[ch], f[ch], 1e-5f * f[ch]);
-    }
-    EXPECT_GT(valid, 10000);
+    for_each_case(GetParam(), true, [](const GltfCase& c) {
+        const BsdfUnderTest b = gltf_bsdf(c.roughness, c.metallic, kTestBaseColor);
+        const vec3 wo = direction_at_theta(c.theta_degrees);
+        TestRng rng(case_seed(c) + 23);
+        int valid = 0;
+        for (int k = 0; k < 20000; ++k) {
+            const float u_lobe = rng.next_float();
+            const BsdfSample s = b.plugin->sample(b.instance, wo, u_lobe, rng.next_vec2());
+            if (s.pdf == 0.0f) continue;
+            ++valid;
+            ASSERT_TRUE(std::isfinite(s.pdf) && s.pdf > 0.0f);
+            ASSERT_TRUE(is_finite(s.f));
+            ASSERT_FALSE(s.delta);
+            ASSERT_GT(s.wi.z, 0.0f);
+            ASSERT_NEAR(glm::length(s.wi), 1.0f, 1e-5f);
+            const Color f = b.plugin->eval(b.instance, wo, s.wi);
+            const float p = b.plugin->pdf(b.instance, wo, s.wi);
+            ASSERT_NEAR(s.pdf, p, 1e-5f * p);
+            for (int ch = 0; ch < 3; ++ch) ASSERT_NEAR(s.f[ch], f[ch], 1e-5f * f[ch]);
+        }
+        EXPECT_GT(valid, 10000);
+    });
 }
 
-INSTANTIATE_TEST_SUITE_P(Grid, GltfPbrStat, testing::ValuesIn(gltf_grid()), case_name);
+INSTANTIATE_TEST_SUITE_P(Grid, GltfPbrStat, testing::ValuesIn(kRoughnesses), roughness_name);
 
 // ---------------------------------------------------------------------------------------------
 // gltf_pbr specifics.
@@ -367,19 +381,15 @@ TEST(GltfPbr, SpecFresnelMixGainsEnergyAtGrazing) {
 // ---------------------------------------------------------------------------------------------
 // diffuse.
 
-class DiffuseStat : public testing::TestWithParam<float> {};
-
-TEST_P(DiffuseStat, SampleMatchesPdfChiSquare) {
+TEST(Diffuse, SampleMatchesPdfChiSquare) {
     const BsdfUnderTest b = setup_bsdf("diffuse", {{"reflectance", {0.7, 0.5, 0.2}}});
-    const vec3 wo = direction_at_theta(GetParam());
-    expect_chi2_passes(
-        chi2_test(sampler_of(b, wo), density_of(b, wo), chi2_config(uint64_t(GetParam()) + 3)));
+    for (const float theta : kDiffuseThetasDegrees) {
+        SCOPED_TRACE("theta_o " + std::to_string(int(theta)) + " deg");
+        const vec3 wo = direction_at_theta(theta);
+        expect_chi2_passes(
+            chi2_test(sampler_of(b, wo), density_of(b, wo), chi2_config(uint64_t(theta) + 3)));
+    }
 }
-
-INSTANTIATE_TEST_SUITE_P(Thetas, DiffuseStat, testing::ValuesIn(kDiffuseThetasDegrees),
-                         [](const testing::TestParamInfo<float>& param_info) {
-                             return "theta" + std::to_string(int(param_info.param));
-                         });
 
 TEST(Diffuse, WhiteFurnaceIsOne) {
     const BsdfUnderTest b = setup_bsdf("diffuse", {{"reflectance", {1.0, 1.0, 1.0}}});
@@ -420,42 +430,33 @@ TEST(Diffuse, ReciprocalOneSidedAndConsistent) {
 // ---------------------------------------------------------------------------------------------
 // The GGX core (renderer/shading/microfacet.h), independent of any plugin.
 
-struct VndfCase {
-    float alpha;
-    float theta_degrees;
-};
-
-std::vector<VndfCase> vndf_grid() {
-    std::vector<VndfCase> grid;
-    for (const float a : kVndfAlphas)
-        for (const float t : kVndfThetasDegrees) grid.push_back({a, t});
-    return grid;
-}
-
-class GgxVndf : public testing::TestWithParam<VndfCase> {};
+class GgxVndf : public testing::TestWithParam<float> {};
 
 TEST_P(GgxVndf, NormalisationAndSampling) {
-    const VndfCase c = GetParam();
-    const vec3 wo = direction_at_theta(c.theta_degrees);
-    // Projected microfacet area is the macro-surface area: integral of D(h) h.z = 1; the
-    // visible normals' pdf integrates to 1 (Heitz 2018, eq. 2).
-    const double projected = integrate_hemisphere(
-        [&](const vec3& h) { return double(ggx_d(h, c.alpha)) * double(h.z); });
+    const float alpha = GetParam();
+    // Projected microfacet area equals the macro-surface area: the integral of D(h) h.z is 1.
+    const double projected =
+        integrate_hemisphere([&](const vec3& h) { return double(ggx_d(h, alpha)) * double(h.z); });
     EXPECT_NEAR(projected, 1.0, 1e-4);
-    const auto density = [&](const vec3& h) {
-        return double(ggx_visible_normal_pdf(wo, h, c.alpha));
-    };
-    EXPECT_NEAR(integrate_hemisphere(density), 1.0, 1e-4);
-    const auto sampler = [&](TestRng& rng) {
-        return DirectionSample{ggx_sample_visible_normal(wo, c.alpha, rng.next_vec2()), true};
-    };
-    expect_chi2_passes(chi2_test(sampler, density, chi2_config(uint64_t(c.alpha * 1000) + 7)));
+    for (const float theta : kVndfThetasDegrees) {
+        SCOPED_TRACE("theta_o " + std::to_string(int(theta)) + " deg");
+        const vec3 wo = direction_at_theta(theta);
+        // The visible normals' density integrates to 1 for every wo (Heitz 2018, section 2).
+        const auto density = [&](const vec3& h) {
+            return double(ggx_visible_normal_pdf(wo, h, alpha));
+        };
+        EXPECT_NEAR(integrate_hemisphere(density), 1.0, 1e-4);
+        const auto sampler = [&](TestRng& rng) {
+            return DirectionSample{ggx_sample_visible_normal(wo, alpha, rng.next_vec2()), true};
+        };
+        expect_chi2_passes(chi2_test(sampler, density,
+                                     chi2_config(uint64_t(alpha * 1000) * 100 + uint64_t(theta))));
+    }
 }
 
-INSTANTIATE_TEST_SUITE_P(Grid, GgxVndf, testing::ValuesIn(vndf_grid()),
-                         [](const testing::TestParamInfo<VndfCase>& param_info) {
-                             return "alpha" + std::to_string(int(param_info.param.alpha * 1000)) +
-                                    "_theta" + std::to_string(int(param_info.param.theta_degrees));
+INSTANTIATE_TEST_SUITE_P(Alphas, GgxVndf, testing::ValuesIn(kVndfAlphas),
+                         [](const testing::TestParamInfo<float>& param_info) {
+                             return "alpha" + std::to_string(int(param_info.param * 1000));
                          });
 
 // ---------------------------------------------------------------------------------------------
