@@ -79,7 +79,10 @@ float Distribution2D::pdf(const vec2& uv) const {
 
 // --- LightSet ---
 
-LightSet::LightSet(const Scene& scene) : m_lights(scene.lights), m_envs(scene.lights.size()) {
+LightSet::LightSet(const Scene& scene)
+    : m_lights(scene.lights),
+      m_sample_all(scene.lights.size() <= kSampleAllLimit),
+      m_envs(scene.lights.size()) {
     for (size_t i = 0; i < m_lights.size(); ++i) {
         const Light& l = m_lights[i];
         if (l.type != LightType::Environment) continue;
@@ -128,11 +131,12 @@ static void sun_cone(const Light& l, float& cos_max, Color& radiance) {
     radiance = l.color * l.intensity / (kPi * sqr(std::sin(half)));
 }
 
-bool LightSet::sample(const vec3& p, float u_pick, const vec2& u, LightSample& out) const {
+bool LightSet::sample(size_t k, const vec3& p, float u_pick, const vec2& u,
+                      LightSample& out) const {
     if (m_lights.empty()) return false;
     const size_t count = m_lights.size();
-    const size_t index = std::min(size_t(u_pick * float(count)), count - 1);
-    const float pick_pdf = 1.0f / float(count);
+    const size_t index = m_sample_all ? k : std::min(size_t(u_pick * float(count)), count - 1);
+    const float pick_pdf = this->pick_pdf();
     const Light& l = m_lights[index];
     out = LightSample{};
     switch (l.type) {
@@ -222,7 +226,7 @@ Color LightSet::escaped(const vec3& dir, float& pdf_light) const {
     Color total(0.0f);
     pdf_light = 0.0f;
     if (m_lights.empty()) return total;
-    const float pick_pdf = 1.0f / float(m_lights.size());
+    const float pick_pdf = this->pick_pdf();
     for (size_t i = 0; i < m_lights.size(); ++i) {
         const Light& l = m_lights[i];
         if (l.type == LightType::Environment) {
@@ -244,7 +248,7 @@ Color LightSet::escaped(const vec3& dir, float& pdf_light) const {
 bool LightSet::hit_area(const vec3& origin, const vec3& dir, float t_max, float& t, Color& le,
                         float& pdf_light) const {
     bool found = false;
-    const float pick_pdf = m_lights.empty() ? 0.0f : 1.0f / float(m_lights.size());
+    const float pick_pdf = m_lights.empty() ? 0.0f : this->pick_pdf();
     for (const Light& l : m_lights) {
         if (l.type != LightType::Rect) continue;
         const vec3 n_cross = glm::cross(l.edge_u, l.edge_v);

@@ -42,8 +42,15 @@ class LightSet {
     bool empty() const { return m_lights.empty(); }
     size_t size() const { return m_lights.size(); }
 
-    /// Picks a light uniformly and samples it from point p.
-    bool sample(const vec3& p, float u_pick, const vec2& u, LightSample& out) const;
+    /// Light samples next-event estimation takes per shading point: one per light when there
+    /// are at most kSampleAllLimit lights (no light-selection noise), else one light picked
+    /// uniformly.
+    static constexpr size_t kSampleAllLimit = 8;
+    size_t samples_per_point() const { return m_sample_all ? m_lights.size() : 1; }
+
+    /// Samples the k-th light (sample-all mode) or a light picked with u_pick, from point p.
+    /// The pdf includes the probability of the pick.
+    bool sample(size_t k, const vec3& p, float u_pick, const vec2& u, LightSample& out) const;
 
     /// Radiance arriving along an escaped ray (environment + sun discs), and the MIS pdf of
     /// light sampling having produced that direction (including the light choice).
@@ -67,7 +74,11 @@ class LightSet {
     Color env_radiance(const Env& env, const vec3& dir) const;
     float env_pdf(const Env& env, const vec3& dir) const;
 
+    /// Probability that light sampling chose a given light.
+    float pick_pdf() const { return m_sample_all ? 1.0f : 1.0f / float(m_lights.size()); }
+
     std::vector<Light> m_lights;
+    bool m_sample_all = true;
     std::vector<Env> m_envs;  ///< one per light (empty for non-environment lights)
 };
 

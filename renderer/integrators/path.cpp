@@ -82,29 +82,25 @@ void trace_path(const IntegratorContext& ctx, const CameraRay& camera_ray, Pixel
         // The geometric normal on the viewer's side: directions below it are inside the object.
         const vec3 ng = glm::dot(sp.n_geometric, sp.wo) >= 0.0f ? sp.n_geometric : -sp.n_geometric;
 
-        // Next-event estimation.
-        const float u_pick = sampler.get_1d();
-        const vec2 u_light = sampler.get_2d();
-        LightSample ls;
-        if (ctx.lights.sample(sp.p, u_pick, u_light, ls) && glm::dot(ls.wi, ng) > 0.0f) {
+        // Next-event estimation: one sample per light (or of one picked light, see LightSet).
+        for (size_t k = 0; k < ctx.lights.samples_per_point(); ++k) {
+            const float u_pick = sampler.get_1d();
+            const vec2 u_light = sampler.get_2d();
+            LightSample ls;
+            if (!ctx.lights.sample(k, sp.p, u_pick, u_light, ls) || glm::dot(ls.wi, ng) <= 0.0f)
+                continue;
             const vec3 wi_local = sp.frame.to_local(ls.wi);
             const Color f = plugin.eval(bsdf, wo_local, wi_local);
             const float cos_i = std::abs(wi_local.z);
-            if (!is_black(f) && cos_i > 0.0f) {
-                Ray shadow;
-                shadow.origin = offset_ray_origin(sp.p, sp.n_geometric, ls.wi);
-                shadow.dir = ls.wi;
-                shadow.tmin = 0.0f;
-                shadow.tmax = std::isfinite(ls.distance) && ls.distance < kInfinity
-                                  ? ls.distance * (1.0f - 1e-4f)
-                                  : kInfinity;
-                if (!is_occluded(ctx, shadow, key ^ 0x5bd1e995U, ts)) {
-                    const float w = ls.delta ? 1.0f
-                                             : power_heuristic(ls.pdf, plugin.pdf(bsdf, wo_local,
-                                                                                  wi_local));
-                    radiance += throughput * f * ls.li * (cos_i * w / ls.pdf);
-                }
-            }
+            if (is_black(f) || !(cos_i > 0.0f)) continue;
+            Ray shadow;
+            shadow.origin = offset_ray_origin(sp.p, sp.n_geometric, ls.wi);
+            shadow.dir = ls.wi;
+            shadow.tmax = ls.distance < kInfinity ? ls.distance * (1.0f - 1e-4f) : kInfinity;
+            if (is_occluded(ctx, shadow, key ^ (0x5bd1e995U + uint32_t(k)), ts)) continue;
+            const float w =
+                ls.delta ? 1.0f : power_heuristic(ls.pdf, plugin.pdf(bsdf, wo_local, wi_local));
+            radiance += throughput * f * ls.li * (cos_i * w / ls.pdf);
         }
 
         // Continue the path by sampling the BSDF.
