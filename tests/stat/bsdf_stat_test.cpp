@@ -209,7 +209,9 @@ TEST_P(GltfPbrStat, SampleReturnsEvalAndPdf) {
             ASSERT_NEAR(s.pdf, p, 1e-5f * p);
             for (int ch = 0; ch < 3; ++ch) ASSERT_NEAR(s.f[ch], f[ch], 1e-5f * f[ch]);
         }
-        EXPECT_GT(valid, 10000);
+        // Worst case of the grid: a metal of roughness 1 seen at normal incidence, where half
+        // of the visible normals reflect below the horizon (see WhiteFurnaceMetal).
+        EXPECT_GT(valid, 8000);
     });
 }
 
