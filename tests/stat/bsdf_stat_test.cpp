@@ -39,9 +39,10 @@ constexpr float kDiffuseThetasDegrees[] = {0.0f, 60.0f, 85.0f};
 constexpr float kVndfAlphas[] = {0.01f, 0.3f, 1.0f};
 constexpr float kVndfThetasDegrees[] = {0.0f, 60.0f, 85.0f};
 
-// Significance. Every chi-square test of a correct sampler in this file must pass; with
-// kFamilyAlpha = 0.01 the whole family fails by chance with probability 1%, and each single
-// test is held to the Sidak-corrected level 1 - (1 - 0.01)^(1 / kChi2Tests) (about 1.9e-4).
+// Significance. Every chi-square test of a correct sampler in this file must pass: with
+// kFamilyAlpha = 0.01 the whole family of kChi2Tests (60) tests rejects a correct sampler by
+// chance with probability 1% over seeds, so each single test is held to the Sidak-corrected
+// level 1 - (1 - 0.01)^(1 / 60) = 1.7e-4. Seeds are fixed, so a run is reproducible.
 constexpr int kChi2Tests =
     int(std::size(kRoughnesses) * std::size(kMetallics) * std::size(kThetasDegrees)) +
     int(std::size(kDiffuseThetasDegrees)) +
