@@ -4,6 +4,8 @@ file(GLOB_RECURSE RELIEF_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_D
 add_library(relief_core STATIC ${RELIEF_CORE_SOURCES})
 target_include_directories(relief_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(relief_core PUBLIC RELIEF_VERSION="${PROJECT_VERSION}")
+# errno is never read after maths calls; without it sqrt and friends inline to one instruction.
+target_compile_options(relief_core PUBLIC -fno-math-errno)
 target_link_libraries(relief_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json fmt::fmt TBB::tbb relief_sanitize
   PRIVATE relief_warnings embree OpenImageIO::OpenImageIO OpenEXR::OpenEXR TinyGLTF::TinyGLTF)

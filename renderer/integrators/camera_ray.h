@@ -6,7 +6,8 @@
 namespace relief {
 
 /// A primary ray plus the directions of the rays one pixel to the right and one pixel down
-/// (Igehy 1999), all from the same origin.
+/// (Igehy 1999), all from the same origin. The offset directions are not normalised: only
+/// their intersections with the tangent plane are used.
 struct CameraRay {
     Ray ray;
     vec3 dir_dx{0.0f}, dir_dy{0.0f};
@@ -36,8 +37,8 @@ class PinholeCamera {
         r.ray.dir = glm::normalize(d);
         // tmin so that the near plane (along the view axis) clips the scene.
         r.ray.tmin = m_znear / std::max(glm::dot(r.ray.dir, m_forward), 1e-6f);
-        r.dir_dx = glm::normalize(d + m_dx);
-        r.dir_dy = glm::normalize(d + m_dy);
+        r.dir_dx = d + m_dx;
+        r.dir_dy = d + m_dy;
         return r;
     }
     const vec3& origin() const { return m_origin; }

@@ -79,12 +79,27 @@ float Distribution2D::pdf(const vec2& uv) const {
 
 // --- LightSet ---
 
+/// Sun disc: half-angle and radiance that give irradiance E at normal incidence
+/// (E = L * pi * sin^2(half angle), the projected solid angle of the cone).
+static void sun_cone(const Light& l, float& cos_max, Color& radiance) {
+    const float half = 0.5f * l.angular_diameter;
+    cos_max = std::cos(half);
+    radiance = l.color * l.intensity / (kPi * sqr(std::sin(half)));
+}
+
+
 LightSet::LightSet(const Scene& scene)
     : m_lights(scene.lights),
       m_sample_all(scene.lights.size() <= kSampleAllLimit),
-      m_envs(scene.lights.size()) {
+      m_envs(scene.lights.size()),
+      m_prepared(scene.lights.size()) {
     for (size_t i = 0; i < m_lights.size(); ++i) {
         const Light& l = m_lights[i];
+        if (l.type == LightType::Directional) {
+            Prepared& pr = m_prepared[i];
+            pr.frame = Frame::from_z(-glm::normalize(l.direction));
+            if (l.angular_diameter > 0.0f) sun_cone(l, pr.cos_max, pr.radiance);
+        }
         if (l.type != LightType::Environment) continue;
         Env& env = m_envs[i];
         env.rotation = l.env_rotation;
@@ -123,14 +138,6 @@ float LightSet::env_pdf(const Env& env, const vec3& dir) const {
     return env.distribution.pdf(direction_to_latlong(d)) / (2.0f * kPi * kPi * sin_theta);
 }
 
-/// Sun disc: half-angle and radiance that give irradiance E at normal incidence
-/// (E = L * pi * sin^2(half angle), the projected solid angle of the cone).
-static void sun_cone(const Light& l, float& cos_max, Color& radiance) {
-    const float half = 0.5f * l.angular_diameter;
-    cos_max = std::cos(half);
-    radiance = l.color * l.intensity / (kPi * sqr(std::sin(half)));
-}
-
 bool LightSet::sample(size_t k, const vec3& p, float u_pick, const vec2& u,
                       LightSample& out) const {
     if (m_lights.empty()) return false;
@@ -141,17 +148,16 @@ bool LightSet::sample(size_t k, const vec3& p, float u_pick, const vec2& u,
     out = LightSample{};
     switch (l.type) {
         case LightType::Directional: {
-            const vec3 to_light = -glm::normalize(l.direction);
+            const Prepared& pr = m_prepared[index];
             if (l.angular_diameter <= 0.0f) {
-                out.wi = to_light;
+                out.wi = pr.frame.z;
                 out.li = l.color * l.intensity;
                 out.pdf = pick_pdf;
                 out.delta = true;
             } else {
-                float cos_max;
-                sun_cone(l, cos_max, out.li);
-                out.wi = Frame::from_z(to_light).to_world(sample_uniform_cone(u, cos_max));
-                out.pdf = pick_pdf * uniform_cone_pdf(cos_max);
+                out.li = pr.radiance;
+                out.wi = pr.frame.to_world(sample_uniform_cone(u, pr.cos_max));
+                out.pdf = pick_pdf * uniform_cone_pdf(pr.cos_max);
             }
             out.distance = kInfinity;
             return true;
@@ -233,12 +239,10 @@ Color LightSet::escaped(const vec3& dir, float& pdf_light) const {
             total += env_radiance(m_envs[i], dir);
             pdf_light += pick_pdf * env_pdf(m_envs[i], dir);
         } else if (l.type == LightType::Directional && l.angular_diameter > 0.0f) {
-            float cos_max;
-            Color radiance;
-            sun_cone(l, cos_max, radiance);
-            if (glm::dot(dir, -glm::normalize(l.direction)) >= cos_max) {
-                total += radiance;
-                pdf_light += pick_pdf * uniform_cone_pdf(cos_max);
+            const Prepared& pr = m_prepared[i];
+            if (glm::dot(dir, pr.frame.z) >= pr.cos_max) {
+                total += pr.radiance;
+                pdf_light += pick_pdf * uniform_cone_pdf(pr.cos_max);
             }
         }
     }

@@ -64,6 +64,12 @@ class LightSet {
     const std::vector<Light>& lights() const { return m_lights; }
 
   private:
+    /// Per-light constants computed once (sun disc cone and frame).
+    struct Prepared {
+        Frame frame;          ///< z towards the light (directional)
+        float cos_max = 1.0f; ///< sun disc half-angle cosine
+        Color radiance{0.0f}; ///< sun disc radiance
+    };
     struct Env {
         Color constant{0.0f};
         int width = 0, height = 0;
@@ -80,6 +86,7 @@ class LightSet {
     std::vector<Light> m_lights;
     bool m_sample_all = true;
     std::vector<Env> m_envs;  ///< one per light (empty for non-environment lights)
+    std::vector<Prepared> m_prepared;  ///< one per light
 };
 
 /// Lat-long mapping: direction (world, +Y up) <-> (u, v) with v = 0 at +Y and u = 0.5

@@ -37,6 +37,7 @@ class MaterialAlphaFilter final : public AnyHitFilter {
         const float b1 = barycentric.x, b2 = barycentric.y, b0 = 1.0f - b1 - b2;
         const uint32_t* idx = &mesh.indices[3 * size_t(prim)];
         sp.uv_count = int(std::min<size_t>(mesh.uvs.size(), kMaxUvSets));
+        for (int s = 0; s < kMaxUvSets; ++s) sp.uv[s] = sp.duv_dx[s] = sp.duv_dy[s] = vec2(0.0f);
         for (int s = 0; s < sp.uv_count; ++s) {
             const auto& uv = mesh.uvs[size_t(s)];
             sp.uv[s] = b0 * uv[idx[0]] + b1 * uv[idx[1]] + b2 * uv[idx[2]];
@@ -123,7 +124,7 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
             for (int x = x0; x < x1; ++x)
                 for (int s = 0; s < settings.spp; ++s) {
                     PixelSampler sampler(sampler_kind, settings.seed, uint32_t(x), uint32_t(y),
-                                         uint32_t(s));
+                                         uint32_t(s), uint32_t(settings.spp));
                     const vec2 offset =
                         filter_offset(settings.filter, settings.filter_radius, sampler.get_2d());
                     const CameraRay cr = pinhole.generate(float(x) + offset.x, float(y) + offset.y);

@@ -61,38 +61,53 @@ enum class SamplerKind { Sobol, Independent };
 /// The sample stream of one pixel sample. Cheap to construct; no allocation.
 class PixelSampler {
   public:
-    PixelSampler(SamplerKind kind, uint32_t seed, uint32_t px, uint32_t py, uint32_t index)
+    /// Sample `index` of `count` samples of pixel (px, py).
+    PixelSampler(SamplerKind kind, uint32_t seed, uint32_t px, uint32_t py, uint32_t index,
+                 uint32_t count)
         : m_kind(kind),
           m_key(hash_combine(hash_combine(seed, px), py)),
-          m_index(index) {}
+          m_index(index),
+          m_index_mask(index_mask(count)),
+          m_sample_key(hash_combine(m_key, index)) {}
 
     float get_1d() {
         const uint32_t d = m_dimension++;
-        return u32_to_unit_float(hash_combine(hash_combine(m_key, m_index), d * 0x68bc21ebU + 1));
+        return u32_to_unit_float(hash_u32(m_sample_key ^ (d * 0x68bc21ebU + 0x2f0f3a4bU)));
     }
 
     vec2 get_2d() {
         const uint32_t d = m_dimension;
         m_dimension += 2;
         if (m_kind == SamplerKind::Independent) {
-            const uint32_t h = hash_combine(hash_combine(m_key, m_index), d * 0x02e5be93U + 7);
+            const uint32_t h = hash_u32(m_sample_key ^ (d * 0x02e5be93U + 7));
             return vec2(u32_to_unit_float(h), u32_to_unit_float(hash_u32(h ^ 0xa511e9b3U)));
         }
         const uint32_t pair_seed = hash_combine(m_key, d);
-        // Shuffle the index per dimension pair so that pairs are decorrelated (padding).
-        const uint32_t shuffled = nested_uniform_scramble(m_index, pair_seed);
+        // Shuffle the index per dimension pair so that pairs are decorrelated (padding). The
+        // scramble's low k bits are a permutation of the index's low k bits, so keeping only
+        // them maps the pixel's 2^k samples onto one aligned block of the sequence: each pair
+        // is then a (0, k, 2)-net, and the Sobol' loop below runs over k bits only.
+        const uint32_t shuffled = nested_uniform_scramble(m_index, pair_seed) & m_index_mask;
         const uint32_t x = reverse_bits(shuffled);        // van der Corput
         const uint32_t y = sobol_dim2(shuffled);  // Sobol' dimension 2
         return vec2(u32_to_unit_float(nested_uniform_scramble(x, hash_u32(pair_seed ^ 1U))),
                     u32_to_unit_float(nested_uniform_scramble(y, hash_u32(pair_seed ^ 2U))));
     }
 
-    uint32_t key() const { return hash_combine(m_key, m_index); }
+    uint32_t key() const { return m_sample_key; }
 
   private:
+    static uint32_t index_mask(uint32_t count) {
+        uint32_t mask = 0;
+        while (mask < count - 1 && mask != 0xFFFFFFFFU) mask = (mask << 1) | 1U;
+        return count <= 1 ? 0U : mask;
+    }
+
     SamplerKind m_kind;
     uint32_t m_key;
     uint32_t m_index;
+    uint32_t m_index_mask;
+    uint32_t m_sample_key;  ///< hash of (pixel, index): the seed of 1D and independent values
     uint32_t m_dimension = 0;
 };
 

@@ -25,7 +25,7 @@ struct BsdfSample {
 /// and eval/sample/pdf then work on it in the local shading frame (z = n_shading).
 struct BsdfInstance {
     static constexpr int kMaxFloats = 32;
-    float data[kMaxFloats] = {};
+    float data[kMaxFloats];  ///< uninitialised: setup() writes what it uses (one per hit)
     Color albedo{0.0f};    ///< for the albedo AOV and the raster integrator
     float opacity = 1.0f;  ///< coverage in [0,1] (glTF alpha)
 };
