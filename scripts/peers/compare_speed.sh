@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Measures, side by side in one run, Relief's path tracer against raw Embree traversal of the
+# same rays (relief bench), Embree's tutorial path tracer (embree-tools: pathtracer --benchmark)
+# and Blender Cycles on the CPU, on scenes/bench/flat.json and dense.json: 512x512, 16 spp,
+# path depth 8, same thread count. Needs: build/tools/relief, embree-tools, blender.
+# Usage: scripts/peers/compare_speed.sh [threads]
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+threads=${1:-$(nproc)}
+relief=build/tools/relief
+printf '| scene | triangles | Relief render s | Relief rays/s | raw Embree rays/s | ratio | Embree pathtracer s/frame | Cycles s | Relief BVH s |\n'
+printf '|---|---|---|---|---|---|---|---|---|\n'
+for kind in flat dense; do
+  res=1; [ "$kind" = dense ] && res=1000
+  out=$("$relief" bench "scenes/bench/$kind.json" --threads "$threads" --repeats 3 -q 2>&1)
+  tris=$(echo "$out" | sed -n 's/^scene .*(\(.*\) triangles)/\1/p')
+  pt=$(echo "$out" | awk '/^path tracer/ {print $3, $5 " " $6}')
+  raw=$(echo "$out" | awk '/^raw Embree/ {print $5 " " $6}')
+  ratio=$(echo "$out" | awk '/^ratio/ {print $2}')
+  bvh=$("$relief" render "scenes/bench/$kind.json" -o /tmp/relief-speed-$kind.exr --threads "$threads" --spp 1 2>&1 |
+        sed -n 's/.*(BVH \([0-9.]*\) s.*/\1/p')
+  fps=$(pathtracer --triangle-plane -4 0 -4 8 0 0 0 0 8 $res $res --triangle-sphere 0 1 0 1 45 \
+        --directionallight -1 -1 -1 3 3 3 --ambientlight 0.5 0.5 0.5 --vp 0 2 5 --vi 0 0.5 0 \
+        --vu 0 1 0 --fov 40 --size 512 512 --spp 16 --max-path-length 8 --threads "$threads" \
+        --benchmark 1 3 -o /tmp/relief-speed-embree.ppm 2>&1 | awk '/^BENCHMARK_RENDER_AVG / {print $2}')
+  embree=$(awk -v f="$fps" 'BEGIN {printf "%.3f", 1.0 / f}')
+  cycles=$(blender -b --factory-startup -P scripts/peers/cycles_bench.py -- "$kind" "$threads" 2>&1 |
+           sed -n 's/.*seconds=\([0-9.]*\).*/\1/p')
+  printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$kind" "$tris" "${pt%% *}" \
+    "${pt#* }" "$raw" "$ratio" "$embree" "$cycles" "$bvh"
+done

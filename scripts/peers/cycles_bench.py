@@ -1,0 +1,91 @@
+# Renders Relief's benchmark scenes (scenes/bench/flat.json, dense.json) with Blender Cycles on
+# the CPU, same geometry, camera, lights, resolution, samples and path depth, and prints the
+# render time. Run: blender -b --factory-startup -P scripts/peers/cycles_bench.py -- dense
+# Relief is +Y up, Blender +Z up: Relief (x, y, z) is Blender (x, -z, y).
+import math
+import sys
+import time
+
+import bpy
+from mathutils import Vector
+
+kind = sys.argv[sys.argv.index("--") + 1] if "--" in sys.argv else "dense"
+threads = int(sys.argv[sys.argv.index("--") + 2]) if len(sys.argv) > sys.argv.index("--") + 2 else 2
+resolution = 1000 if kind == "dense" else 1
+
+
+def to_blender(v):
+    return Vector((v[0], -v[2], v[1]))
+
+
+bpy.ops.wm.read_factory_settings(use_empty=True)
+scene = bpy.context.scene
+scene.render.engine = "CYCLES"
+scene.cycles.device = "CPU"
+scene.cycles.samples = 16
+scene.cycles.use_adaptive_sampling = False
+scene.cycles.use_denoising = False
+scene.cycles.max_bounces = 8
+scene.cycles.diffuse_bounces = 8
+scene.cycles.glossy_bounces = 8
+scene.cycles.transmission_bounces = 8
+scene.cycles.transparent_max_bounces = 8
+scene.cycles.caustics_reflective = True
+scene.cycles.sample_clamp_indirect = 0.0
+scene.render.threads_mode = "FIXED"
+scene.render.threads = threads
+scene.render.resolution_x = 512
+scene.render.resolution_y = 512
+scene.render.resolution_percentage = 100
+scene.render.filepath = "/tmp/relief-cycles-%s.png" % kind
+
+material = bpy.data.materials.new("white")
+material.use_nodes = True
+bsdf = material.node_tree.nodes["Principled BSDF"]
+material.node_tree.nodes.remove(bsdf)
+diffuse = material.node_tree.nodes.new("ShaderNodeBsdfDiffuse")
+diffuse.inputs["Color"].default_value = (0.8, 0.8, 0.8, 1.0)
+material.node_tree.links.new(diffuse.outputs["BSDF"],
+                             material.node_tree.nodes["Material Output"].inputs["Surface"])
+
+# Floor: size 8, resolution x resolution quads (two triangles each), like the Relief plane.
+bpy.ops.mesh.primitive_grid_add(x_subdivisions=resolution, y_subdivisions=resolution, size=8)
+floor = bpy.context.active_object
+if len(floor.data.polygons) != resolution * resolution:  # older Blender counted vertices
+    bpy.ops.object.delete()
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=resolution + 1, y_subdivisions=resolution + 1, size=8)
+    floor = bpy.context.active_object
+floor.data.materials.append(material)
+# Sphere: radius 1 at (0, 1, 0), 64 segments and 32 rings, like Relief's resolution 64.
+bpy.ops.mesh.primitive_uv_sphere_add(segments=64, ring_count=32, radius=1.0, location=to_blender((0, 1, 0)))
+sphere = bpy.context.active_object
+bpy.ops.object.shade_smooth()
+sphere.data.materials.append(material)
+
+camera_data = bpy.data.cameras.new("camera")
+camera_data.sensor_fit = "VERTICAL"
+camera_data.angle = math.radians(40.0)
+camera = bpy.data.objects.new("camera", camera_data)
+scene.collection.objects.link(camera)
+camera.location = to_blender((0, 2, 5))
+camera.rotation_euler = (to_blender((0, 0.5, 0)) - camera.location).to_track_quat("-Z", "Y").to_euler()
+scene.camera = camera
+
+sun_data = bpy.data.lights.new("sun", "SUN")
+sun_data.energy = 3.0
+sun_data.angle = 0.0
+sun = bpy.data.objects.new("sun", sun_data)
+scene.collection.objects.link(sun)
+sun.rotation_euler = to_blender((-1, -1, -1)).to_track_quat("-Z", "Y").to_euler()
+
+world = bpy.data.worlds.new("world")
+world.use_nodes = True
+world.node_tree.nodes["Background"].inputs["Color"].default_value = (1, 1, 1, 1)
+world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.5
+scene.world = world
+
+triangles = sum(len(p.vertices) - 2 for o in (floor, sphere) for p in o.data.polygons)
+start = time.time()
+bpy.ops.render.render(write_still=True)
+seconds = time.time() - start
+print("CYCLES_BENCH scene=%s triangles=%d threads=%d seconds=%.3f" % (kind, triangles, threads, seconds))
