@@ -45,11 +45,11 @@ bool is_occluded(const IntegratorContext& ctx, const Ray& ray, uint32_t ray_key,
 void trace_path(const IntegratorContext& ctx, const CameraRay& camera_ray, PixelSampler& sampler,
                 ThreadState& ts, SampleRecord& out);
 /// The seed article's fragment shader: albedo * (max(N.L, 0) * 0.8 + 0.2), primary hit only.
-void trace_raster(const IntegratorContext& ctx, const CameraRay& camera_ray, ThreadState& ts,
-                  SampleRecord& out);
+void trace_raster(const IntegratorContext& ctx, const CameraRay& camera_ray, uint32_t sample_key,
+                  ThreadState& ts, SampleRecord& out);
 /// First-hit attributes only (no lighting; beauty = 0, coverage set).
-void trace_aov(const IntegratorContext& ctx, const CameraRay& camera_ray, ThreadState& ts,
-               SampleRecord& out);
+void trace_aov(const IntegratorContext& ctx, const CameraRay& camera_ray, uint32_t sample_key,
+               ThreadState& ts, SampleRecord& out);
 
 /// Fills the AOV fields of `out` from the first visible shading point.
 void record_aovs(const ShadingPoint& sp, float distance, const Color& albedo, SampleRecord& out);

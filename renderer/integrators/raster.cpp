@@ -8,10 +8,10 @@ namespace relief {
 namespace {
 
 /// Shades the camera ray's first hit; false when it escapes.
-bool primary_hit(const IntegratorContext& ctx, const CameraRay& camera_ray, ThreadState& ts,
-                 ShadingPoint& sp, BsdfInstance& bsdf, SampleRecord& out) {
+bool primary_hit(const IntegratorContext& ctx, const CameraRay& camera_ray, uint32_t sample_key,
+                 ThreadState& ts, ShadingPoint& sp, BsdfInstance& bsdf, SampleRecord& out) {
     Hit hit;
-    if (!find_surface(ctx, camera_ray.ray, 0, ts, hit)) return false;
+    if (!find_surface(ctx, camera_ray.ray, sample_key, ts, hit)) return false;
     make_shading_point(ctx.scene, camera_ray.ray, &camera_ray, hit, sp);
     sp.material->bsdf->setup(sp, bsdf);
     record_aovs(sp, hit.t * glm::length(camera_ray.ray.dir), bsdf.albedo, out);
@@ -20,11 +20,11 @@ bool primary_hit(const IntegratorContext& ctx, const CameraRay& camera_ray, Thre
 
 }  // namespace
 
-void trace_raster(const IntegratorContext& ctx, const CameraRay& camera_ray, ThreadState& ts,
-                  SampleRecord& out) {
+void trace_raster(const IntegratorContext& ctx, const CameraRay& camera_ray, uint32_t sample_key,
+                  ThreadState& ts, SampleRecord& out) {
     ShadingPoint sp;
     BsdfInstance bsdf;
-    if (!primary_hit(ctx, camera_ray, ts, sp, bsdf, out)) return;
+    if (!primary_hit(ctx, camera_ray, sample_key, ts, sp, bsdf, out)) return;
     // The seed article's shader: diffuse = max(dot(N, L), 0); colour = albedo * (diff * 0.8 +
     // 0.2). Light colour, intensity, distance and shadows are ignored on purpose. Every point
     // and directional light adds its diffuse term; with none, a headlight at the camera.
@@ -45,11 +45,11 @@ void trace_raster(const IntegratorContext& ctx, const CameraRay& camera_ray, Thr
     out.radiance = bsdf.albedo * (diffuse * 0.8f + 0.2f);
 }
 
-void trace_aov(const IntegratorContext& ctx, const CameraRay& camera_ray, ThreadState& ts,
-               SampleRecord& out) {
+void trace_aov(const IntegratorContext& ctx, const CameraRay& camera_ray, uint32_t sample_key,
+               ThreadState& ts, SampleRecord& out) {
     ShadingPoint sp;
     BsdfInstance bsdf;
-    primary_hit(ctx, camera_ray, ts, sp, bsdf, out);
+    primary_hit(ctx, camera_ray, sample_key, ts, sp, bsdf, out);
     out.radiance = Color(0.0f);
 }
 

@@ -131,8 +131,8 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
                     SampleRecord rec;
                     switch (settings.integrator) {
                         case IntegratorKind::Path: trace_path(ctx, cr, sampler, ts, rec); break;
-                        case IntegratorKind::Raster: trace_raster(ctx, cr, ts, rec); break;
-                        case IntegratorKind::Aov: trace_aov(ctx, cr, ts, rec); break;
+                        case IntegratorKind::Raster: trace_raster(ctx, cr, sampler.key(), ts, rec); break;
+                        case IntegratorKind::Aov: trace_aov(ctx, cr, sampler.key(), ts, rec); break;
                     }
                     if (!is_finite(rec.radiance)) {
                         if (tile_bad++ == 0) first_bad_x = x, first_bad_y = y;

@@ -14,7 +14,7 @@ const char* param_type_name(ParamType type) {
         case ParamType::Float: return "float";
         case ParamType::String: return "string";
         case ParamType::Enum: return "enum";
-        case ParamType::Color: return "color";
+        case ParamType::Rgb: return "color";
         case ParamType::Vec3: return "vec3";
         case ParamType::FloatTexture: return "float or texture";
         case ParamType::ColorTexture: return "color or texture";
@@ -222,7 +222,7 @@ Params::Params(const PluginInfo& info, const json& values, const std::string& fi
                     if (!ok) problems.add(file, p, "expected a string, got " + describe(v));
                     break;
                 case ParamType::Enum: ok = check_enum(v, spec.enum_values, file, p, problems); break;
-                case ParamType::Color: ok = check_color(spec, v, false, file, p, problems); break;
+                case ParamType::Rgb: ok = check_color(spec, v, false, file, p, problems); break;
                 case ParamType::Vec3:
                     ok = v.is_array() && v.size() == 3;
                     if (!ok) problems.add(file, p, "expected [x, y, z], got " + describe(v));

@@ -22,7 +22,7 @@ enum class ParamType {
     Float,
     String,
     Enum,        ///< a string from ParamSpec::enum_values
-    Color,       ///< [r, g, b], linear
+    Rgb,         ///< [r, g, b], linear colour
     Vec3,        ///< [x, y, z]
     FloatTexture,  ///< number, or {"texture": file, ...} (see docs/scene-format.md)
     ColorTexture,  ///< [r, g, b] (or [r, g, b, a]), or {"texture": file, "factor": [...], ...}

@@ -14,7 +14,7 @@ std::string range_text(const ParamSpec& p) {
         return s;
     }
     const bool numeric = p.type == ParamType::Int || p.type == ParamType::Float ||
-                         p.type == ParamType::Color || p.type == ParamType::FloatTexture ||
+                         p.type == ParamType::Rgb || p.type == ParamType::FloatTexture ||
                          p.type == ParamType::ColorTexture || p.type == ParamType::Vec3;
     if (!numeric) return "";
     char buf[64];
