@@ -1,5 +1,6 @@
-// renderer/scene/gltf_private.h: internals shared by the glTF loader (gltf_loader.cpp) and
-// its document check (gltf_validate.cpp). Not part of the renderer's interface.
+// renderer/scene/gltf_private.h: internals shared by the glTF loader (gltf_loader.cpp), its
+// document check (gltf_validate.cpp) and its uri checks (gltf_uri.cpp). Not part of the
+// renderer's interface.
 #pragma once
 
 #include <cstdint>
@@ -70,7 +71,7 @@ int component_count(const std::string& type);
 /// Bytes of one element, including the column padding glTF requires for small matrices.
 uint64_t element_size(const std::string& type, int component_type);
 
-/// The path tinygltf 2.7 requests for a uri: base_dir joined with its own percent-decoding.
-std::string tinygltf_request_path(const std::string& base_dir, const std::string& uri);
+/// A JSON value as written, cut to 48 characters, for messages: "abc", 3.5, [1,2], null.
+std::string describe(const nlohmann::json& value);
 
 }  // namespace relief::gltf

@@ -1,7 +1,8 @@
 // renderer/scene/gltf_validate.cpp: the glTF document check. It runs on the parsed JSON
 // before tinygltf sees it, because tinygltf 2.7 accepts many files the spec forbids and reads
 // out of bounds on some (shared/reference/LOADER-HAZARDS.md). After it passes, every index,
-// count and byte range the loader uses is known to be valid.
+// count and byte range the loader uses is known to be valid. Uris are checked, and the files
+// they name approved, by gltf_uri.cpp.
 #include <filesystem>
 #include <limits>
 #include <optional>
@@ -9,6 +10,7 @@
 
 #include "renderer/math/math.h"
 #include "renderer/scene/gltf_private.h"
+#include "renderer/scene/gltf_uri.h"
 #include "renderer/scene/scene.h"
 
 namespace relief::gltf {
@@ -52,30 +54,10 @@ uint64_t element_size(const std::string& type, int component_type) {
     return size * uint64_t(component_count(type));
 }
 
-static int hex_value(char c) {
-    if (c >= '0' && c <= '9') return c - '0';
-    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-    return -1;
-}
-
-std::string tinygltf_request_path(const std::string& base_dir, const std::string& uri) {
-    // Mirrors tinygltf 2.7's dlib::urldecode ('+' becomes a space) and JoinPath.
-    std::string decoded;
-    for (size_t i = 0; i < uri.size(); ++i) {
-        if (uri[i] == '+') {
-            decoded += ' ';
-        } else if (uri[i] == '%' && uri.size() > i + 2) {
-            const int hi = std::max(hex_value(uri[i + 1]), 0);
-            const int lo = std::max(hex_value(uri[i + 2]), 0);
-            decoded += char((hi << 4) | lo);
-            i += 2;
-        } else {
-            decoded += uri[i];
-        }
-    }
-    if (base_dir.empty()) return decoded;
-    return base_dir.back() == '/' ? base_dir + decoded : base_dir + "/" + decoded;
+std::string describe(const json& v) {
+    std::string s = v.dump(-1, ' ', false, json::error_handler_t::replace);
+    if (s.size() > 48) s = s.substr(0, 45) + "...";
+    return s;
 }
 
 namespace {
@@ -83,12 +65,6 @@ namespace {
 constexpr uint64_t kMaxInt = 2147483647;  // tinygltf keeps indices and sparse fields in an int
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kPiD = 3.14159265358979323846;
-
-std::string describe(const json& v) {
-    std::string s = v.dump(-1, ' ', false, json::error_handler_t::replace);
-    if (s.size() > 48) s = s.substr(0, 45) + "...";
-    return s;
-}
 
 std::string format_number(double x) {
     char buf[32];
@@ -353,51 +329,15 @@ std::vector<std::string> attribute_types(const std::string& semantic) {
     return {};
 }
 
-/// The decoded size of a strict base64 payload; nullopt when it is not base64.
-std::optional<uint64_t> base64_size(const std::string& payload) {
-    size_t n = 0;
-    while (n < payload.size() && (std::isalnum(static_cast<unsigned char>(payload[n])) ||
-                                  payload[n] == '+' || payload[n] == '/'))
-        ++n;
-    size_t pad = 0;
-    while (n + pad < payload.size() && payload[n + pad] == '=') ++pad;
-    if (n + pad != payload.size() || pad > 2 || n % 4 == 1) return std::nullopt;
-    return uint64_t(n / 4) * 3 + (n % 4 ? n % 4 - 1 : 0);
-}
-
-/// Percent-decodes a uri path; false on a malformed escape.
-bool percent_decode(const std::string& uri, std::string& out) {
-    out.clear();
-    for (size_t i = 0; i < uri.size(); ++i) {
-        if (uri[i] != '%') {
-            out += uri[i];
-            continue;
-        }
-        if (i + 2 >= uri.size()) return false;
-        const int hi = hex_value(uri[i + 1]), lo = hex_value(uri[i + 2]);
-        if (hi < 0 || lo < 0) return false;
-        out += char((hi << 4) | lo);
-        i += 2;
-    }
-    return true;
-}
-
-/// True when the uri starts with a scheme ("http:", "file:", "C:").
-bool has_scheme(const std::string& uri) {
-    if (uri.empty() || !std::isalpha(static_cast<unsigned char>(uri[0]))) return false;
-    for (char c : uri) {
-        if (c == ':') return true;
-        if (!std::isalnum(static_cast<unsigned char>(c)) && c != '+' && c != '-' && c != '.')
-            return false;
-    }
-    return false;
-}
-
 class DocumentChecker {
   public:
     DocumentChecker(const json& doc, const DocumentContext& ctx, DocumentInfo& info,
                     ProblemList& problems)
-        : m_doc(doc), m_ctx(ctx), m_info(info), m_check(ctx.file, problems) {}
+        : m_doc(doc),
+          m_ctx(ctx),
+          m_info(info),
+          m_check(ctx.file, problems),
+          m_uris(ctx, info, problems) {}
 
     void run() {
         for (const char* name :
@@ -511,89 +451,6 @@ class DocumentChecker {
         }
     }
 
-    /// Checks a base64 data URI of one of `mimes`; returns its decoded size.
-    std::optional<uint64_t> check_data_uri(const std::string& uri, const std::string& path,
-                                           std::initializer_list<const char*> mimes) {
-        const size_t comma = uri.find(',');
-        const std::string header = uri.substr(0, comma);
-        for (const char* mime : mimes) {
-            if (header != "data:" + std::string(mime) + ";base64") continue;
-            const auto size = base64_size(uri.substr(comma + 1));
-            if (!size || *size == 0) {
-                m_check.error(path, "the data URI's payload is not valid base64");
-                return std::nullopt;
-            }
-            return size;
-        }
-        std::string list;
-        for (const char* mime : mimes) list += (list.empty() ? "" : ", ") + std::string(mime);
-        m_check.error(path, "unsupported data URI \"" + header.substr(0, 40) +
-                                "\"; expected base64 data of type " + list);
-        return std::nullopt;
-    }
-
-    /// Resolves a relative file uri inside the asset's folder; "" after reporting. The check is
-    /// lexical (no absolute path, no ".." above the folder); symbolic links are followed.
-    std::string resolve_uri(const std::string& uri, const std::string& path) {
-        const std::string shown = describe(json(uri));
-        std::string decoded;
-        if (uri.empty()) {
-            m_check.error(path, "is empty");
-        } else if (uri.find('\0') != std::string::npos) {
-            m_check.error(path, shown + " contains a NUL character");
-        } else if (has_scheme(uri)) {
-            m_check.error(path, shown +
-                                    " is not a relative file path (only relative paths "
-                                    "and base64 data: URIs are supported)");
-        } else if (!percent_decode(uri, decoded)) {
-            m_check.error(path, shown + " has a malformed percent escape");
-        } else if (decoded.find('\0') != std::string::npos) {
-            m_check.error(path, shown + " contains an encoded NUL character");
-        } else if (decoded[0] == '/' || decoded[0] == '\\') {
-            m_check.error(path, shown +
-                                    " is an absolute path; uris are relative to the "
-                                    "asset's folder");
-        } else {
-            int depth = 0;
-            for (const fs::path& part : fs::path(decoded)) {
-                if (part == "..")
-                    --depth;
-                else if (part != "." && !part.empty())
-                    ++depth;
-                if (depth < 0) break;
-            }
-            if (depth < 0) {
-                m_check.error(path, shown + " leaves the asset's folder through \"..\"");
-                return "";
-            }
-            const fs::path file = (fs::path(m_ctx.base_dir) / decoded).lexically_normal();
-            std::error_code ec;
-            const fs::file_status status = fs::status(file, ec);
-            if (!fs::exists(status))
-                m_check.error(path, "file not found: " + file.string());
-            else if (fs::is_directory(status))
-                m_check.error(path, file.string() + " is a directory, not a file");
-            else if (!fs::is_regular_file(status))
-                m_check.error(path, file.string() + " is not a regular file");
-            else
-                return file.string();
-        }
-        return "";
-    }
-
-    void approve(const std::string& uri, const std::string& file, bool is_buffer,
-                 uint64_t byte_length, const std::string& path) {
-        const std::string key = tinygltf_request_path(m_ctx.base_dir, uri);
-        auto [it, inserted] =
-            m_info.files.try_emplace(key, ApprovedFile{file, is_buffer, byte_length});
-        if (inserted) return;
-        if (it->second.path != file)
-            m_check.error(path, "uri is ambiguous for the glTF reader with another uri naming " +
-                                    it->second.path);
-        else if (is_buffer)
-            it->second = ApprovedFile{file, true, std::max(byte_length, it->second.byte_length)};
-    }
-
     void check_buffers() {
         m_buffer_length.assign(count("buffers"), 0);
         for_each("buffers", [&](const json& b, const std::string& path) {
@@ -604,7 +461,7 @@ class DocumentChecker {
             if (!length) return;
             const std::string uri_path = join_path(path, "uri");
             if (uri && uri->rfind("data:", 0) == 0) {
-                const auto size = check_data_uri(
+                const auto size = m_uris.check_data_uri(
                     *uri, uri_path, {"application/octet-stream", "application/gltf-buffer"});
                 if (size && *size != *length)
                     m_check.error(join_path(path, "byteLength"),
@@ -613,7 +470,7 @@ class DocumentChecker {
                 else if (size)
                     m_buffer_length[i] = *length;
             } else if (uri) {
-                const std::string file = resolve_uri(*uri, uri_path);
+                const std::string file = m_uris.resolve_uri(*uri, uri_path);
                 if (file.empty()) return;
                 std::error_code ec;
                 const uint64_t size = fs::file_size(file, ec);
@@ -623,7 +480,7 @@ class DocumentChecker {
                                       std::to_string(ec ? 0 : size) + " bytes");
                     return;
                 }
-                approve(*uri, file, true, *length, uri_path);
+                m_uris.approve(*uri, file, true, *length, uri_path);
                 m_buffer_length[i] = *length;
             } else if (m_ctx.glb && i == 0) {
                 if (!m_ctx.has_bin_chunk)
@@ -793,12 +650,12 @@ class DocumentChecker {
                 m_check.error(join_path(path, "mimeType"),
                               "required member is missing (the image is in a bufferView)");
             } else if (uri && uri->rfind("data:", 0) == 0) {
-                check_data_uri(*uri, join_path(path, "uri"),
-                               {"image/png", "image/jpeg", "image/bmp", "image/gif"});
+                m_uris.check_data_uri(*uri, join_path(path, "uri"),
+                                      {"image/png", "image/jpeg", "image/bmp", "image/gif"});
             } else if (uri) {
-                const std::string file = resolve_uri(*uri, join_path(path, "uri"));
+                const std::string file = m_uris.resolve_uri(*uri, join_path(path, "uri"));
                 if (file.empty()) return;
-                approve(*uri, file, false, 0, join_path(path, "uri"));
+                m_uris.approve(*uri, file, false, 0, join_path(path, "uri"));
                 m_info.image_files[i] = file;
             }
         });
@@ -1130,6 +987,7 @@ class DocumentChecker {
     const DocumentContext& m_ctx;
     DocumentInfo& m_info;
     Checker m_check;
+    UriChecker m_uris;
     std::map<std::string, const json*> m_sections;
     const json* m_lights = nullptr;
     bool m_quantized = false;

@@ -1,0 +1,163 @@
+// renderer/scene/gltf_uri.cpp: glTF uris: base64 data: URIs, relative file uris resolved
+// inside the asset's folder, and the paths tinygltf 2.7 will request for them.
+#include "renderer/scene/gltf_uri.h"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+
+namespace relief::gltf {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+int hex_value(char c) {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+}
+
+/// The decoded size of a strict base64 payload; nullopt when it is not base64.
+std::optional<uint64_t> base64_size(const std::string& payload) {
+    size_t n = 0;
+    while (n < payload.size() && (std::isalnum(static_cast<unsigned char>(payload[n])) ||
+                                  payload[n] == '+' || payload[n] == '/'))
+        ++n;
+    size_t pad = 0;
+    while (n + pad < payload.size() && payload[n + pad] == '=') ++pad;
+    if (n + pad != payload.size() || pad > 2 || n % 4 == 1) return std::nullopt;
+    return uint64_t(n / 4) * 3 + (n % 4 ? n % 4 - 1 : 0);
+}
+
+/// Percent-decodes a uri path; false on a malformed escape.
+bool percent_decode(const std::string& uri, std::string& out) {
+    out.clear();
+    for (size_t i = 0; i < uri.size(); ++i) {
+        if (uri[i] != '%') {
+            out += uri[i];
+            continue;
+        }
+        if (i + 2 >= uri.size()) return false;
+        const int hi = hex_value(uri[i + 1]), lo = hex_value(uri[i + 2]);
+        if (hi < 0 || lo < 0) return false;
+        out += char((hi << 4) | lo);
+        i += 2;
+    }
+    return true;
+}
+
+/// True when the uri starts with a scheme ("http:", "file:", "C:").
+bool has_scheme(const std::string& uri) {
+    if (uri.empty() || !std::isalpha(static_cast<unsigned char>(uri[0]))) return false;
+    for (char c : uri) {
+        if (c == ':') return true;
+        if (!std::isalnum(static_cast<unsigned char>(c)) && c != '+' && c != '-' && c != '.')
+            return false;
+    }
+    return false;
+}
+
+}  // namespace
+
+std::string tinygltf_request_path(const std::string& base_dir, const std::string& uri) {
+    // Mirrors tinygltf 2.7's dlib::urldecode ('+' becomes a space) and JoinPath.
+    std::string decoded;
+    for (size_t i = 0; i < uri.size(); ++i) {
+        if (uri[i] == '+') {
+            decoded += ' ';
+        } else if (uri[i] == '%' && uri.size() > i + 2) {
+            const int hi = std::max(hex_value(uri[i + 1]), 0);
+            const int lo = std::max(hex_value(uri[i + 2]), 0);
+            decoded += char((hi << 4) | lo);
+            i += 2;
+        } else {
+            decoded += uri[i];
+        }
+    }
+    if (base_dir.empty()) return decoded;
+    return base_dir.back() == '/' ? base_dir + decoded : base_dir + "/" + decoded;
+}
+
+std::optional<uint64_t> UriChecker::check_data_uri(const std::string& uri, const std::string& path,
+                                                   std::initializer_list<const char*> mimes) const {
+    const size_t comma = uri.find(',');
+    const std::string header = uri.substr(0, comma);
+    for (const char* mime : mimes) {
+        if (header != "data:" + std::string(mime) + ";base64") continue;
+        const auto size = base64_size(uri.substr(comma + 1));
+        if (!size || *size == 0) {
+            error(path, "the data URI's payload is not valid base64");
+            return std::nullopt;
+        }
+        return size;
+    }
+    std::string list;
+    for (const char* mime : mimes) list += (list.empty() ? "" : ", ") + std::string(mime);
+    error(path, "unsupported data URI \"" + header.substr(0, 40) +
+                    "\"; expected base64 data of type " + list);
+    return std::nullopt;
+}
+
+std::string UriChecker::resolve_uri(const std::string& uri, const std::string& path) const {
+    const std::string shown = describe(json(uri));
+    std::string decoded;
+    if (uri.empty()) {
+        error(path, "is empty");
+    } else if (uri.find('\0') != std::string::npos) {
+        error(path, shown + " contains a NUL character");
+    } else if (has_scheme(uri)) {
+        error(path, shown +
+                        " is not a relative file path (only relative paths "
+                        "and base64 data: URIs are supported)");
+    } else if (!percent_decode(uri, decoded)) {
+        error(path, shown + " has a malformed percent escape");
+    } else if (decoded.find('\0') != std::string::npos) {
+        error(path, shown + " contains an encoded NUL character");
+    } else if (decoded[0] == '/' || decoded[0] == '\\') {
+        error(path, shown +
+                        " is an absolute path; uris are relative to the "
+                        "asset's folder");
+    } else {
+        int depth = 0;
+        for (const fs::path& part : fs::path(decoded)) {
+            if (part == "..")
+                --depth;
+            else if (part != "." && !part.empty())
+                ++depth;
+            if (depth < 0) break;
+        }
+        if (depth < 0) {
+            error(path, shown + " leaves the asset's folder through \"..\"");
+            return "";
+        }
+        const fs::path file = (fs::path(m_ctx.base_dir) / decoded).lexically_normal();
+        std::error_code ec;
+        const fs::file_status status = fs::status(file, ec);
+        if (!fs::exists(status))
+            error(path, "file not found: " + file.string());
+        else if (fs::is_directory(status))
+            error(path, file.string() + " is a directory, not a file");
+        else if (!fs::is_regular_file(status))
+            error(path, file.string() + " is not a regular file");
+        else
+            return file.string();
+    }
+    return "";
+}
+
+void UriChecker::approve(const std::string& uri, const std::string& file, bool is_buffer,
+                         uint64_t byte_length, const std::string& path) {
+    const std::string key = tinygltf_request_path(m_ctx.base_dir, uri);
+    auto [it, inserted] = m_info.files.try_emplace(key, ApprovedFile{file, is_buffer, byte_length});
+    if (inserted) return;
+    if (it->second.path != file)
+        error(path,
+              "uri is ambiguous for the glTF reader with another uri naming " + it->second.path);
+    else if (is_buffer)
+        it->second = ApprovedFile{file, true, std::max(byte_length, it->second.byte_length)};
+}
+
+}  // namespace relief::gltf

@@ -1,0 +1,53 @@
+// renderer/scene/gltf_uri.h: the uris of a glTF asset and the files they may open. A data: URI
+// must be base64 of an allowed media type; any other uri must name a regular file inside the
+// asset's folder. Each approved file is recorded under the exact path tinygltf 2.7 will ask
+// for. Not part of the renderer's interface.
+#pragma once
+
+#include <cstdint>
+#include <initializer_list>
+#include <optional>
+#include <string>
+
+#include "renderer/scene/gltf_private.h"
+#include "renderer/util/error.h"
+
+namespace relief::gltf {
+
+/// Checks the uris of one glTF document for the document check and approves the files they
+/// name; problems are added under ctx.file, approved files go to info.files.
+class UriChecker {
+  public:
+    UriChecker(const DocumentContext& ctx, DocumentInfo& info, ProblemList& problems)
+        : m_ctx(ctx), m_info(info), m_problems(problems) {}
+
+    /// Checks a base64 data URI of one of `mimes`; returns its decoded size, or nullopt after
+    /// reporting at `path`.
+    std::optional<uint64_t> check_data_uri(const std::string& uri, const std::string& path,
+                                           std::initializer_list<const char*> mimes) const;
+
+    /// Resolves a relative file uri inside the asset's folder; "" after reporting at `path`.
+    /// Refused: a scheme, an absolute path, ".." above the folder, a NUL byte (plain or
+    /// percent-encoded), a malformed percent escape, and anything but an existing regular file.
+    /// The check is lexical; symbolic links are followed.
+    std::string resolve_uri(const std::string& uri, const std::string& path) const;
+
+    /// Lets tinygltf read `file` when it requests `uri` (buffers: `byte_length` bytes); reports
+    /// at `path` when another uri maps to the same request path but a different file.
+    void approve(const std::string& uri, const std::string& file, bool is_buffer,
+                 uint64_t byte_length, const std::string& path);
+
+  private:
+    void error(const std::string& path, const std::string& message) const {
+        m_problems.add(m_ctx.file, path, message);
+    }
+
+    const DocumentContext& m_ctx;
+    DocumentInfo& m_info;
+    ProblemList& m_problems;
+};
+
+/// The path tinygltf 2.7 requests for a uri: base_dir joined with its own percent-decoding.
+std::string tinygltf_request_path(const std::string& base_dir, const std::string& uri);
+
+}  // namespace relief::gltf
