@@ -1,9 +1,9 @@
 // renderer/scene/gltf_loader.cpp: glTF 2.0 import. The file is read and its GLB container and
 // JSON nesting checked here, the document is checked by gltf_validate.cpp, and only then is it
 // handed to tinygltf, with file-system callbacks that open nothing the check did not approve
-// and an image callback that decodes nothing (OpenImageIO reads images through TextureStore).
-// The data is then decoded (NaN, index and degenerate-triangle checks) and flattened into
-// world-space meshes, gltf_pbr materials, cameras and lights.
+// (gltf_uri.cpp) and an image callback that decodes nothing (OpenImageIO reads images
+// through TextureStore). The data is then decoded (NaN, index and degenerate-triangle checks)
+// and flattened into world-space meshes, gltf_pbr materials, cameras and lights.
 #include "renderer/scene/gltf_loader.h"
 
 #include <tiny_gltf.h>
@@ -19,6 +19,7 @@
 #include <set>
 
 #include "renderer/scene/gltf_private.h"
+#include "renderer/scene/gltf_uri.h"
 #include "renderer/shading/plugin.h"
 
 namespace relief {
@@ -151,42 +152,6 @@ json parse_json(const char* text, size_t size, const std::string& file) {
     } catch (const json::exception& e) {
         throw InputError(Location{file, ""}, "invalid JSON: " + message(e));
     }
-}
-
-// tinygltf file-system callbacks: only files approved by the document check, by the exact
-// path tinygltf asks for. Images get a one-byte stub; OpenImageIO opens them later.
-bool fs_file_exists(const std::string& path, void* user) {
-    return static_cast<const gltf::DocumentInfo*>(user)->files.count(path) != 0;
-}
-
-std::string fs_expand_path(const std::string& path, void*) { return path; }
-
-bool fs_read_file(std::vector<unsigned char>* out, std::string* err, const std::string& path,
-                  void* user) {
-    const auto& files = static_cast<const gltf::DocumentInfo*>(user)->files;
-    const auto it = files.find(path);
-    if (it == files.end()) {
-        if (err) *err += "refusing to open " + path + "\n";
-        return false;
-    }
-    if (!it->second.is_buffer) {
-        out->assign(1, 0);
-        return true;
-    }
-    out->resize(size_t(it->second.byte_length));
-    std::ifstream in(it->second.path, std::ios::binary);
-    in.read(reinterpret_cast<char*>(out->data()), std::streamsize(out->size()));
-    if (!in || size_t(in.gcount()) != out->size()) {
-        if (err) *err += "cannot read " + it->second.path + "\n";
-        return false;
-    }
-    return true;
-}
-
-bool fs_write_file(std::string* err, const std::string& path, const std::vector<unsigned char>&,
-                   void*) {
-    if (err) *err += "refusing to write " + path + "\n";
-    return false;
 }
 
 /// Encoded bytes of images stored in data: URIs, captured by the image callback.
@@ -339,8 +304,7 @@ class GltfLoader {
         m_problems.throw_if_any("invalid glTF file " + m_file);
 
         tinygltf::TinyGLTF loader;
-        loader.SetFsCallbacks(tinygltf::FsCallbacks{&fs_file_exists, &fs_expand_path, &fs_read_file,
-                                                    &fs_write_file, &m_info});
+        loader.SetFsCallbacks(gltf::approved_files_only(m_info));
         loader.SetImageLoader(&capture_image, &m_embedded);
         std::string err, warnings;
         const bool ok = container.ctx.glb

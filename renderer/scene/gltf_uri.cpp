@@ -1,10 +1,14 @@
 // renderer/scene/gltf_uri.cpp: glTF uris: base64 data: URIs, relative file uris resolved
-// inside the asset's folder, and the paths tinygltf 2.7 will request for them.
+// inside the asset's folder, the paths tinygltf 2.7 will request for them, and the
+// file-system callbacks through which tinygltf opens only those.
 #include "renderer/scene/gltf_uri.h"
+
+#include <tiny_gltf.h>
 
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <fstream>
 
 namespace relief::gltf {
 
@@ -57,6 +61,42 @@ bool has_scheme(const std::string& uri) {
         if (!std::isalnum(static_cast<unsigned char>(c)) && c != '+' && c != '-' && c != '.')
             return false;
     }
+    return false;
+}
+
+// tinygltf file-system callbacks: only files approved by the document check, by the exact
+// path tinygltf asks for. Images get a one-byte stub; OpenImageIO opens them later.
+bool fs_file_exists(const std::string& path, void* user) {
+    return static_cast<const DocumentInfo*>(user)->files.count(path) != 0;
+}
+
+std::string fs_expand_path(const std::string& path, void*) { return path; }
+
+bool fs_read_file(std::vector<unsigned char>* out, std::string* err, const std::string& path,
+                  void* user) {
+    const auto& files = static_cast<const DocumentInfo*>(user)->files;
+    const auto it = files.find(path);
+    if (it == files.end()) {
+        if (err) *err += "refusing to open " + path + "\n";
+        return false;
+    }
+    if (!it->second.is_buffer) {
+        out->assign(1, 0);
+        return true;
+    }
+    out->resize(size_t(it->second.byte_length));
+    std::ifstream in(it->second.path, std::ios::binary);
+    in.read(reinterpret_cast<char*>(out->data()), std::streamsize(out->size()));
+    if (!in || size_t(in.gcount()) != out->size()) {
+        if (err) *err += "cannot read " + it->second.path + "\n";
+        return false;
+    }
+    return true;
+}
+
+bool fs_write_file(std::string* err, const std::string& path, const std::vector<unsigned char>&,
+                   void*) {
+    if (err) *err += "refusing to write " + path + "\n";
     return false;
 }
 
@@ -158,6 +198,11 @@ void UriChecker::approve(const std::string& uri, const std::string& file, bool i
               "uri is ambiguous for the glTF reader with another uri naming " + it->second.path);
     else if (is_buffer)
         it->second = ApprovedFile{file, true, std::max(byte_length, it->second.byte_length)};
+}
+
+tinygltf::FsCallbacks approved_files_only(DocumentInfo& info) {
+    return tinygltf::FsCallbacks{&fs_file_exists, &fs_expand_path, &fs_read_file, &fs_write_file,
+                                 &info};
 }
 
 }  // namespace relief::gltf

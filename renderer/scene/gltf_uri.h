@@ -1,7 +1,8 @@
 // renderer/scene/gltf_uri.h: the uris of a glTF asset and the files they may open. A data: URI
 // must be base64 of an allowed media type; any other uri must name a regular file inside the
 // asset's folder. Each approved file is recorded under the exact path tinygltf 2.7 will ask
-// for. Not part of the renderer's interface.
+// for, and tinygltf's file-system callbacks open nothing else. Not part of the renderer's
+// interface.
 #pragma once
 
 #include <cstdint>
@@ -11,6 +12,10 @@
 
 #include "renderer/scene/gltf_private.h"
 #include "renderer/util/error.h"
+
+namespace tinygltf {
+struct FsCallbacks;
+}
 
 namespace relief::gltf {
 
@@ -49,5 +54,9 @@ class UriChecker {
 
 /// The path tinygltf 2.7 requests for a uri: base_dir joined with its own percent-decoding.
 std::string tinygltf_request_path(const std::string& base_dir, const std::string& uri);
+
+/// tinygltf file-system callbacks that read only the files in info.files (images as a one-byte
+/// stub) and write nothing; `info` must outlive the TinyGLTF object they are given to.
+tinygltf::FsCallbacks approved_files_only(DocumentInfo& info);
 
 }  // namespace relief::gltf
