@@ -20,6 +20,7 @@
 
 #include "renderer/scene/gltf_private.h"
 #include "renderer/scene/gltf_uri.h"
+#include "renderer/scene/json_reader.h"
 #include "renderer/shading/plugin.h"
 
 namespace relief {
@@ -127,7 +128,8 @@ Container split_container(const std::vector<uint8_t>& bytes, const std::string& 
 }
 
 /// Parses JSON with nesting bounded by kMaxJsonDepth (tinygltf would overflow its stack).
-json parse_json(const char* text, size_t size, const std::string& file) {
+/// Unlike json_reader's parse_json it stops at the first error, with nlohmann's wording.
+json parse_gltf_json(const char* text, size_t size, const std::string& file) {
     struct TooDeep {};
     const json::parser_callback_t limit = [](int depth, json::parse_event_t event, json&) {
         if ((event == json::parse_event_t::object_start ||
@@ -282,10 +284,8 @@ class GltfLoader {
     GltfImport run() {
         read();
         if (!m_info.ignored_extensions.empty()) {
-            std::string names;
-            for (const std::string& e : m_info.ignored_extensions)
-                names += (names.empty() ? "" : ", ") + e;
-            warn(m_file, "", "ignoring unsupported extensions: " + names);
+            warn(m_file, "",
+                 "ignoring unsupported extensions: " + join_names(m_info.ignored_extensions));
         }
         if (!m_scene.textures) m_scene.textures = std::make_shared<TextureStore>();
         build_materials();
@@ -298,7 +298,7 @@ class GltfLoader {
     void read() {
         const std::vector<uint8_t> bytes = read_whole_file(m_file);
         Container container = split_container(bytes, m_file);
-        m_doc = parse_json(container.json, container.json_size, m_file);
+        m_doc = parse_gltf_json(container.json, container.json_size, m_file);
         container.ctx.base_dir = m_base_dir;
         gltf::check_document(m_doc, container.ctx, m_info, m_problems);
         m_problems.throw_if_any("invalid glTF file " + m_file);

@@ -72,6 +72,7 @@ int component_count(const std::string& type);
 uint64_t element_size(const std::string& type, int component_type);
 
 /// A JSON value as written, cut to 48 characters, for messages: "abc", 3.5, [1,2], null.
+/// (json_reader's describe_json words values for scene files: string "abc", an array of 2.)
 std::string describe(const nlohmann::json& value);
 
 }  // namespace relief::gltf

@@ -9,6 +9,9 @@
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <vector>
+
+#include "renderer/scene/json_reader.h"
 
 namespace relief::gltf {
 
@@ -134,10 +137,9 @@ std::optional<uint64_t> UriChecker::check_data_uri(const std::string& uri, const
         }
         return size;
     }
-    std::string list;
-    for (const char* mime : mimes) list += (list.empty() ? "" : ", ") + std::string(mime);
     error(path, "unsupported data URI \"" + header.substr(0, 40) +
-                    "\"; expected base64 data of type " + list);
+                    "\"; expected base64 data of type " +
+                    join_names(std::vector<std::string>(mimes.begin(), mimes.end())));
     return std::nullopt;
 }
 

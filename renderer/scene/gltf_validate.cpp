@@ -11,6 +11,7 @@
 #include "renderer/math/math.h"
 #include "renderer/scene/gltf_private.h"
 #include "renderer/scene/gltf_uri.h"
+#include "renderer/scene/json_reader.h"
 #include "renderer/scene/scene.h"
 
 namespace relief::gltf {
@@ -63,14 +64,9 @@ std::string describe(const json& v) {
 namespace {
 
 constexpr uint64_t kMaxInt = 2147483647;  // tinygltf keeps indices and sparse fields in an int
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kPiD = 3.14159265358979323846;
-
-std::string format_number(double x) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", x);
-    return buf;
-}
+/// Numbers in messages are rounded like printf's %g: "must be in (0, 3.14159)".
+constexpr int kMessageDigits = 6;
 
 /// a * b + c without wrapping; false on overflow.
 bool mul_add(uint64_t a, uint64_t b, uint64_t c, uint64_t& out) {
@@ -79,24 +75,6 @@ bool mul_add(uint64_t a, uint64_t b, uint64_t c, uint64_t& out) {
     out = a * b + c;
     return true;
 }
-
-/// An accepted interval of numbers.
-struct Range {
-    double lo = -kInf, hi = kInf;
-    bool lo_open = false, hi_open = false;
-
-    bool contains(double x) const {
-        return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
-    }
-    std::string str() const {
-        if (hi == kInf) return std::string(lo_open ? "> " : ">= ") + format_number(lo);
-        return std::string("in ") + (lo_open ? "(" : "[") + format_number(lo) + ", " +
-               format_number(hi) + (hi_open ? ")" : "]");
-    }
-};
-Range closed(double lo, double hi) { return {lo, hi, false, false}; }
-Range at_least(double lo) { return {lo, kInf, false, false}; }
-Range above(double lo) { return {lo, kInf, true, false}; }
 
 /// Typed member lookups that report what is wrong with the JSON path.
 class Checker {
@@ -194,7 +172,7 @@ class Checker {
         }
         const double x = v.get<double>();
         if (!std::isfinite(x) || !range.contains(x)) {
-            error(path, "must be " + range.str() + ", got " + describe(v));
+            error(path, range.requirement(kMessageDigits) + ", got " + describe(v));
             return std::nullopt;
         }
         return x;
@@ -421,9 +399,6 @@ class DocumentChecker {
             return std::find(kSupportedExtensions.begin(), kSupportedExtensions.end(), name) !=
                    kSupportedExtensions.end();
         };
-        std::string supported_list;
-        for (const std::string& e : kSupportedExtensions)
-            supported_list += (supported_list.empty() ? "" : ", ") + e;
         if (const json* required = m_check.array(m_doc, "extensionsRequired", "")) {
             for (size_t i = 0; i < required->size(); ++i) {
                 const json& e = (*required)[i];
@@ -433,7 +408,7 @@ class DocumentChecker {
                 else if (!supported(e.get<std::string>()))
                     m_check.error(path, "extension \"" + e.get<std::string>() +
                                             "\" is required but not supported; Relief supports " +
-                                            supported_list);
+                                            join_names(kSupportedExtensions));
             }
         }
         if (const json* used = m_check.array(m_doc, "extensionsUsed", "")) {
@@ -710,9 +685,9 @@ class DocumentChecker {
             m_check.string(m, "name", path);
             if (const json* pbr = m_check.object(m, "pbrMetallicRoughness", path)) {
                 const std::string pp = join_path(path, "pbrMetallicRoughness");
-                m_check.numbers(*pbr, "baseColorFactor", pp, 4, closed(0, 1));
-                m_check.number(*pbr, "metallicFactor", pp, false, closed(0, 1));
-                m_check.number(*pbr, "roughnessFactor", pp, false, closed(0, 1));
+                m_check.numbers(*pbr, "baseColorFactor", pp, 4, Range::closed(0, 1));
+                m_check.number(*pbr, "metallicFactor", pp, false, Range::closed(0, 1));
+                m_check.number(*pbr, "roughnessFactor", pp, false, Range::closed(0, 1));
                 check_texture_info(*pbr, "baseColorTexture", pp, uses);
                 check_texture_info(*pbr, "metallicRoughnessTexture", pp, uses);
             }
@@ -720,18 +695,18 @@ class DocumentChecker {
                 m_check.number(*normal, "scale", join_path(path, "normalTexture"), false);
             if (const json* occlusion = check_texture_info(m, "occlusionTexture", path, uses))
                 m_check.number(*occlusion, "strength", join_path(path, "occlusionTexture"), false,
-                               closed(0, 1));
+                               Range::closed(0, 1));
             check_texture_info(m, "emissiveTexture", path, uses);
-            m_check.numbers(m, "emissiveFactor", path, 3, closed(0, 1));
+            m_check.numbers(m, "emissiveFactor", path, 3, Range::closed(0, 1));
             m_check.string_enum(m, "alphaMode", path, {"OPAQUE", "MASK", "BLEND"});
-            m_check.number(m, "alphaCutoff", path, false, at_least(0));
+            m_check.number(m, "alphaCutoff", path, false, Range::at_least(0));
             m_check.boolean(m, "doubleSided", path);
             if (const json* ext = m_check.object(m, "extensions", path)) {
                 const std::string ep = join_path(path, "extensions");
                 if (const json* es = m_check.object(*ext, "KHR_materials_emissive_strength", ep))
                     m_check.number(*es, "emissiveStrength",
                                    join_path(ep, "KHR_materials_emissive_strength"), false,
-                                   at_least(0));
+                                   Range::at_least(0));
             }
         });
     }
@@ -837,20 +812,21 @@ class DocumentChecker {
             const std::string pp = join_path(path, *type);
             std::optional<double> znear, zfar;
             if (*type == "perspective") {
-                m_check.number(*p, "yfov", pp, true, Range{0, kPiD, true, true});
-                m_check.number(*p, "aspectRatio", pp, false, above(0));
-                znear = m_check.number(*p, "znear", pp, true, above(0));
-                zfar = m_check.number(*p, "zfar", pp, false, above(0));
+                m_check.number(*p, "yfov", pp, true, Range::open(0, kPiD));
+                m_check.number(*p, "aspectRatio", pp, false, Range::above(0));
+                znear = m_check.number(*p, "znear", pp, true, Range::above(0));
+                zfar = m_check.number(*p, "zfar", pp, false, Range::above(0));
             } else {
                 for (const char* key : {"xmag", "ymag"})
                     if (const auto mag = m_check.number(*p, key, pp, true); mag && *mag == 0)
                         m_check.error(join_path(pp, key), "must not be zero");
-                znear = m_check.number(*p, "znear", pp, true, at_least(0));
-                zfar = m_check.number(*p, "zfar", pp, true, above(0));
+                znear = m_check.number(*p, "znear", pp, true, Range::at_least(0));
+                zfar = m_check.number(*p, "zfar", pp, true, Range::above(0));
             }
             if (znear && zfar && *zfar <= *znear)
-                m_check.error(join_path(pp, "zfar"),
-                              "must be greater than znear (" + format_number(*znear) + ")");
+                m_check.error(
+                    join_path(pp, "zfar"),
+                    "must be greater than znear (" + format_number(*znear, kMessageDigits) + ")");
         });
     }
 
@@ -866,24 +842,24 @@ class DocumentChecker {
             m_check.string(light, "name", path);
             const auto type =
                 m_check.string_enum(light, "type", path, {"directional", "point", "spot"}, true);
-            m_check.numbers(light, "color", path, 3, closed(0, 1));
-            m_check.number(light, "intensity", path, false, at_least(0));
-            m_check.number(light, "range", path, false, above(0));
+            m_check.numbers(light, "color", path, 3, Range::closed(0, 1));
+            m_check.number(light, "intensity", path, false, Range::at_least(0));
+            m_check.number(light, "range", path, false, Range::above(0));
             if (type != "spot") continue;
             const json* spot = m_check.object(light, "spot", path, true);
             if (!spot) continue;
             const std::string sp = join_path(path, "spot");
             const auto inner =
-                m_check.number(*spot, "innerConeAngle", sp, false, closed(0, kPiD / 2));
+                m_check.number(*spot, "innerConeAngle", sp, false, Range::closed(0, kPiD / 2));
             const auto outer =
-                m_check.number(*spot, "outerConeAngle", sp, false, closed(0, kPiD / 2));
+                m_check.number(*spot, "outerConeAngle", sp, false, Range::closed(0, kPiD / 2));
             const bool inner_ok = inner || !spot->contains("innerConeAngle");
             const bool outer_ok = outer || !spot->contains("outerConeAngle");
             if (inner_ok && outer_ok && inner.value_or(0) >= outer.value_or(kPiD / 4))
                 m_check.error(join_path(sp, "innerConeAngle"),
                               "must be less than outerConeAngle (" +
-                                  format_number(inner.value_or(0)) +
-                                  " >= " + format_number(outer.value_or(kPiD / 4)) + ")");
+                                  format_number(inner.value_or(0), kMessageDigits) + " >= " +
+                                  format_number(outer.value_or(kPiD / 4), kMessageDigits) + ")");
         }
     }
 
@@ -900,7 +876,7 @@ class DocumentChecker {
             m_check.numbers(node, "translation", path, 3);
             m_check.numbers(node, "scale", path, 3);
             m_check.numbers(node, "weights", path, 0);
-            if (m_check.numbers(node, "rotation", path, 4, closed(-1, 1)) &&
+            if (m_check.numbers(node, "rotation", path, 4, Range::closed(-1, 1)) &&
                 node.contains("rotation")) {
                 double len2 = 0;
                 for (const json& q : node["rotation"]) len2 += q.get<double>() * q.get<double>();

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 
 namespace relief {
 
@@ -245,13 +246,14 @@ bool Range::contains(double x) const {
     return above_lo && below_hi;
 }
 
-std::string Range::requirement() const {
+std::string Range::requirement(int significant_digits) const {
     const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
+    const auto text = [&](double x) { return format_number(x, significant_digits); };
     if (has_lo && has_hi)
-        return "must be in " + std::string(lo_open ? "(" : "[") + format_number(lo) + ", " +
-               format_number(hi) + (hi_open ? ")" : "]");
-    if (has_lo) return std::string("must be ") + (lo_open ? "> " : ">= ") + format_number(lo);
-    if (has_hi) return std::string("must be ") + (hi_open ? "< " : "<= ") + format_number(hi);
+        return "must be in " + std::string(lo_open ? "(" : "[") + text(lo) + ", " + text(hi) +
+               (hi_open ? ")" : "]");
+    if (has_lo) return std::string("must be ") + (lo_open ? "> " : ">= ") + text(lo);
+    if (has_hi) return std::string("must be ") + (hi_open ? "< " : "<= ") + text(hi);
     return "must be finite";
 }
 
@@ -280,7 +282,12 @@ std::string describe_json(const json& v) {
     }
 }
 
-std::string format_number(double x) { return fmt::format("{}", x); }
+std::string format_number(double x, int significant_digits) {
+    if (significant_digits <= 0) return fmt::format("{}", x);
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*g", significant_digits, x);
+    return buf;
+}
 
 std::string key_path(const std::string& base, const std::string& key) {
     const bool plain =

@@ -74,15 +74,17 @@ struct Range {
 
     /// True when x lies in the interval.
     bool contains(double x) const;
-    /// "must be >= 0", "must be in (0, 180)", ...
-    std::string requirement() const;
+    /// "must be >= 0", "must be in (0, 180)", ...; the bounds as format_number() writes them
+    /// with `significant_digits`.
+    std::string requirement(int significant_digits = 0) const;
 };
 
 /// A short description of a JSON value for messages: string "abc", 3.5, an array, null.
 std::string describe_json(const nlohmann::json& value);
 
-/// Formats a number as written by a person: 3, -0.5, 1e+20.
-std::string format_number(double x);
+/// Formats a number as written by a person: 3, -0.5, 1e+20 (the shortest text that reads back
+/// exactly), or rounded to `significant_digits` as printf's %g does when that is > 0.
+std::string format_number(double x, int significant_digits = 0);
 
 /// A JSON path of `key` inside `base`: base.key, or base["key with spaces"].
 std::string key_path(const std::string& base, const std::string& key);
