@@ -11,7 +11,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 set(RELIEF_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
 option(RELIEF_BUILD_TESTS "Build the test suite" ON)
-option(RELIEF_BUILD_BENCHMARKS "Build the benchmark targets" ON)
+option(RELIEF_NATIVE "Optimise for the building machine's CPU (-march=native); Relief is built where it runs" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(ReliefWarnings)

@@ -4,6 +4,7 @@
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/texture.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -19,6 +20,10 @@ using OIIO::TextureOpt;
 
 struct TextureStore::Impl {
     OIIO::TextureSystem* system = nullptr;
+    /// This store's own per-thread lookup state. OIIO's implicit thread-local state
+    /// (get_perthread_info()) outlives a destroyed TextureSystem and crashes the next store's
+    /// lookups on the same threads, so each store creates and destroys its own.
+    tbb::enumerable_thread_specific<OIIO::TextureSystem::Perthread*> thread_info;
     std::vector<OIIO::TextureSystem::TextureHandle*> handles;
     std::vector<std::string> files;  ///< what OIIO reads (a converted copy for sRGB images)
     mutable std::mutex error_mutex;
@@ -36,6 +41,9 @@ TextureStore::TextureStore() : m_impl(std::make_unique<Impl>()) {
 }
 
 TextureStore::~TextureStore() {
+    for (OIIO::TextureSystem::Perthread* info : m_impl->thread_info)
+        if (info) m_impl->system->destroy_thread_info(info);
+    m_impl->thread_info.clear();
     OIIO::TextureSystem::destroy(m_impl->system, true);
     if (!m_temp_dir.empty()) {
         std::error_code ec;
@@ -113,8 +121,10 @@ TextureId TextureStore::add(const TextureDesc& desc) {
             throw InputError(desc.path + ": cannot convert to a linear texture: " +
                              OIIO::geterror());
     }
+    OIIO::TextureSystem::Perthread*& thread_info = m_impl->thread_info.local();
+    if (!thread_info) thread_info = m_impl->system->create_thread_info();
     OIIO::TextureSystem::TextureHandle* handle =
-        m_impl->system->get_texture_handle(OIIO::ustring(file));
+        m_impl->system->get_texture_handle(OIIO::ustring(file), thread_info);
     if (!handle) throw InputError(desc.path + ": cannot open as a texture");
     m_impl->handles.push_back(handle);
     m_impl->files.push_back(file);
@@ -130,7 +140,8 @@ vec4 TextureStore::sample(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const
     opt.twrap = to_oiio(d.wrap_t);
     const int n = m_channels[size_t(id)];
     float result[4] = {0, 0, 0, 1};
-    OIIO::TextureSystem::Perthread* thread_info = m_impl->system->get_perthread_info();
+    OIIO::TextureSystem::Perthread*& thread_info = m_impl->thread_info.local();
+    if (!thread_info) thread_info = m_impl->system->create_thread_info();
     const bool ok = m_impl->system->texture(m_impl->handles[size_t(id)], thread_info, opt, uv.x,
                                             uv.y, duv_dx.x, duv_dx.y, duv_dy.x, duv_dy.y, n,
                                             result);

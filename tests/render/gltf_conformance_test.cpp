@@ -49,21 +49,10 @@ Camera orbit_camera(float theta_degrees, float phi_degrees, float radius, float 
     return camera;
 }
 
-/// load_scene, keeping the scene's TextureStore alive until the process exits. Destroying a
-/// TextureStore and then rendering another scene's textures on the same TBB worker threads
-/// crashes inside OpenImageIO 2.4's tile cache (~ImageCacheTile from find_tile_main_cache, or
-/// the assertion "m_mem_used >= 0" in decr_tiles): TextureStore::sample uses OIIO's implicit
-/// per-thread info (it passes no Perthread of its own), and that thread-local state, holding
-/// tiles of the destroyed cache, is apparently found again by the next store's system. Several
-/// models render in one process here, so no store is destroyed before the process exits.
-Scene load_model(const std::string& path) {
-    static std::vector<std::shared_ptr<TextureStore>> keep_alive;
-    Scene scene = load_scene(path);
-    keep_alive.push_back(scene.textures);
-    return scene;
-}
-
-vec3 camera_eye(const Camera& camera) { return vec3(camera.camera_to_world[3]); }
+/// Loads a model. Several textured models load, render and are destroyed in one process here,
+/// which also checks that a destroyed TextureStore leaves no per-thread OIIO state behind that
+/// would crash the next store's lookups.
+Scene load_model(const std::string& path) { return load_scene(path); }
 
 struct RenderResult {
     Film film;
@@ -507,7 +496,7 @@ AovAudit audit_aovs(const Film& film, const Scene& scene, const Camera& camera) 
     AovAudit a;
     vec3 lo, hi;
     scene.bounds(lo, hi);
-    const vec3 eye = camera_eye(camera);
+    const vec3 eye = vec3(camera.camera_to_world[3]);
     const FilmChannels& ch = channels();
     for (int y = 0; y < film.height(); ++y)
         for (int x = 0; x < film.width(); ++x) {
