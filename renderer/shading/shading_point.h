@@ -21,11 +21,9 @@ struct ShadingPoint {
                              ///< when the mesh has no tangents
     vec3 dpdu{0.0f}, dpdv{0.0f};  ///< of uv set 0
     vec3 dpdx{0.0f}, dpdy{0.0f};  ///< position differentials per pixel step
-    // Filled by make_shading_point (uv for the mesh's sets, derivatives for all); left
-    // uninitialised here because a ShadingPoint is built for every hit.
-    vec2 uv[kMaxUvSets];
-    vec2 duv_dx[kMaxUvSets];
-    vec2 duv_dy[kMaxUvSets];
+    vec2 uv[kMaxUvSets] = {};
+    vec2 duv_dx[kMaxUvSets] = {};  ///< zero = point-sampled lookups
+    vec2 duv_dy[kMaxUvSets] = {};
     int uv_count = 0;
     vec3 n_shading{0.0f};    ///< unit shading normal after detail
     Frame frame;             ///< orthonormal BSDF frame around n_shading (built after detail)
