@@ -23,3 +23,7 @@ endfunction()
 relief_add_test_folder(unit)
 relief_add_test_folder(stat)
 relief_add_test_folder(render)
+
+# Formatting is part of the suite (STYLE.md: clang-format checked in CI).
+add_test(NAME clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
+set_tests_properties(clang_format PROPERTIES LABELS style)

@@ -86,13 +86,15 @@ Runner add_bench_command(CLI::App& app) {
         const double raw_rate = double(count) / best_raw;
         std::printf("scene            %s (%s triangles)\n", scene.source.c_str(),
                     format_count(double(scene.triangle_count())).c_str());
-        std::printf("image            %dx%d, %d spp, max depth %d, %d threads\n", scene.settings.width,
-                    scene.settings.height, scene.settings.spp, scene.settings.max_depth,
+        std::printf("image            %dx%d, %d spp, max depth %d, %d threads\n",
+                    scene.settings.width, scene.settings.height, scene.settings.spp,
+                    scene.settings.max_depth,
                     ro.threads > 0 ? ro.threads : tbb::this_task_arena::max_concurrency());
-        std::printf("rays             %s (%s closest-hit, %s shadow)\n", format_count(total_rays).c_str(),
-                    format_count(double(stats.rays)).c_str(),
+        std::printf("rays             %s (%s closest-hit, %s shadow)\n",
+                    format_count(total_rays).c_str(), format_count(double(stats.rays)).c_str(),
                     format_count(double(stats.shadow_rays)).c_str());
-        std::printf("path tracer      %.3f s  %s rays/s\n", best_render, format_count(pt_rate).c_str());
+        std::printf("path tracer      %.3f s  %s rays/s\n", best_render,
+                    format_count(pt_rate).c_str());
         std::printf("raw Embree       %.3f s  %s rays/s  (same %zu rays, %llu hits)\n", best_raw,
                     format_count(raw_rate).c_str(), count, (unsigned long long)checksum);
         std::printf("ratio            %.1f%% of raw traversal\n", 100.0 * pt_rate / raw_rate);

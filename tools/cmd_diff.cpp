@@ -15,8 +15,8 @@ namespace relief::tools {
 namespace {
 
 /// Writes the per-channel absolute error as a float EXR (channel names kept).
-void write_error_exr(const std::string& path, int w, int h, const std::vector<std::string>& channels,
-                     const std::vector<float>& err) {
+void write_error_exr(const std::string& path, int w, int h,
+                     const std::vector<std::string>& channels, const std::vector<float>& err) {
     OIIO::ImageSpec spec(w, h, int(channels.size()), OIIO::TypeDesc::FLOAT);
     spec.channelnames = channels;
     spec.alpha_channel = -1;
@@ -30,14 +30,15 @@ void write_error_exr(const std::string& path, int w, int h, const std::vector<st
 
 /// A heat map (black-red-yellow-white) of the largest channel error, scaled so that `scale`
 /// maps to white. Written as PNG.
-void write_heatmap_png(const std::string& path, int w, int h, size_t nc, const std::vector<float>& err,
-                       double scale) {
+void write_heatmap_png(const std::string& path, int w, int h, size_t nc,
+                       const std::vector<float>& err, double scale) {
     std::vector<unsigned char> rgb(size_t(w) * h * 3);
     for (size_t p = 0; p < size_t(w) * h; ++p) {
         float e = 0.0f;
         for (size_t c = 0; c < nc; ++c) e = std::max(e, err[p * nc + c]);
         const float t = scale > 0.0 ? std::clamp(float(e / scale), 0.0f, 1.0f) : 0.0f;
-        const float r = std::clamp(3.0f * t, 0.0f, 1.0f), g = std::clamp(3.0f * t - 1.0f, 0.0f, 1.0f),
+        const float r = std::clamp(3.0f * t, 0.0f, 1.0f),
+                    g = std::clamp(3.0f * t - 1.0f, 0.0f, 1.0f),
                     b = std::clamp(3.0f * t - 2.0f, 0.0f, 1.0f);
         rgb[p * 3 + 0] = (unsigned char)std::lround(r * 255);
         rgb[p * 3 + 1] = (unsigned char)std::lround(g * 255);
@@ -63,19 +64,23 @@ Runner add_diff_command(CLI::App& app) {
     };
     auto o = std::make_shared<Options>();
     CLI::App* cmd = app.add_subcommand(
-        "diff", "Compare two images: RMSE, relMSE, PSNR, max error and where; exit 1 above a threshold");
+        "diff",
+        "Compare two images: RMSE, relMSE, PSNR, max error and where; exit 1 above a threshold");
     cmd->add_option("test", o->test, "Image under test")->required();
     cmd->add_option("reference", o->reference, "Reference image")->required();
-    cmd->add_option("--layers", o->layers,
-                    "Layers or channels to compare: beauty (R,G,B), normal, geonormal, tangent, uv, "
-                    "depth, position, albedo, A, or channel names")
+    cmd->add_option(
+           "--layers", o->layers,
+           "Layers or channels to compare: beauty (R,G,B), normal, geonormal, tangent, uv, "
+           "depth, position, albedo, A, or channel names")
         ->delimiter(',');
-    cmd->add_option("-o,--error", o->error_out,
-                    "Write |test - reference| per channel to this EXR, and a heat-map PNG beside it");
+    cmd->add_option(
+        "-o,--error", o->error_out,
+        "Write |test - reference| per channel to this EXR, and a heat-map PNG beside it");
     cmd->add_option("--metric", o->metric, "Metric that --fail-above tests")
         ->check(CLI::IsMember({"rmse", "relmse", "max", "psnr-below"}));
-    cmd->add_option("--fail-above", o->fail_above,
-                    "Exit 1 when the metric exceeds this value (for psnr-below: when PSNR is below)");
+    cmd->add_option(
+        "--fail-above", o->fail_above,
+        "Exit 1 when the metric exceeds this value (for psnr-below: when PSNR is below)");
     cmd->add_flag("--json", o->json, "Print the metrics as JSON");
     return [o]() {
         const ImageData test = read_image(o->test);
@@ -84,11 +89,12 @@ Runner add_diff_command(CLI::App& app) {
         std::vector<float> err;
         const DiffMetrics m = compare_images(test, reference, channels, &err);
         if (o->json) {
-            std::printf("{\"rmse\": %.9g, \"relmse\": %.9g, \"relmse_epsilon\": %g, \"psnr\": %.6g, "
-                        "\"max_error\": %.9g, \"max_x\": %d, \"max_y\": %d, \"max_channel\": \"%s\", "
-                        "\"values\": %zu}\n",
-                        m.rmse, m.relmse, kRelMseEpsilon, std::isfinite(m.psnr) ? m.psnr : 999.0,
-                        m.max_error, m.max_x, m.max_y, m.max_channel.c_str(), m.values);
+            std::printf(
+                "{\"rmse\": %.9g, \"relmse\": %.9g, \"relmse_epsilon\": %g, \"psnr\": %.6g, "
+                "\"max_error\": %.9g, \"max_x\": %d, \"max_y\": %d, \"max_channel\": \"%s\", "
+                "\"values\": %zu}\n",
+                m.rmse, m.relmse, kRelMseEpsilon, std::isfinite(m.psnr) ? m.psnr : 999.0,
+                m.max_error, m.max_x, m.max_y, m.max_channel.c_str(), m.values);
         } else {
             std::printf("compared %zu values (%d x %d x %zu channels)\n", m.values, test.width,
                         test.height, channels.size());
@@ -109,8 +115,8 @@ Runner add_diff_command(CLI::App& app) {
                                  : o->metric == "relmse" ? m.relmse
                                  : o->metric == "max"    ? m.max_error
                                                          : m.psnr;
-            const bool fail = o->metric == "psnr-below" ? value < *o->fail_above
-                                                        : value > *o->fail_above;
+            const bool fail =
+                o->metric == "psnr-below" ? value < *o->fail_above : value > *o->fail_above;
             if (fail) {
                 std::fprintf(stderr, "relief diff: FAIL: %s = %.6g, threshold %.6g\n",
                              o->metric.c_str(), value, *o->fail_above);

@@ -8,7 +8,8 @@ namespace relief::tools {
 
 Runner add_plugins_command(CLI::App& app) {
     auto markdown = std::make_shared<bool>(false);
-    CLI::App* cmd = app.add_subcommand("plugins", "List every plugin with its parameters, defaults and ranges");
+    CLI::App* cmd =
+        app.add_subcommand("plugins", "List every plugin with its parameters, defaults and ranges");
     cmd->add_flag("--markdown", *markdown, "Print the Markdown reference (docs/plugins.md)");
     return [markdown]() {
         const std::string text = *markdown ? plugins_markdown() : plugins_text();

@@ -15,7 +15,8 @@
 namespace relief::tools {
 
 Runner add_render_command(CLI::App& app) {
-    CLI::App* cmd = app.add_subcommand("render", "Render a scene file (.json) or a glTF (.gltf/.glb)");
+    CLI::App* cmd =
+        app.add_subcommand("render", "Render a scene file (.json) or a glTF (.gltf/.glb)");
     auto opts = std::make_shared<RenderCliOptions>();
     auto out = std::make_shared<std::string>();
     auto png = std::make_shared<bool>(true);
@@ -50,9 +51,9 @@ Runner add_render_command(CLI::App& app) {
         for (const std::string& e : scene.textures->take_errors())
             std::fprintf(stderr, "relief: warning: texture read failed: %s\n", e.c_str());
         if (stats.bad_samples)
-            std::fprintf(stderr,
-                         "relief: warning: %llu NaN/Inf samples discarded (first at pixel %d, %d)\n",
-                         (unsigned long long)stats.bad_samples, stats.bad_x, stats.bad_y);
+            std::fprintf(
+                stderr, "relief: warning: %llu NaN/Inf samples discarded (first at pixel %d, %d)\n",
+                (unsigned long long)stats.bad_samples, stats.bad_x, stats.bad_y);
         if (!opts->quiet) print_summary(scene, stats, *out, png_path);
         return 0;
     };

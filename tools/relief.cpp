@@ -1,7 +1,7 @@
 // tools/relief.cpp: the `relief` program. Dispatches to subcommands; every error becomes one
 // clear message and an exit code (0 success, 1 comparison failed, 2 bad input or usage).
-#include <xmmintrin.h>
 #include <pmmintrin.h>
+#include <xmmintrin.h>
 
 #include <cstdio>
 #include <map>

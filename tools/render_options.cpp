@@ -13,7 +13,8 @@ void add_render_options(CLI::App& cmd, RenderCliOptions& o) {
     cmd.add_option("--width", o.width, "Image width in pixels")->check(CLI::Range(1, 16384));
     cmd.add_option("--height", o.height, "Image height in pixels")->check(CLI::Range(1, 16384));
     cmd.add_option("--seed", o.seed, "Random seed (same seed, same image)");
-    cmd.add_option("--threads", o.threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 1024));
+    cmd.add_option("--threads", o.threads, "Worker threads (0 = all cores)")
+        ->check(CLI::Range(0, 1024));
     cmd.add_option("--camera", o.camera, "Camera name or index (\"framing\" = automatic)");
     cmd.add_option("--integrator", o.integrator, "path, raster or aov")
         ->check(CLI::IsMember({"path", "raster", "aov"}));
@@ -45,16 +46,19 @@ void apply_render_options(const RenderCliOptions& o, RenderSettings& s) {
     if (o.sampler) s.sobol = *o.sampler == "sobol";
     if (o.integrator) {
         s.integrator = *o.integrator == "raster" ? IntegratorKind::Raster
-                       : *o.integrator == "aov" ? IntegratorKind::Aov
-                                                : IntegratorKind::Path;
+                       : *o.integrator == "aov"  ? IntegratorKind::Aov
+                                                 : IntegratorKind::Path;
     }
 }
 
 static const char* integrator_name(IntegratorKind k) {
     switch (k) {
-        case IntegratorKind::Path: return "path";
-        case IntegratorKind::Raster: return "raster";
-        case IntegratorKind::Aov: return "aov";
+        case IntegratorKind::Path:
+            return "path";
+        case IntegratorKind::Raster:
+            return "raster";
+        case IntegratorKind::Aov:
+            return "aov";
     }
     return "?";
 }

@@ -65,18 +65,18 @@ Accel::Accel(const Scene& scene) : m_impl(std::make_unique<Impl>()) {
         RTCGeometry geom = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
         // Embree-owned buffers: Embree may read 4 bytes past the last vertex, which a shared
         // std::vector<vec3> does not allow, so positions and indices are copied once.
-        auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-            geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-            mesh.positions.size()));
+        auto* vertices = static_cast<float*>(
+            rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                    3 * sizeof(float), mesh.positions.size()));
         m_impl->check("vertex buffer");
         for (size_t v = 0; v < mesh.positions.size(); ++v) {
             vertices[3 * v + 0] = mesh.positions[v].x;
             vertices[3 * v + 1] = mesh.positions[v].y;
             vertices[3 * v + 2] = mesh.positions[v].z;
         }
-        auto* indices = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
-            geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t),
-            mesh.triangle_count()));
+        auto* indices = static_cast<uint32_t*>(
+            rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                    3 * sizeof(uint32_t), mesh.triangle_count()));
         m_impl->check("index buffer");
         std::copy(mesh.indices.begin(), mesh.indices.end(), indices);
         const Material& material = scene.materials.at(size_t(mesh.material));

@@ -18,8 +18,8 @@ struct Ray {
 /// The closest hit of a ray.
 struct Hit {
     float t = kInfinity;
-    uint32_t mesh = 0;  ///< index into Scene::meshes
-    uint32_t prim = 0;  ///< triangle index within the mesh
+    uint32_t mesh = 0;       ///< index into Scene::meshes
+    uint32_t prim = 0;       ///< triangle index within the mesh
     vec2 barycentric{0.0f};  ///< (b1, b2) of vertices 1 and 2
     vec3 n_geometric{0.0f};  ///< unnormalised cross(p1 - p0, p2 - p0)
 };

@@ -15,7 +15,7 @@ struct SampleRecord {
     float coverage = 0.0f;  ///< 1 when the camera ray hit (visible) geometry
     vec3 normal{0.0f}, geonormal{0.0f}, tangent{0.0f}, position{0.0f};
     vec2 uv{0.0f};
-    float depth = 0.0f;     ///< camera distance
+    float depth = 0.0f;  ///< camera distance
     Color albedo{0.0f};
 };
 
@@ -44,7 +44,9 @@ class Film {
     const std::vector<float>& pixels() const { return m_pixels; }
     int channel_count() const { return m_channels; }
     /// Value of channel `c` (index into the flattened channel list) at (x, y).
-    float at(int x, int y, int c) const { return m_pixels[(size_t(y) * m_width + x) * m_channels + c]; }
+    float at(int x, int y, int c) const {
+        return m_pixels[(size_t(y) * m_width + x) * m_channels + c];
+    }
 
   private:
     int m_width, m_height, m_channels;

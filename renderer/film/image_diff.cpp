@@ -18,7 +18,8 @@ int ImageData::channel_index(const std::string& name) const {
 
 ImageData read_image(const std::string& path) {
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": image file not found");
+    if (!std::filesystem::is_regular_file(path, ec))
+        throw InputError(path + ": image file not found");
     OIIO::ImageBuf buf(path);
     if (!buf.init_spec(path, 0, 0) || buf.has_error())
         throw InputError(path + ": cannot read image: " + buf.geterror());

@@ -12,11 +12,11 @@ inline constexpr double kRelMseEpsilon = 1e-2;
 struct DiffMetrics {
     double rmse = 0.0;
     double relmse = 0.0;
-    double psnr = 0.0;       ///< 20 log10(1 / RMSE): MAX = 1 (display-referred white)
+    double psnr = 0.0;  ///< 20 log10(1 / RMSE): MAX = 1 (display-referred white)
     double max_error = 0.0;
     int max_x = 0, max_y = 0;
     std::string max_channel;
-    size_t values = 0;       ///< pixels x channels compared
+    size_t values = 0;  ///< pixels x channels compared
 };
 
 /// A loaded image with named channels ("R", "normal.X", ...).
@@ -33,7 +33,8 @@ ImageData read_image(const std::string& path);
 
 /// The channel names a layer selection means in `image`: "beauty" = R,G,B; a layer name such
 /// as "normal" = every "normal.*" channel; a full channel name is itself. InputError if absent.
-std::vector<std::string> resolve_layers(const ImageData& image, const std::vector<std::string>& layers);
+std::vector<std::string> resolve_layers(const ImageData& image,
+                                        const std::vector<std::string>& layers);
 
 /// Compares `test` with `reference` over `channels` (both must have them, same size).
 /// Writes |test - reference| per channel into `error_image` (width x height x channels).

@@ -49,7 +49,10 @@ static int find_interval(const float* cdf, int n, float value) {
     int lo = 0, hi = n;
     while (lo + 1 < hi) {
         const int mid = (lo + hi) / 2;
-        if (cdf[mid] <= value) lo = mid; else hi = mid;
+        if (cdf[mid] <= value)
+            lo = mid;
+        else
+            hi = mid;
     }
     return lo;
 }
@@ -86,7 +89,6 @@ static void sun_cone(const Light& l, float& cos_max, Color& radiance) {
     cos_max = std::cos(half);
     radiance = l.color * l.intensity / (kPi * sqr(std::sin(half)));
 }
-
 
 LightSet::LightSet(const Scene& scene)
     : m_lights(scene.lights),
@@ -176,9 +178,8 @@ bool LightSet::sample(size_t k, const vec3& p, float u_pick, const vec2& u,
             if (l.type == LightType::Spot) {
                 const float cos_angle = glm::dot(glm::normalize(l.direction), -out.wi);
                 const float cos_outer = std::cos(l.outer_cone), cos_inner = std::cos(l.inner_cone);
-                const float t = std::clamp((cos_angle - cos_outer) /
-                                               std::max(cos_inner - cos_outer, 1e-4f),
-                                           0.0f, 1.0f);
+                const float t = std::clamp(
+                    (cos_angle - cos_outer) / std::max(cos_inner - cos_outer, 1e-4f), 0.0f, 1.0f);
                 falloff *= t * t;
             }
             out.li = l.color * l.intensity * falloff;

@@ -10,10 +10,10 @@ namespace relief {
 
 /// A light sample as seen from a shading point.
 struct LightSample {
-    vec3 wi{0.0f};        ///< unit direction from the point to the light
+    vec3 wi{0.0f};               ///< unit direction from the point to the light
     float distance = kInfinity;  ///< to the sampled point (infinite for distant lights)
-    Color li{0.0f};       ///< incident radiance (area/env/sun) or irradiance-like (delta)
-    float pdf = 0.0f;     ///< solid-angle pdf including the light choice; 1 for delta lights
+    Color li{0.0f};              ///< incident radiance (area/env/sun) or irradiance-like (delta)
+    float pdf = 0.0f;            ///< solid-angle pdf including the light choice; 1 for delta lights
     bool delta = false;
 };
 
@@ -66,9 +66,9 @@ class LightSet {
   private:
     /// Per-light constants computed once (sun disc cone and frame).
     struct Prepared {
-        Frame frame;          ///< z towards the light (directional)
-        float cos_max = 1.0f; ///< sun disc half-angle cosine
-        Color radiance{0.0f}; ///< sun disc radiance
+        Frame frame;           ///< z towards the light (directional)
+        float cos_max = 1.0f;  ///< sun disc half-angle cosine
+        Color radiance{0.0f};  ///< sun disc radiance
     };
     struct Env {
         Color constant{0.0f};
@@ -85,7 +85,7 @@ class LightSet {
 
     std::vector<Light> m_lights;
     bool m_sample_all = true;
-    std::vector<Env> m_envs;  ///< one per light (empty for non-environment lights)
+    std::vector<Env> m_envs;           ///< one per light (empty for non-environment lights)
     std::vector<Prepared> m_prepared;  ///< one per light
 };
 

@@ -130,9 +130,15 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
                     const CameraRay cr = pinhole.generate(float(x) + offset.x, float(y) + offset.y);
                     SampleRecord rec;
                     switch (settings.integrator) {
-                        case IntegratorKind::Path: trace_path(ctx, cr, sampler, ts, rec); break;
-                        case IntegratorKind::Raster: trace_raster(ctx, cr, sampler.key(), ts, rec); break;
-                        case IntegratorKind::Aov: trace_aov(ctx, cr, sampler.key(), ts, rec); break;
+                        case IntegratorKind::Path:
+                            trace_path(ctx, cr, sampler, ts, rec);
+                            break;
+                        case IntegratorKind::Raster:
+                            trace_raster(ctx, cr, sampler.key(), ts, rec);
+                            break;
+                        case IntegratorKind::Aov:
+                            trace_aov(ctx, cr, sampler.key(), ts, rec);
+                            break;
                     }
                     if (!is_finite(rec.radiance)) {
                         if (tile_bad++ == 0) first_bad_x = x, first_bad_y = y;
@@ -149,7 +155,8 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
         if (options.progress) options.progress(double(done) / double(tile_count));
     };
 
-    const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+    const int threads =
+        options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
     tbb::task_arena arena(threads);
     arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<int>(0, tile_count, 1),

@@ -135,7 +135,8 @@ void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* dif
     if (!sp.back_face || sp.material->double_sided) {
         const float cos_o = glm::dot(sp.wo, sp.n_shading);
         constexpr float kMinCos = 0.01f;
-        if (cos_o < kMinCos) sp.n_shading = glm::normalize(sp.n_shading + (kMinCos - cos_o) * sp.wo);
+        if (cos_o < kMinCos)
+            sp.n_shading = glm::normalize(sp.n_shading + (kMinCos - cos_o) * sp.wo);
     }
     sp.build_frame();
 }

@@ -1,20 +1,19 @@
 // renderer/math/math.h: vector types, colour, constants and small inline helpers.
 #pragma once
 
-#include <glm/glm.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <glm/glm.hpp>
 
 namespace relief {
 
+using glm::dvec3;
 using glm::mat3;
 using glm::mat4;
 using glm::vec2;
 using glm::vec3;
 using glm::vec4;
-using glm::dvec3;
 
 /// Linear Rec.709 RGB radiance, reflectance or weight.
 using Color = glm::vec3;

@@ -22,7 +22,9 @@ inline uint32_t hash_u32(uint32_t x) {
     x ^= x >> 16;
     return x;
 }
-inline uint32_t hash_combine(uint32_t a, uint32_t b) { return hash_u32(a ^ (hash_u32(b) + 0x9e3779b9U)); }
+inline uint32_t hash_combine(uint32_t a, uint32_t b) {
+    return hash_u32(a ^ (hash_u32(b) + 0x9e3779b9U));
+}
 inline float u32_to_unit_float(uint32_t v) {
     return std::min(float(v >> 8) * 0x1p-24f, 0x1.fffffep-1f);
 }
@@ -88,8 +90,8 @@ class PixelSampler {
         // them maps the pixel's 2^k samples onto one aligned block of the sequence: each pair
         // is then a (0, k, 2)-net, and the Sobol' loop below runs over k bits only.
         const uint32_t shuffled = nested_uniform_scramble(m_index, pair_seed) & m_index_mask;
-        const uint32_t x = reverse_bits(shuffled);        // van der Corput
-        const uint32_t y = sobol_dim2(shuffled);  // Sobol' dimension 2
+        const uint32_t x = reverse_bits(shuffled);  // van der Corput
+        const uint32_t y = sobol_dim2(shuffled);    // Sobol' dimension 2
         return vec2(u32_to_unit_float(nested_uniform_scramble(x, hash_u32(pair_seed ^ 1U))),
                     u32_to_unit_float(nested_uniform_scramble(y, hash_u32(pair_seed ^ 2U))));
     }

@@ -9,15 +9,24 @@ using nlohmann::json;
 
 const char* param_type_name(ParamType type) {
     switch (type) {
-        case ParamType::Bool: return "bool";
-        case ParamType::Int: return "int";
-        case ParamType::Float: return "float";
-        case ParamType::String: return "string";
-        case ParamType::Enum: return "enum";
-        case ParamType::Rgb: return "color";
-        case ParamType::Vec3: return "vec3";
-        case ParamType::FloatTexture: return "float or texture";
-        case ParamType::ColorTexture: return "color or texture";
+        case ParamType::Bool:
+            return "bool";
+        case ParamType::Int:
+            return "int";
+        case ParamType::Float:
+            return "float";
+        case ParamType::String:
+            return "string";
+        case ParamType::Enum:
+            return "enum";
+        case ParamType::Rgb:
+            return "color";
+        case ParamType::Vec3:
+            return "vec3";
+        case ParamType::FloatTexture:
+            return "float or texture";
+        case ParamType::ColorTexture:
+            return "color or texture";
     }
     return "?";
 }
@@ -49,8 +58,9 @@ bool check_number(const ParamSpec& spec, const json& v, const std::string& file,
         return false;
     }
     if (x < spec.min || x > spec.max) {
-        problems.add(file, path, "must be in [" + format_number(spec.min) + ", " +
-                                     format_number(spec.max) + "], got " + format_number(x));
+        problems.add(file, path,
+                     "must be in [" + format_number(spec.min) + ", " + format_number(spec.max) +
+                         "], got " + format_number(x));
         return false;
     }
     return true;
@@ -63,8 +73,9 @@ bool check_color(const ParamSpec& spec, const json& v, bool allow_alpha, const s
     const size_t max_size = allow_alpha ? 4 : 3;
     if (!v.is_array() || v.size() < 3 || v.size() > max_size) {
         problems.add(file, path,
-                     std::string("expected ") + (allow_alpha ? "[r, g, b] or [r, g, b, a]" : "[r, g, b]") +
-                         ", got " + describe(v));
+                     std::string("expected ") +
+                         (allow_alpha ? "[r, g, b] or [r, g, b, a]" : "[r, g, b]") + ", got " +
+                         describe(v));
         return false;
     }
     bool ok = true;
@@ -101,7 +112,8 @@ bool check_enum(const json& v, const std::vector<std::string>& values, const std
         if (v.get<std::string>() == e) return true;
     std::string list;
     for (size_t i = 0; i < values.size(); ++i) list += (i ? ", " : "") + values[i];
-    problems.add(file, path, "unknown value \"" + v.get<std::string>() + "\"; expected one of " + list);
+    problems.add(file, path,
+                 "unknown value \"" + v.get<std::string>() + "\"; expected one of " + list);
     return false;
 }
 
@@ -125,8 +137,9 @@ bool parse_texture(const ParamSpec& spec, const json& v, const std::string& file
         return false;
     }
     if (v.contains("factor")) {
-        if (is_color ? check_color(spec, v["factor"], true, file, join_path(path, "factor"), problems)
-                     : check_number(spec, v["factor"], file, join_path(path, "factor"), problems))
+        if (is_color
+                ? check_color(spec, v["factor"], true, file, join_path(path, "factor"), problems)
+                : check_number(spec, v["factor"], file, join_path(path, "factor"), problems))
             out.factor = is_color ? to_vec4(v["factor"]) : vec4(v["factor"].get<float>());
         else
             ok = false;
@@ -198,7 +211,8 @@ Params::Params(const PluginInfo& info, const json& values, const std::string& fi
                                          [&](const ParamSpec& s) { return s.name == key; });
             if (it == info.params.end()) {
                 std::string names;
-                for (const ParamSpec& s : info.params) names += (names.empty() ? "" : ", ") + s.name;
+                for (const ParamSpec& s : info.params)
+                    names += (names.empty() ? "" : ", ") + s.name;
                 problems.add(file, p,
                              "unknown parameter of " + info.name + "; it takes " +
                                  (names.empty() ? "no parameters" : names));
@@ -216,13 +230,19 @@ Params::Params(const PluginInfo& info, const json& values, const std::string& fi
                     if (!ok) problems.add(file, p, "expected an integer, got " + describe(v));
                     ok = ok && check_number(spec, v, file, p, problems);
                     break;
-                case ParamType::Float: ok = check_number(spec, v, file, p, problems); break;
+                case ParamType::Float:
+                    ok = check_number(spec, v, file, p, problems);
+                    break;
                 case ParamType::String:
                     ok = v.is_string();
                     if (!ok) problems.add(file, p, "expected a string, got " + describe(v));
                     break;
-                case ParamType::Enum: ok = check_enum(v, spec.enum_values, file, p, problems); break;
-                case ParamType::Rgb: ok = check_color(spec, v, false, file, p, problems); break;
+                case ParamType::Enum:
+                    ok = check_enum(v, spec.enum_values, file, p, problems);
+                    break;
+                case ParamType::Rgb:
+                    ok = check_color(spec, v, false, file, p, problems);
+                    break;
                 case ParamType::Vec3:
                     ok = v.is_array() && v.size() == 3;
                     if (!ok) problems.add(file, p, "expected [x, y, z], got " + describe(v));

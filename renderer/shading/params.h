@@ -6,7 +6,6 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
-
 #include <string>
 #include <vector>
 
@@ -21,9 +20,9 @@ enum class ParamType {
     Int,
     Float,
     String,
-    Enum,        ///< a string from ParamSpec::enum_values
-    Rgb,         ///< [r, g, b], linear colour
-    Vec3,        ///< [x, y, z]
+    Enum,          ///< a string from ParamSpec::enum_values
+    Rgb,           ///< [r, g, b], linear colour
+    Vec3,          ///< [x, y, z]
     FloatTexture,  ///< number, or {"texture": file, ...} (see docs/scene-format.md)
     ColorTexture,  ///< [r, g, b] (or [r, g, b, a]), or {"texture": file, "factor": [...], ...}
 };

@@ -15,7 +15,7 @@ namespace relief {
 
 /// A sampled direction. `f` is the BSDF value (not divided by pdf, no cosine).
 struct BsdfSample {
-    vec3 wi{0.0f};    ///< local shading frame, unit
+    vec3 wi{0.0f};  ///< local shading frame, unit
     Color f{0.0f};
     float pdf = 0.0f;
     bool delta = false;
@@ -26,8 +26,8 @@ struct BsdfSample {
 struct BsdfInstance {
     static constexpr int kMaxFloats = 32;
     float data[kMaxFloats];  ///< uninitialised: setup() writes what it uses (one per hit)
-    Color albedo{0.0f};    ///< for the albedo AOV and the raster integrator
-    float opacity = 1.0f;  ///< coverage in [0,1] (glTF alpha)
+    Color albedo{0.0f};      ///< for the albedo AOV and the raster integrator
+    float opacity = 1.0f;    ///< coverage in [0,1] (glTF alpha)
 };
 
 class Plugin {
@@ -86,16 +86,17 @@ std::shared_ptr<Plugin> create_plugin(const std::string& name, PluginKind kind,
 
 namespace detail {
 struct PluginRegistrar {
-    explicit PluginRegistrar(PluginEntry entry) { PluginRegistry::instance().add(std::move(entry)); }
+    explicit PluginRegistrar(PluginEntry entry) {
+        PluginRegistry::instance().add(std::move(entry));
+    }
 };
 }  // namespace detail
 
 }  // namespace relief
 
 /// Registers class T, which provides `static PluginInfo info()` and a constructor from Params.
-#define RELIEF_REGISTER_PLUGIN(T)                                                          \
-    static const ::relief::detail::PluginRegistrar relief_registrar_##T(                   \
-        ::relief::PluginEntry{&T::info, [](const ::relief::Params& p) {                     \
-                                  return std::shared_ptr<::relief::Plugin>(                 \
-                                      std::make_shared<T>(p));                              \
-                              }})
+#define RELIEF_REGISTER_PLUGIN(T)                                                              \
+    static const ::relief::detail::PluginRegistrar relief_registrar_##T(::relief::PluginEntry{ \
+        &T::info, [](const ::relief::Params& p) {                                              \
+            return std::shared_ptr<::relief::Plugin>(std::make_shared<T>(p));                  \
+        }})

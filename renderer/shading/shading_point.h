@@ -12,22 +12,22 @@ class TextureStore;
 /// attributes, uv derivatives from ray differentials), then changed by the detail stack
 /// (parallax/POM move uv and p; normal/bump maps change n_shading), then read by the BSDF.
 struct ShadingPoint {
-    vec3 p{0.0f};            ///< world position
-    vec3 wo{0.0f};           ///< unit direction towards the viewer
-    vec3 n_geometric{0.0f};  ///< unit true normal, on the side of wo for double-sided hits
-    vec3 n_smooth{0.0f};     ///< interpolated vertex normal, unnormalised (MikkTSpace rule),
-                             ///< flipped like n_geometric; equals n_geometric when flat
-    vec4 tangent{0.0f};      ///< interpolated vertex tangent xyz (unnormalised) + w; w == 0
-                             ///< when the mesh has no tangents
+    vec3 p{0.0f};                 ///< world position
+    vec3 wo{0.0f};                ///< unit direction towards the viewer
+    vec3 n_geometric{0.0f};       ///< unit true normal, on the side of wo for double-sided hits
+    vec3 n_smooth{0.0f};          ///< interpolated vertex normal, unnormalised (MikkTSpace rule),
+                                  ///< flipped like n_geometric; equals n_geometric when flat
+    vec4 tangent{0.0f};           ///< interpolated vertex tangent xyz (unnormalised) + w; w == 0
+                                  ///< when the mesh has no tangents
     vec3 dpdu{0.0f}, dpdv{0.0f};  ///< of uv set 0
     vec3 dpdx{0.0f}, dpdy{0.0f};  ///< position differentials per pixel step
     vec2 uv[kMaxUvSets] = {};
     vec2 duv_dx[kMaxUvSets] = {};  ///< zero = point-sampled lookups
     vec2 duv_dy[kMaxUvSets] = {};
     int uv_count = 0;
-    vec3 n_shading{0.0f};    ///< unit shading normal after detail
-    Frame frame;             ///< orthonormal BSDF frame around n_shading (built after detail)
-    bool back_face = false;  ///< the ray hit the back of the triangle
+    vec3 n_shading{0.0f};       ///< unit shading normal after detail
+    Frame frame;                ///< orthonormal BSDF frame around n_shading (built after detail)
+    bool back_face = false;     ///< the ray hit the back of the triangle
     float depth_offset = 0.0f;  ///< POM: how far the visible point lies below the surface
     const Mesh* mesh = nullptr;
     const Material* material = nullptr;

@@ -54,8 +54,9 @@ TextureStore::~TextureStore() {
 const std::string& TextureStore::temp_dir() {
     if (m_temp_dir.empty()) {
         std::string pattern = (fs::temp_directory_path() / "relief-XXXXXX").string();
-        if (!mkdtemp(pattern.data())) throw InputError("cannot create a temporary folder in " +
-                                                       fs::temp_directory_path().string());
+        if (!mkdtemp(pattern.data()))
+            throw InputError("cannot create a temporary folder in " +
+                             fs::temp_directory_path().string());
         m_temp_dir = pattern;
     }
     return m_temp_dir;
@@ -63,10 +64,14 @@ const std::string& TextureStore::temp_dir() {
 
 static OIIO::TextureOpt::Wrap to_oiio(Wrap w) {
     switch (w) {
-        case Wrap::Repeat: return TextureOpt::WrapPeriodic;
-        case Wrap::Mirror: return TextureOpt::WrapMirror;
-        case Wrap::Clamp: return TextureOpt::WrapClamp;
-        case Wrap::Black: return TextureOpt::WrapBlack;
+        case Wrap::Repeat:
+            return TextureOpt::WrapPeriodic;
+        case Wrap::Mirror:
+            return TextureOpt::WrapMirror;
+        case Wrap::Clamp:
+            return TextureOpt::WrapClamp;
+        case Wrap::Black:
+            return TextureOpt::WrapBlack;
     }
     return TextureOpt::WrapPeriodic;
 }
@@ -80,8 +85,9 @@ TextureId TextureStore::add(const TextureDesc& desc) {
     }
     std::error_code ec;
     if (!fs::is_regular_file(desc.path, ec))
-        throw InputError(desc.path + ": " +
-                         (fs::exists(desc.path, ec) ? "not a regular file" : "image file not found"));
+        throw InputError(
+            desc.path + ": " +
+            (fs::exists(desc.path, ec) ? "not a regular file" : "image file not found"));
 
     // Check the header before reading pixels: absurd sizes are refused.
     auto input = OIIO::ImageInput::open(desc.path);
@@ -89,8 +95,8 @@ TextureId TextureStore::add(const TextureDesc& desc) {
     const OIIO::ImageSpec spec = input->spec();
     input->close();
     if (spec.width <= 0 || spec.height <= 0 || spec.width > kMaxTextureSize ||
-        spec.height > kMaxTextureSize ||
-        (long long)spec.width * spec.height > kMaxTexturePixels || spec.depth > 1)
+        spec.height > kMaxTextureSize || (long long)spec.width * spec.height > kMaxTexturePixels ||
+        spec.depth > 1)
         throw InputError(desc.path + ": image size " + std::to_string(spec.width) + "x" +
                          std::to_string(spec.height) + " is outside the accepted range (1.." +
                          std::to_string(kMaxTextureSize) + " per side)");
@@ -118,8 +124,8 @@ TextureId TextureStore::add(const TextureDesc& desc) {
         config.format = OIIO::TypeDesc::HALF;
         file = (fs::path(temp_dir()) / ("tex" + std::to_string(m_descs.size()) + ".exr")).string();
         if (!OIIO::ImageBufAlgo::make_texture(OIIO::ImageBufAlgo::MakeTxTexture, buf, file, config))
-            throw InputError(desc.path + ": cannot convert to a linear texture: " +
-                             OIIO::geterror());
+            throw InputError(desc.path +
+                             ": cannot convert to a linear texture: " + OIIO::geterror());
     }
     OIIO::TextureSystem::Perthread*& thread_info = m_impl->thread_info.local();
     if (!thread_info) thread_info = m_impl->system->create_thread_info();
@@ -142,9 +148,9 @@ vec4 TextureStore::sample(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const
     float result[4] = {0, 0, 0, 1};
     OIIO::TextureSystem::Perthread*& thread_info = m_impl->thread_info.local();
     if (!thread_info) thread_info = m_impl->system->create_thread_info();
-    const bool ok = m_impl->system->texture(m_impl->handles[size_t(id)], thread_info, opt, uv.x,
-                                            uv.y, duv_dx.x, duv_dx.y, duv_dy.x, duv_dy.y, n,
-                                            result);
+    const bool ok =
+        m_impl->system->texture(m_impl->handles[size_t(id)], thread_info, opt, uv.x, uv.y, duv_dx.x,
+                                duv_dx.y, duv_dy.x, duv_dy.y, n, result);
     if (!ok) {
         const std::string message = m_impl->system->geterror();
         std::lock_guard<std::mutex> lock(m_impl->error_mutex);

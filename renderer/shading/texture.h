@@ -24,10 +24,10 @@ enum class Wrap { Repeat, Mirror, Clamp, Black };
 
 /// What to load and how to read it.
 struct TextureDesc {
-    std::string path;           ///< absolute or relative to the working directory
+    std::string path;  ///< absolute or relative to the working directory
     Wrap wrap_s = Wrap::Repeat;
     Wrap wrap_t = Wrap::Repeat;
-    bool srgb = false;          ///< decode the sRGB transfer function (base colour only)
+    bool srgb = false;  ///< decode the sRGB transfer function (base colour only)
 };
 
 /// Size limits applied before any pixel is read (absurd headers are rejected).

@@ -10,6 +10,7 @@ namespace relief {
 /// Calls `write(tmp_path)` with a temporary name in the destination's folder (same extension,
 /// so format detection by extension still works), then renames it over `path`. On any failure
 /// the temporary file is removed and the exception propagates; `path` is untouched.
-void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write);
+void write_atomically(const std::string& path,
+                      const std::function<void(const std::string&)>& write);
 
 }  // namespace relief

@@ -12,9 +12,9 @@ namespace {
 Film render_plane(float alpha, AlphaMode mode, float cutoff, bool double_sided, bool from_below) {
     Scene scene = empty_scene();
     Mesh plane = make_plane(4.0f, 1);
-    plane.material = add_material(scene, "gltf_pbr",
-                                  {{"base_color", {0.5, 0.5, 0.5, alpha}}, {"metallic", 0.0}},
-                                  double_sided);
+    plane.material =
+        add_material(scene, "gltf_pbr", {{"base_color", {0.5, 0.5, 0.5, alpha}}, {"metallic", 0.0}},
+                     double_sided);
     scene.materials.back().alpha_mode = mode;
     scene.materials.back().alpha_cutoff = cutoff;
     scene.meshes.push_back(plane);

@@ -1,8 +1,8 @@
 // tests/render/analytic_test.cpp: renders whose correct answer is known in closed form.
 #include <OpenImageIO/imageio.h>
-#include <glm/gtc/matrix_transform.hpp>
 
 #include <cstring>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "renderer/integrators/lights.h"
 #include "tests/render/render_fixture.h"
@@ -58,7 +58,8 @@ TEST(Analytic, LambertPlaneUnderDeltaSun) {
     scene.lights.push_back(sun);
     const Film film = render_scene(scene);
     const float want = 0.5f * 3.0f * std::sin(elevation) / kPi;
-    expect_radiance(film, [&](const vec3&) { return want; }, 1e-4f);
+    expect_radiance(
+        film, [&](const vec3&) { return want; }, 1e-4f);
 }
 
 // A sun disc of 0.53 degrees sampled by cone sampling: the radiance is chosen so that E holds at
@@ -76,7 +77,8 @@ TEST(Analytic, LambertPlaneUnderSunDisc) {
     scene.lights.push_back(sun);
     const Film film = render_scene(scene);
     const float want = 0.8f * 2.0f * std::sin(elevation) / kPi;
-    expect_radiance(film, [&](const vec3&) { return want; }, 5e-3f);
+    expect_radiance(
+        film, [&](const vec3&) { return want; }, 5e-3f);
 }
 
 // Inverse-square law: a point light of intensity I (W/sr) at height h gives
@@ -102,8 +104,9 @@ TEST(Analytic, PointLightInverseSquare) {
 /// formula: E = L/2 * sum_i angle_i * (n . normalize(r_i x r_i+1)) with r_i = corner_i - p.
 float rect_irradiance(const Light& l, const vec3& p, const vec3& n) {
     const vec3 c = l.position;
-    const vec3 corners[4] = {c - 0.5f * l.edge_u - 0.5f * l.edge_v, c + 0.5f * l.edge_u - 0.5f * l.edge_v,
-                             c + 0.5f * l.edge_u + 0.5f * l.edge_v, c - 0.5f * l.edge_u + 0.5f * l.edge_v};
+    const vec3 corners[4] = {
+        c - 0.5f * l.edge_u - 0.5f * l.edge_v, c + 0.5f * l.edge_u - 0.5f * l.edge_v,
+        c + 0.5f * l.edge_u + 0.5f * l.edge_v, c - 0.5f * l.edge_u + 0.5f * l.edge_v};
     float sum = 0.0f;
     for (int i = 0; i < 4; ++i) {
         const vec3 a = glm::normalize(corners[i] - p), b = glm::normalize(corners[(i + 1) % 4] - p);
@@ -190,7 +193,8 @@ TEST(Analytic, RasterIntegratorIsTheArticleShader) {
     scene.lights.push_back(sun);
     const Film film = render_scene(scene);
     const float want = 0.5f * (std::sin(elevation) * 0.8f + 0.2f);
-    expect_radiance(film, [&](const vec3&) { return want; }, 1e-5f);
+    expect_radiance(
+        film, [&](const vec3&) { return want; }, 1e-5f);
 }
 
 // Same seed, same image, whatever the thread count: bit-identical films.
@@ -252,7 +256,8 @@ TEST(Analytic, EnvironmentMapIrradianceMatchesQuadrature) {
                 for (int sx = 0; sx < 8; ++sx) {
                     const vec2 uv((x + (sx + 0.5f) / 8.0f) / w, (y + (sy + 0.5f) / 8.0f) / h);
                     const vec3 d = latlong_to_direction(uv);
-                    const double d_omega = (2.0 * kPi / w / 8) * (kPi / h / 8) * std::sin(uv.y * kPi);
+                    const double d_omega =
+                        (2.0 * kPi / w / 8) * (kPi / h / 8) * std::sin(uv.y * kPi);
                     irradiance += rgb[(size_t(y) * w + x) * 3] * std::max(d.y, 0.0f) * d_omega;
                 }
         }

@@ -1,6 +1,5 @@
 // tests/unit/cli_test.cpp: the `relief` program end to end: exit codes, messages, outputs.
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
 
 #include <array>
@@ -34,7 +33,8 @@ RunResult run(const std::string& args) {
 }
 
 fs::path temp_dir() {
-    const fs::path dir = fs::temp_directory_path() / ("relief-cli-test-" + std::to_string(getpid()));
+    const fs::path dir =
+        fs::temp_directory_path() / ("relief-cli-test-" + std::to_string(getpid()));
     fs::create_directories(dir);
     return dir;
 }
@@ -78,7 +78,8 @@ TEST(Cli, BadInputCorpusExitsWithTwoAndNamesTheFile) {
         const RunResult r = run("render '" + f.string() + "' -o '" + out.string() + "' --quiet");
         EXPECT_EQ(r.exit_code, 2) << f << "\n" << r.output;
         EXPECT_NE(r.output.find(f.filename().string()), std::string::npos)
-            << f << ": the message must name the file\n" << r.output;
+            << f << ": the message must name the file\n"
+            << r.output;
         EXPECT_EQ(r.output.find("terminate"), std::string::npos) << r.output;
         EXPECT_FALSE(fs::exists(out)) << f;
     }
@@ -102,7 +103,8 @@ TEST(Cli, RenderWritesLayeredExrAndDiffThresholds) {
     EXPECT_NE(r.output.find("rays/s"), std::string::npos) << "summary line: " << r.output;
     EXPECT_TRUE(fs::exists(a));
     EXPECT_TRUE(fs::exists(dir / "a.png"));
-    r = run("render '" + scene + "' -o '" + b.string() + "' --width 48 --height 32 --spp 2 --seed 2 -q");
+    r = run("render '" + scene + "' -o '" + b.string() +
+            "' --width 48 --height 32 --spp 2 --seed 2 -q");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_TRUE(r.output.empty()) << "--quiet prints nothing: " << r.output;
 
