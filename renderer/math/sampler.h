@@ -84,16 +84,19 @@ class PixelSampler {
             const uint32_t h = hash_u32(m_sample_key ^ (d * 0x02e5be93U + 7));
             return vec2(u32_to_unit_float(h), u32_to_unit_float(hash_u32(h ^ 0xa511e9b3U)));
         }
-        const uint32_t pair_seed = hash_combine(m_key, d);
+        const uint32_t pair_seed = hash_u32(m_key ^ (d * 0x9e3779b9U + 0x632be5abU));
         // Shuffle the index per dimension pair so that pairs are decorrelated (padding). The
         // scramble's low k bits are a permutation of the index's low k bits, so keeping only
         // them maps the pixel's 2^k samples onto one aligned block of the sequence: each pair
         // is then a (0, k, 2)-net, and the Sobol' loop below runs over k bits only.
         const uint32_t shuffled = nested_uniform_scramble(m_index, pair_seed) & m_index_mask;
-        const uint32_t x = reverse_bits(shuffled);  // van der Corput
-        const uint32_t y = sobol_dim2(shuffled);    // Sobol' dimension 2
-        return vec2(u32_to_unit_float(nested_uniform_scramble(x, hash_u32(pair_seed ^ 1U))),
-                    u32_to_unit_float(nested_uniform_scramble(y, hash_u32(pair_seed ^ 2U))));
+        const uint32_t seed_x = hash_u32(pair_seed ^ 0x5bd1e995U);
+        const uint32_t seed_y = seed_x * 0x2c1b3c6dU + 0x297a2d39U;
+        // van der Corput is reverse_bits(shuffled); scrambling it reverses the bits back, so
+        // the permutation applies to `shuffled` directly.
+        const uint32_t x = reverse_bits(laine_karras_permutation(shuffled, seed_x));
+        const uint32_t y = nested_uniform_scramble(sobol_dim2(shuffled), seed_y);
+        return vec2(u32_to_unit_float(x), u32_to_unit_float(y));
     }
 
     uint32_t key() const { return m_sample_key; }

@@ -1,0 +1,64 @@
+// tests/unit/sampler_test.cpp: the low-discrepancy sampler's stratification and determinism.
+#include "renderer/math/sampler.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+namespace relief {
+namespace {
+
+// For spp = 2^k every dimension pair of a pixel must be a (0, k, 2)-net: each elementary
+// interval of area 2^-k (2^a x 2^(k-a) cells, a = 0..k) holds exactly one sample. This is what
+// the index mask in PixelSampler promises; plain random numbers fail it.
+TEST(Sampler, EveryDimensionPairIsA0k2Net) {
+    for (uint32_t k : {2u, 4u, 6u}) {
+        const uint32_t n = 1u << k;
+        for (uint32_t pixel = 0; pixel < 8; ++pixel) {
+            std::vector<std::vector<vec2>> pairs(4);
+            for (uint32_t i = 0; i < n; ++i) {
+                PixelSampler s(SamplerKind::Sobol, 3, pixel, 2 * pixel, i, n);
+                for (auto& p : pairs) p.push_back(s.get_2d());
+            }
+            for (size_t d = 0; d < pairs.size(); ++d)
+                for (uint32_t a = 0; a <= k; ++a) {
+                    const uint32_t nx = 1u << a, ny = 1u << (k - a);
+                    std::set<uint32_t> cells;
+                    for (const vec2& p : pairs[d]) {
+                        ASSERT_GE(p.x, 0.0f);
+                        ASSERT_LT(p.x, 1.0f);
+                        cells.insert(uint32_t(p.x * nx) * ny + uint32_t(p.y * ny));
+                    }
+                    EXPECT_EQ(cells.size(), n)
+                        << "k " << k << " pair " << d << " cells " << nx << "x" << ny;
+                }
+        }
+    }
+}
+
+// The independent sampler is only uniform: at 64 samples some 8 x 8 cell is hit twice.
+TEST(Sampler, IndependentSamplerIsNotStratified) {
+    std::set<uint32_t> cells;
+    for (uint32_t i = 0; i < 64; ++i) {
+        PixelSampler s(SamplerKind::Independent, 3, 1, 2, i, 64);
+        const vec2 p = s.get_2d();
+        cells.insert(uint32_t(p.x * 8) * 8 + uint32_t(p.y * 8));
+    }
+    EXPECT_LT(cells.size(), 64u);
+}
+
+// Values are a pure function of (seed, pixel, index, dimension); different pixels differ.
+TEST(Sampler, DeterministicAndDecorrelatedAcrossPixels) {
+    PixelSampler a(SamplerKind::Sobol, 9, 5, 7, 3, 16), b(SamplerKind::Sobol, 9, 5, 7, 3, 16);
+    PixelSampler c(SamplerKind::Sobol, 9, 6, 7, 3, 16);
+    for (int d = 0; d < 10; ++d) {
+        const vec2 pa = a.get_2d(), pb = b.get_2d(), pc = c.get_2d();
+        EXPECT_EQ(pa, pb);
+        EXPECT_NE(pa, pc);
+        EXPECT_EQ(a.get_1d(), b.get_1d());
+        c.get_1d();
+    }
+}
+
+}  // namespace
+}  // namespace relief
