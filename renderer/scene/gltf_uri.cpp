@@ -68,7 +68,7 @@ bool has_scheme(const std::string& uri) {
 }
 
 // tinygltf file-system callbacks: only files approved by the document check, by the exact
-// path tinygltf asks for. Images get a one-byte stub; OpenImageIO opens them later.
+// path tinygltf asks for. Images get a one-byte placeholder; OpenImageIO opens the real file.
 bool fs_file_exists(const std::string& path, void* user) {
     return static_cast<const DocumentInfo*>(user)->files.count(path) != 0;
 }

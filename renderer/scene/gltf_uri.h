@@ -56,7 +56,7 @@ class UriChecker {
 std::string tinygltf_request_path(const std::string& base_dir, const std::string& uri);
 
 /// tinygltf file-system callbacks that read only the files in info.files (images as a one-byte
-/// stub) and write nothing; `info` must outlive the TinyGLTF object they are given to.
+/// placeholder) and write nothing; `info` must outlive the TinyGLTF object they are given to.
 tinygltf::FsCallbacks approved_files_only(DocumentInfo& info);
 
 }  // namespace relief::gltf

@@ -7,6 +7,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 threads=${1:-$(nproc)}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
 relief=build/tools/relief
 printf '| scene | triangles | Relief render s | Relief rays/s | raw Embree rays/s | ratio | Embree pathtracer s/frame | Cycles s | Relief BVH s |\n'
 printf '|---|---|---|---|---|---|---|---|---|\n'
@@ -17,12 +19,12 @@ for kind in flat dense; do
   pt=$(echo "$out" | awk '/^path tracer/ {print $3, $5 " " $6}')
   raw=$(echo "$out" | awk '/^raw Embree/ {print $5 " " $6}')
   ratio=$(echo "$out" | awk '/^ratio/ {print $2}')
-  bvh=$("$relief" render "scenes/bench/$kind.json" -o /tmp/relief-speed-$kind.exr --threads "$threads" --spp 1 2>&1 |
+  bvh=$("$relief" render "scenes/bench/$kind.json" -o "$tmp/$kind.exr" --threads "$threads" --spp 1 2>&1 |
         sed -n 's/.*(BVH \([0-9.]*\) s.*/\1/p')
   fps=$(pathtracer --triangle-plane -4 0 -4 8 0 0 0 0 8 $res $res --triangle-sphere 0 1 0 1 45 \
         --directionallight -1 -1 -1 3 3 3 --ambientlight 0.5 0.5 0.5 --vp 0 2 5 --vi 0 0.5 0 \
         --vu 0 1 0 --fov 40 --size 512 512 --spp 16 --max-path-length 8 --threads "$threads" \
-        --benchmark 1 3 -o /tmp/relief-speed-embree.ppm 2>&1 | awk '/^BENCHMARK_RENDER_AVG / {print $2}')
+        --benchmark 1 3 -o "$tmp/embree.ppm" 2>&1 | awk '/^BENCHMARK_RENDER_AVG / {print $2}')
   embree=$(awk -v f="$fps" 'BEGIN {printf "%.3f", 1.0 / f}')
   cycles=$(blender -b --factory-startup -P scripts/peers/cycles_bench.py -- "$kind" "$threads" 2>&1 |
            sed -n 's/.*seconds=\([0-9.]*\).*/\1/p')

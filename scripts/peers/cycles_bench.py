@@ -3,7 +3,9 @@
 # render time. Run: blender -b --factory-startup -P scripts/peers/cycles_bench.py -- dense
 # Relief is +Y up, Blender +Z up: Relief (x, y, z) is Blender (x, -z, y).
 import math
+import os
 import sys
+import tempfile
 import time
 
 import bpy
@@ -37,7 +39,7 @@ scene.render.threads = threads
 scene.render.resolution_x = 512
 scene.render.resolution_y = 512
 scene.render.resolution_percentage = 100
-scene.render.filepath = "/tmp/relief-cycles-%s.png" % kind
+scene.render.filepath = os.path.join(tempfile.gettempdir(), "relief-cycles-%s.png" % kind)
 
 material = bpy.data.materials.new("white")
 material.use_nodes = True

@@ -86,7 +86,8 @@ TEST(Cli, BadInputCorpusExitsWithTwoAndNamesTheFile) {
 }
 
 TEST(Cli, MissingSceneFileIsExitTwo) {
-    const RunResult r = run("render /nonexistent/scene.json -o /tmp/never.exr");
+    const RunResult r =
+        run("render /nonexistent/scene.json -o '" + (temp_dir() / "never.exr").string() + "'");
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_NE(r.output.find("/nonexistent/scene.json"), std::string::npos) << r.output;
 }
