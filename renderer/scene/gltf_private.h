@@ -33,8 +33,9 @@ inline const std::vector<std::string> kSupportedExtensions = {
 
 /// A file the document check approved, as tinygltf will request it through its FsCallbacks.
 struct ApprovedFile {
-    std::string path;          ///< the file on disk
-    bool is_buffer = false;    ///< buffers are read; images get a one-byte placeholder (OIIO reads the file)
+    std::string path;  ///< the file on disk
+    bool is_buffer =
+        false;  ///< buffers are read; images get a one-byte placeholder (OIIO reads the file)
     uint64_t byte_length = 0;  ///< buffers: how many bytes to hand over
 };
 
