@@ -44,6 +44,13 @@ void apply_render_options(const RenderCliOptions& o, RenderSettings& s) {
     if (o.full_float) s.half_float = false;
     if (o.filter) s.filter = *o.filter == "box" ? FilterKind::Box : FilterKind::Gaussian;
     if (o.sampler) s.sobol = *o.sampler == "sobol";
+    // The film keeps 22 float channels per pixel; refuse sizes that cannot fit in memory here
+    // rather than failing with an allocation error mid-way.
+    constexpr long long kMaxPixels = 8192LL * 8192LL;
+    if ((long long)s.width * s.height > kMaxPixels)
+        throw InputError(o.scene + ": image size " + std::to_string(s.width) + "x" +
+                         std::to_string(s.height) + " is too large (at most " +
+                         std::to_string(kMaxPixels) + " pixels)");
     if (o.integrator) {
         s.integrator = *o.integrator == "raster" ? IntegratorKind::Raster
                        : *o.integrator == "aov"  ? IntegratorKind::Aov

@@ -66,6 +66,11 @@ TEST(Cli, UsageErrorsExitWithTwo) {
     EXPECT_EQ(run("render").exit_code, 2);  // scene and -o are required
     EXPECT_EQ(run("render x.json -o y.exr --spp 0").exit_code, 2);
     EXPECT_EQ(run("render x.json -o y.exr --integrator magic").exit_code, 2);
+    const std::string demo = std::string(RELIEF_SOURCE_DIR) + "/scenes/demo.json";
+    const RunResult huge = run("render '" + demo + "' -o '" + (temp_dir() / "huge.exr").string() +
+                               "' --width 16000 --height 16000");
+    EXPECT_EQ(huge.exit_code, 2) << huge.output;
+    EXPECT_NE(huge.output.find("too large"), std::string::npos) << huge.output;
 }
 
 // Every file of the bad-input corpus gets exit code 2 and one message naming the file; the
