@@ -27,3 +27,9 @@ relief_add_test_folder(render)
 # Formatting is part of the suite (STYLE.md: clang-format checked in CI).
 add_test(NAME clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
 set_tests_properties(clang_format PROPERTIES LABELS style)
+
+# Micro-benchmarks of the per-vertex pieces (Google Benchmark); built, not run by ctest.
+find_package(benchmark CONFIG REQUIRED)
+add_executable(relief_micro_bench bench/micro_bench.cpp)
+target_link_libraries(relief_micro_bench PRIVATE relief_core relief_materials relief_warnings
+                      benchmark::benchmark embree)

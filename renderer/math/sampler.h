@@ -33,15 +33,14 @@ inline uint32_t reverse_bits(uint32_t v) {
     v = ((v >> 1) & 0x55555555U) | ((v & 0x55555555U) << 1);
     v = ((v >> 2) & 0x33333333U) | ((v & 0x33333333U) << 2);
     v = ((v >> 4) & 0x0F0F0F0FU) | ((v & 0x0F0F0F0FU) << 4);
-    v = ((v >> 8) & 0x00FF00FFU) | ((v & 0x00FF00FFU) << 8);
-    return (v >> 16) | (v << 16);
+    return __builtin_bswap32(v);  // the byte order, in one instruction
 }
 
 /// Sobol' dimension 2 (the one after van der Corput), in normal bit order.
 inline uint32_t sobol_dim2(uint32_t index) {
     uint32_t v = 1U << 31, r = 0;
-    for (; index; index >>= 1, v ^= v >> 1)
-        if (index & 1U) r ^= v;
+    // Branch-free: the index bits are random after scrambling, so a branch would mispredict.
+    for (; index; index >>= 1, v ^= v >> 1) r ^= v & (0U - (index & 1U));
     return r;
 }
 

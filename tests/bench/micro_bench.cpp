@@ -1,0 +1,143 @@
+// tests/bench/micro_bench.cpp: Google Benchmark timings of the path tracer's per-vertex pieces
+// (sampler, BSDFs, light sampling, shading-point construction, raw Embree queries), to find
+// where the shading overhead that `relief bench` reports goes. Not a test: run
+//   build/tests/relief_micro_bench
+#include <benchmark/benchmark.h>
+
+#include "renderer/accel/accel.h"
+#include "renderer/integrators/lights.h"
+#include "renderer/integrators/surface.h"
+#include "renderer/math/sampler.h"
+#include "renderer/scene/shapes.h"
+#include "renderer/shading/plugin.h"
+
+namespace relief {
+namespace {
+
+void BM_SobolGet2d(benchmark::State& state) {
+    uint32_t i = 0;
+    for (auto _ : state) {
+        PixelSampler s(SamplerKind::Sobol, 1, i & 511, i >> 9, i & 15, 16);
+        benchmark::DoNotOptimize(s.get_2d());
+        ++i;
+    }
+}
+BENCHMARK(BM_SobolGet2d);
+
+void BM_IndependentGet2d(benchmark::State& state) {
+    uint32_t i = 0;
+    for (auto _ : state) {
+        PixelSampler s(SamplerKind::Independent, 1, i & 511, i >> 9, i & 15, 16);
+        benchmark::DoNotOptimize(s.get_2d());
+        ++i;
+    }
+}
+BENCHMARK(BM_IndependentGet2d);
+
+std::shared_ptr<const BsdfPlugin> make_bsdf(const std::string& name, const nlohmann::json& params,
+                                            TextureStore& textures) {
+    ProblemList problems;
+    return std::dynamic_pointer_cast<const BsdfPlugin>(
+        create_plugin(name, PluginKind::Bsdf, params, "bench", "bsdf", "", textures, problems));
+}
+
+/// setup + eval + pdf + sample, the BSDF work of one path vertex with one light sample.
+void bsdf_vertex(benchmark::State& state, const std::string& name, const nlohmann::json& params) {
+    TextureStore textures;
+    const auto bsdf = make_bsdf(name, params, textures);
+    ShadingPoint sp;
+    sp.textures = &textures;
+    uint32_t i = 0;
+    for (auto _ : state) {
+        PixelSampler s(SamplerKind::Independent, 2, i, 0, 0, 1);
+        BsdfInstance b;
+        bsdf->setup(sp, b);
+        const vec3 wo = glm::normalize(vec3(0.3f, 0.1f, 0.9f));
+        const vec3 wi = glm::normalize(vec3(-0.2f, 0.4f, 0.8f));
+        benchmark::DoNotOptimize(bsdf->eval(b, wo, wi));
+        benchmark::DoNotOptimize(bsdf->pdf(b, wo, wi));
+        benchmark::DoNotOptimize(bsdf->sample(b, wo, s.get_1d(), s.get_2d()));
+        ++i;
+    }
+}
+void BM_DiffuseVertex(benchmark::State& state) { bsdf_vertex(state, "diffuse", {}); }
+void BM_GltfPbrVertex(benchmark::State& state) {
+    bsdf_vertex(state, "gltf_pbr", {{"metallic", 0.0}, {"roughness", 0.4}});
+}
+BENCHMARK(BM_DiffuseVertex);
+BENCHMARK(BM_GltfPbrVertex);
+
+/// A 2M-triangle floor and a sphere, like scenes/bench/dense.json.
+Scene bench_scene(int floor_resolution) {
+    Scene scene;
+    scene.textures = std::make_shared<TextureStore>();
+    Material m;
+    m.bsdf = make_bsdf("diffuse", {}, *scene.textures);
+    scene.materials.push_back(m);
+    scene.meshes.push_back(make_plane(8.0f, floor_resolution));
+    Mesh sphere = make_uv_sphere(1.0f, 64);
+    transform_mesh(sphere,
+                   mat4(vec4(1, 0, 0, 0), vec4(0, 1, 0, 0), vec4(0, 0, 1, 0), vec4(0, 1, 0, 1)));
+    scene.meshes.push_back(sphere);
+    Light sun;
+    sun.type = LightType::Directional;
+    sun.direction = glm::normalize(vec3(-1, -1, -1));
+    Light env;
+    env.type = LightType::Environment;
+    scene.lights = {sun, env};
+    return scene;
+}
+
+/// Random rays from above the floor towards it (incoherent, like bounce rays).
+Ray random_ray(uint32_t i) {
+    PixelSampler s(SamplerKind::Independent, 3, i, 0, 0, 1);
+    Ray r;
+    r.origin = vec3(8.0f * s.get_1d() - 4.0f, 0.5f + 2.0f * s.get_1d(), 8.0f * s.get_1d() - 4.0f);
+    r.dir = glm::normalize(vec3(s.get_1d() - 0.5f, -1.0f, s.get_1d() - 0.5f));
+    return r;
+}
+
+void BM_EmbreeIntersect(benchmark::State& state) {
+    const Scene scene = bench_scene(int(state.range(0)));
+    const Accel accel(scene);
+    uint32_t i = 0;
+    Hit hit;
+    for (auto _ : state) benchmark::DoNotOptimize(accel.intersect(random_ray(i++), hit));
+}
+BENCHMARK(BM_EmbreeIntersect)->Arg(1)->Arg(1000);
+
+void BM_MakeShadingPoint(benchmark::State& state) {
+    const Scene scene = bench_scene(int(state.range(0)));
+    const Accel accel(scene);
+    std::vector<std::pair<Ray, Hit>> hits;
+    for (uint32_t i = 0; hits.size() < 4096; ++i) {
+        Hit hit;
+        const Ray r = random_ray(i);
+        if (accel.intersect(r, hit)) hits.emplace_back(r, hit);
+    }
+    size_t i = 0;
+    for (auto _ : state) {
+        ShadingPoint sp;
+        const auto& [ray, hit] = hits[i++ & 4095];
+        make_shading_point(scene, ray, nullptr, hit, sp);
+        benchmark::DoNotOptimize(sp.frame);
+    }
+}
+BENCHMARK(BM_MakeShadingPoint)->Arg(1)->Arg(1000);
+
+void BM_LightSample(benchmark::State& state) {
+    const Scene scene = bench_scene(1);
+    const LightSet lights(scene);
+    uint32_t i = 0;
+    for (auto _ : state) {
+        PixelSampler s(SamplerKind::Independent, 4, i++, 0, 0, 1);
+        LightSample ls;
+        benchmark::DoNotOptimize(lights.sample(i & 1, vec3(0.0f), s.get_1d(), s.get_2d(), ls));
+    }
+}
+BENCHMARK(BM_LightSample);
+
+}  // namespace
+}  // namespace relief
+
+BENCHMARK_MAIN();
