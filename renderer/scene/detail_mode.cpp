@@ -15,9 +15,8 @@ void apply_detail_mode(Scene& scene, const std::string& mode) {
     if (mode.empty()) return;
     const auto& modes = detail_modes();
     if (std::find(modes.begin(), modes.end(), mode) == modes.end()) {
-        std::string list;
-        for (const std::string& m : modes) list += (list.empty() ? "" : ", ") + m;
-        throw InputError("--detail " + mode + ": unknown detail mode; expected one of " + list);
+        throw InputError("--detail " + mode + ": unknown detail mode; expected one of " +
+                         join_names(modes));
     }
     if (mode == "none") {
         for (Material& m : scene.materials) m.detail.clear();

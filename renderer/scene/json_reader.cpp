@@ -297,12 +297,6 @@ std::string key_path(const std::string& base, const std::string& key) {
     return plain ? join_path(base, key) : base + "[" + json(key).dump() + "]";
 }
 
-std::string join_names(const std::vector<std::string>& names) {
-    std::string s;
-    for (size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
-    return s.empty() ? "(none)" : s;
-}
-
 std::string closest_name(const std::string& word, const std::vector<std::string>& names) {
     std::string best;
     // A typo is a few edits away (more for longer words), or the start of the name.

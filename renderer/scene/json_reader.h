@@ -89,9 +89,6 @@ std::string format_number(double x, int significant_digits = 0);
 /// A JSON path of `key` inside `base`: base.key, or base["key with spaces"].
 std::string key_path(const std::string& base, const std::string& key);
 
-/// "a, b, c" (or "(none)").
-std::string join_names(const std::vector<std::string>& names);
-
 /// The name closest to `word` by edit distance when it looks like a typo of it, else "".
 std::string closest_name(const std::string& word, const std::vector<std::string>& names);
 

@@ -110,10 +110,9 @@ bool check_enum(const json& v, const std::vector<std::string>& values, const std
     }
     for (const std::string& e : values)
         if (v.get<std::string>() == e) return true;
-    std::string list;
-    for (size_t i = 0; i < values.size(); ++i) list += (i ? ", " : "") + values[i];
-    problems.add(file, path,
-                 "unknown value \"" + v.get<std::string>() + "\"; expected one of " + list);
+    problems.add(
+        file, path,
+        "unknown value \"" + v.get<std::string>() + "\"; expected one of " + join_names(values));
     return false;
 }
 
@@ -210,12 +209,11 @@ Params::Params(const PluginInfo& info, const json& values, const std::string& fi
             const auto it = std::find_if(info.params.begin(), info.params.end(),
                                          [&](const ParamSpec& s) { return s.name == key; });
             if (it == info.params.end()) {
-                std::string names;
-                for (const ParamSpec& s : info.params)
-                    names += (names.empty() ? "" : ", ") + s.name;
+                std::vector<std::string> names;
+                for (const ParamSpec& s : info.params) names.push_back(s.name);
                 problems.add(file, p,
                              "unknown parameter of " + info.name + "; it takes " +
-                                 (names.empty() ? "no parameters" : names));
+                                 (names.empty() ? "no parameters" : join_names(names)));
                 continue;
             }
             const ParamSpec& spec = *it;

@@ -31,12 +31,6 @@ std::vector<std::string> PluginRegistry::names(PluginKind kind) const {
     return out;
 }
 
-static std::string join_names(const std::vector<std::string>& names) {
-    std::string s;
-    for (size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
-    return s.empty() ? "(none)" : s;
-}
-
 std::shared_ptr<Plugin> create_plugin(const std::string& name, PluginKind kind,
                                       const nlohmann::json& params, const std::string& file,
                                       const std::string& path, const std::string& base_dir,

@@ -28,4 +28,10 @@ std::string join_path(const std::string& base, size_t index) {
     return base + "[" + std::to_string(index) + "]";
 }
 
+std::string join_names(const std::vector<std::string>& names) {
+    std::string s;
+    for (size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
+    return s.empty() ? "(none)" : s;
+}
+
 }  // namespace relief

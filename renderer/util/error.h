@@ -55,4 +55,7 @@ class ProblemList {
 std::string join_path(const std::string& base, const std::string& key);
 std::string join_path(const std::string& base, size_t index);
 
+/// Joins names for messages: "a, b, c" (or "(none)" when there are none).
+std::string join_names(const std::vector<std::string>& names);
+
 }  // namespace relief
