@@ -1,32 +1,16 @@
 // tools/cmd_diff.cpp: `relief diff TEST REFERENCE` - metrics, error image, threshold.
-#include <OpenImageIO/imageio.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <optional>
 
+#include "renderer/film/film.h"
 #include "renderer/film/image_diff.h"
-#include "renderer/util/atomic_file.h"
 #include "renderer/util/error.h"
 #include "tools/commands.h"
 
 namespace relief::tools {
 
 namespace {
-
-/// Writes the per-channel absolute error as a float EXR (channel names kept).
-void write_error_exr(const std::string& path, int w, int h,
-                     const std::vector<std::string>& channels, const std::vector<float>& err) {
-    OIIO::ImageSpec spec(w, h, int(channels.size()), OIIO::TypeDesc::FLOAT);
-    spec.channelnames = channels;
-    spec.alpha_channel = -1;
-    write_atomically(path, [&](const std::string& tmp) {
-        auto out = OIIO::ImageOutput::create(tmp);
-        if (!out || !out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, err.data()) ||
-            !out->close())
-            throw InputError(path + ": cannot write: " + OIIO::geterror());
-    });
-}
 
 /// A heat map (black-red-yellow-white) of the largest channel error, scaled so that `scale`
 /// maps to white. Written as PNG.
@@ -44,13 +28,7 @@ void write_heatmap_png(const std::string& path, int w, int h, size_t nc,
         rgb[p * 3 + 1] = (unsigned char)std::lround(g * 255);
         rgb[p * 3 + 2] = (unsigned char)std::lround(b * 255);
     }
-    OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::UINT8);
-    write_atomically(path, [&](const std::string& tmp) {
-        auto out = OIIO::ImageOutput::create(tmp);
-        if (!out || !out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()) ||
-            !out->close())
-            throw InputError(path + ": cannot write: " + OIIO::geterror());
-    });
+    write_rgb8_image(path, w, h, rgb.data());
 }
 
 }  // namespace
@@ -105,7 +83,7 @@ Runner add_diff_command(CLI::App& app) {
                         m.max_channel.c_str());
         }
         if (!o->error_out.empty()) {
-            write_error_exr(o->error_out, test.width, test.height, channels, err);
+            write_float_image(o->error_out, test.width, test.height, channels, err.data());
             const std::string png =
                 std::filesystem::path(o->error_out).replace_extension(".png").string();
             write_heatmap_png(png, test.width, test.height, channels.size(), err, m.max_error);

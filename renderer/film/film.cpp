@@ -53,6 +53,21 @@ void Film::resolve() {
     }
 }
 
+namespace {
+
+/// Opens, writes and closes `path` (via a temporary file) with `spec`.
+void write_spec(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc type,
+                const void* pixels) {
+    write_atomically(path, [&](const std::string& tmp) {
+        auto out = OIIO::ImageOutput::create(path);
+        if (!out) throw std::runtime_error("cannot write " + path + ": " + OIIO::geterror());
+        if (!out->open(tmp, spec) || !out->write_image(type, pixels) || !out->close())
+            throw std::runtime_error("cannot write " + path + ": " + out->geterror());
+    });
+}
+
+}  // namespace
+
 void write_exr(const Film& film, const std::string& path, bool half,
                const std::map<std::string, std::string>& metadata) {
     OIIO::ImageSpec spec(film.width(), film.height(), film.channel_count(),
@@ -65,13 +80,20 @@ void write_exr(const Film& film, const std::string& path, bool half,
     spec.z_channel = -1;
     spec.attribute("compression", "zip");
     for (const auto& [key, value] : metadata) spec.attribute(key, value);
-    write_atomically(path, [&](const std::string& tmp) {
-        auto out = OIIO::ImageOutput::create("openexr");
-        if (!out) throw std::runtime_error("no OpenEXR writer: " + OIIO::geterror());
-        if (!out->open(tmp, spec) ||
-            !out->write_image(OIIO::TypeDesc::FLOAT, film.pixels().data()) || !out->close())
-            throw std::runtime_error("cannot write " + path + ": " + out->geterror());
-    });
+    write_spec(path, spec, OIIO::TypeDesc::FLOAT, film.pixels().data());
+}
+
+void write_float_image(const std::string& path, int width, int height,
+                       const std::vector<std::string>& channels, const float* pixels) {
+    OIIO::ImageSpec spec(width, height, int(channels.size()), OIIO::TypeDesc::FLOAT);
+    spec.channelnames = channels;
+    spec.alpha_channel = -1;
+    write_spec(path, spec, OIIO::TypeDesc::FLOAT, pixels);
+}
+
+void write_rgb8_image(const std::string& path, int width, int height, const unsigned char* rgb) {
+    write_spec(path, OIIO::ImageSpec(width, height, 3, OIIO::TypeDesc::UINT8),
+               OIIO::TypeDesc::UINT8, rgb);
 }
 
 void write_png_preview(const Film& film, const std::string& path, float exposure) {
@@ -84,14 +106,7 @@ void write_png_preview(const Film& film, const std::string& path, float exposure
                 rgb[(size_t(y) * film.width() + x) * 3 + c] =
                     static_cast<unsigned char>(std::lround(v * 255.0f));
             }
-    OIIO::ImageSpec spec(film.width(), film.height(), 3, OIIO::TypeDesc::UINT8);
-    write_atomically(path, [&](const std::string& tmp) {
-        auto out = OIIO::ImageOutput::create("png");
-        if (!out) throw std::runtime_error("no PNG writer: " + OIIO::geterror());
-        if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()) ||
-            !out->close())
-            throw std::runtime_error("cannot write " + path + ": " + out->geterror());
-    });
+    write_rgb8_image(path, film.width(), film.height(), rgb.data());
 }
 
 }  // namespace relief

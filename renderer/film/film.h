@@ -60,6 +60,13 @@ class Film {
 void write_exr(const Film& film, const std::string& path, bool half,
                const std::map<std::string, std::string>& metadata);
 
+/// Writes interleaved float pixels with the given channel names (format from the extension),
+/// through a temporary file and a rename.
+void write_float_image(const std::string& path, int width, int height,
+                       const std::vector<std::string>& channels, const float* pixels);
+/// Writes interleaved 8-bit RGB pixels (format from the extension), temporary file + rename.
+void write_rgb8_image(const std::string& path, int width, int height, const unsigned char* rgb);
+
 /// Writes an sRGB 8-bit PNG preview of the beauty layer at the given exposure (stops).
 void write_png_preview(const Film& film, const std::string& path, float exposure);
 
