@@ -27,6 +27,9 @@ void add_render_options(CLI::App& cmd, RenderCliOptions& o) {
         ->check(CLI::IsMember({"box", "gaussian"}));
     cmd.add_option("--sampler", o.sampler, "sobol (low discrepancy) or independent")
         ->check(CLI::IsMember({"sobol", "independent"}));
+    cmd.add_option("--normal-policy", o.normal_policy,
+                   "Shading normals facing away from the viewer: leave, flip or bend")
+        ->check(CLI::IsMember({"leave", "flip", "bend"}));
     cmd.add_option("--exposure", o.exposure, "PNG preview exposure in stops");
     cmd.add_flag("--float", o.full_float, "Write 32-bit float EXR channels (default: half)");
     cmd.add_flag("-q,--quiet", o.quiet, "No progress and no summary");
@@ -44,6 +47,7 @@ void apply_render_options(const RenderCliOptions& o, RenderSettings& s) {
     if (o.full_float) s.half_float = false;
     if (o.filter) s.filter = *o.filter == "box" ? FilterKind::Box : FilterKind::Gaussian;
     if (o.sampler) s.sobol = *o.sampler == "sobol";
+    if (o.normal_policy) parse_normal_policy(*o.normal_policy, s.normal_policy);
     // The film keeps 22 float channels per pixel; refuse sizes that cannot fit in memory here
     // rather than failing with an allocation error mid-way.
     constexpr long long kMaxPixels = 8192LL * 8192LL;

@@ -68,7 +68,8 @@ void trace_path(const IntegratorContext& ctx, const CameraRay& camera_ray, Pixel
         }
 
         ShadingPoint sp;
-        make_shading_point(ctx.scene, ray, depth == 0 ? &camera_ray : nullptr, hit, sp);
+        make_shading_point(ctx.scene, ray, depth == 0 ? &camera_ray : nullptr, hit,
+                           settings.normal_policy, sp);
         BsdfInstance bsdf;
         const BsdfPlugin& plugin = *sp.material->bsdf;
         plugin.setup(sp, bsdf);

@@ -12,7 +12,7 @@ bool primary_hit(const IntegratorContext& ctx, const CameraRay& camera_ray, uint
                  ThreadState& ts, ShadingPoint& sp, BsdfInstance& bsdf, SampleRecord& out) {
     Hit hit;
     if (!find_surface(ctx, camera_ray.ray, sample_key, ts, hit)) return false;
-    make_shading_point(ctx.scene, camera_ray.ray, &camera_ray, hit, sp);
+    make_shading_point(ctx.scene, camera_ray.ray, &camera_ray, hit, ctx.settings.normal_policy, sp);
     sp.material->bsdf->setup(sp, bsdf);
     record_aovs(sp, hit.t * glm::length(camera_ray.ray.dir), bsdf.albedo, out);
     return true;

@@ -19,8 +19,41 @@ vec2 solve_uv_differential(const vec3& dpdu, const vec3& dpdv, const vec3& dp) {
 
 }  // namespace
 
+void apply_normal_policy(NormalPolicy policy, ShadingPoint& sp) {
+    const vec3 ng = sp.n_geometric;
+    const float cos_og = glm::dot(sp.wo, ng);
+    constexpr float kMinCos = 1e-4f;  // wo must lie this far above the shading horizon
+    if (policy == NormalPolicy::Leave || !(cos_og > 0.0f) ||
+        glm::dot(sp.wo, sp.n_shading) >= kMinCos)
+        return;
+    if (policy == NormalPolicy::Flip) {
+        const float len = glm::length(sp.n_smooth);
+        const vec3 n0 = len > 0.0f ? sp.n_smooth / len : ng;
+        // Mirror the tangential part: (x, y, z) -> (-x, -y, z) in the unperturbed frame.
+        const vec3 flipped = 2.0f * glm::dot(sp.n_shading, n0) * n0 - sp.n_shading;
+        sp.n_shading = glm::dot(sp.wo, flipped) >= kMinCos ? glm::normalize(flipped) : ng;
+        return;
+    }
+    // Bend: choose the reflected direction r' = sqrt(1 - q^2) * (r projected on the geometric
+    // tangent plane) + q * ng, with q = min(0.9 * cos_og, 0.01) as in Cycles, and take the half
+    // vector of wo and r' as the new normal: it reflects wo exactly into r', above the surface.
+    const float q = std::min(0.9f * cos_og, 0.01f);
+    const vec3 r = 2.0f * glm::dot(sp.wo, sp.n_shading) * sp.n_shading - sp.wo;
+    vec3 rt = r - glm::dot(r, ng) * ng;
+    const float rt_len = glm::length(rt);
+    if (!(rt_len > 1e-6f)) {
+        sp.n_shading = ng;
+        return;
+    }
+    rt /= rt_len;
+    const vec3 r_new = std::sqrt(std::max(0.0f, 1.0f - q * q)) * rt + q * ng;
+    const vec3 h = sp.wo + r_new;
+    const float h_len = glm::length(h);
+    sp.n_shading = h_len > 1e-6f ? h / h_len : ng;
+}
+
 void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* differentials,
-                        const Hit& hit, ShadingPoint& sp) {
+                        const Hit& hit, NormalPolicy policy, ShadingPoint& sp) {
     const Mesh& mesh = scene.meshes[hit.mesh];
     const uint32_t i0 = mesh.indices[3 * hit.prim + 0];
     const uint32_t i1 = mesh.indices[3 * hit.prim + 1];
@@ -45,13 +78,20 @@ void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* dif
     ng = ng_len > 0.0f ? ng / ng_len : vec3(0, 1, 0);
     sp.back_face = glm::dot(ng, sp.wo) < 0.0f;
 
-    sp.n_smooth = mesh.normals.empty()
-                      ? ng
+    sp.n_object = mesh.normals.empty()
+                      ? glm::transpose(mesh.object_to_world) * ng
                       : b0 * mesh.normals[i0] + b1 * mesh.normals[i1] + b2 * mesh.normals[i2];
-    sp.tangent = mesh.tangents.empty()
-                     ? vec4(0.0f)
-                     : b0 * mesh.tangents[i0] + b1 * mesh.tangents[i1] + b2 * mesh.tangents[i2];
-    if (!mesh.tangents.empty()) sp.tangent.w = mesh.tangents[i0].w < 0.0f ? -1.0f : 1.0f;
+    sp.n_smooth = mesh.normals.empty() ? ng : mesh.normal_to_world * sp.n_object;
+    if (mesh.tangents.empty()) {
+        sp.t_object = sp.tangent = vec4(0.0f);
+    } else {
+        // w is constant per triangle (glTF: corners SHOULD agree; corner 0 decides otherwise).
+        const float w = mesh.tangents[i0].w < 0.0f ? -1.0f : 1.0f;
+        const vec3 t = b0 * vec3(mesh.tangents[i0]) + b1 * vec3(mesh.tangents[i1]) +
+                       b2 * vec3(mesh.tangents[i2]);
+        sp.t_object = vec4(t, w);
+        sp.tangent = vec4(mesh.object_to_world * t, w * mesh.handedness);
+    }
 
     sp.uv_count = int(std::min<size_t>(mesh.uvs.size(), kMaxUvSets));
     for (int s = 0; s < sp.uv_count; ++s) {
@@ -119,7 +159,8 @@ void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* dif
     // so the normals are reversed (glTF 2.0, "double-sided"); the detail stack then works on
     // the flipped frame and the final normal is the reversed one.
     sp.n_geometric = ng;
-    if (sp.back_face && sp.material->double_sided) {
+    sp.flipped = sp.back_face && sp.material->double_sided;
+    if (sp.flipped) {
         sp.n_geometric = -ng;
         sp.n_smooth = -sp.n_smooth;
     }
@@ -129,15 +170,7 @@ void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* dif
 
     for (const auto& detail : sp.material->detail) detail->apply(sp);
 
-    // An interpolated or perturbed normal can face away from the viewer although the
-    // geometry faces it; bend it just enough that wo lies above the shading hemisphere
-    // (cf. Cycles ensure_valid_reflection), so the path does not turn black.
-    if (!sp.back_face || sp.material->double_sided) {
-        const float cos_o = glm::dot(sp.wo, sp.n_shading);
-        constexpr float kMinCos = 0.01f;
-        if (cos_o < kMinCos)
-            sp.n_shading = glm::normalize(sp.n_shading + (kMinCos - cos_o) * sp.wo);
-    }
+    apply_normal_policy(policy, sp);
     sp.build_frame();
 }
 

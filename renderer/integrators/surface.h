@@ -10,8 +10,12 @@ namespace relief {
 /// computes dp/du, dp/dv and (when `differentials` is given) uv derivatives per pixel by
 /// intersecting the offset rays with the tangent plane (Igehy 1999; pbrt-v4
 /// SurfaceInteraction::ComputeDifferentials). Then runs the material's detail stack and builds
-/// the shading frame.
+/// the shading frame, after `policy` has made the shading normal consistent with wo.
 void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* differentials,
-                        const Hit& hit, ShadingPoint& sp);
+                        const Hit& hit, NormalPolicy policy, ShadingPoint& sp);
+
+/// Applies the geometric-normal consistency policy to sp.n_shading (see NormalPolicy). Does
+/// nothing when wo lies above the shading hemisphere or below the geometric surface.
+void apply_normal_policy(NormalPolicy policy, ShadingPoint& sp);
 
 }  // namespace relief

@@ -1,6 +1,7 @@
 // renderer/scene/detail_mode.cpp
 #include "renderer/scene/detail_mode.h"
 
+#include "renderer/shading/plugin.h"
 #include "renderer/util/error.h"
 
 namespace relief {
@@ -22,10 +23,20 @@ void apply_detail_mode(Scene& scene, const std::string& mode) {
         for (Material& m : scene.materials) m.detail.clear();
         return;
     }
-    // The techniques other than "none" are detail plugins that later work adds (issues 3-6);
-    // until a plugin provides the mode, asking for it is refused rather than ignored.
-    throw InputError("--detail " + mode +
-                     ": this build has no plugin for that mode yet; available: none");
+    // Keep the detail plugins that implement the mode; a mode no linked plugin implements is
+    // refused rather than ignored.
+    std::vector<std::string> available = {"none"};
+    for (const PluginInfo& info : PluginRegistry::instance().list())
+        if (info.kind == PluginKind::Detail && !info.detail_mode.empty() &&
+            std::find(available.begin(), available.end(), info.detail_mode) == available.end())
+            available.push_back(info.detail_mode);
+    if (std::find(available.begin(), available.end(), mode) == available.end())
+        throw InputError("--detail " + mode + ": this build has no plugin for that mode yet; " +
+                         "available: " + join_names(available));
+    for (Material& m : scene.materials)
+        std::erase_if(m.detail, [&](const std::shared_ptr<const DetailPlugin>& d) {
+            return mode != d->mode();
+        });
 }
 
 }  // namespace relief

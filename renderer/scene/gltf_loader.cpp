@@ -270,6 +270,8 @@ struct ObjectPrimitive {
     std::vector<std::vector<vec2>> uvs;
     std::vector<uint32_t> indices;  ///< 3 per triangle, degenerate ones removed
     int material = -1;              ///< glTF material index, -1 = default
+    bool tangents_generated = false;
+    int tangent_uv_set = 0;
 };
 
 class GltfLoader {
@@ -522,6 +524,7 @@ class GltfLoader {
                 warn(m_file, join_path(ap, "NORMAL"), "zero-length normals; using flat shading");
                 p.normals.clear();
             }
+            for (vec3& n : p.normals) n = glm::normalize(n);  // MikkTSpace assumes unit normals
         }
         // Without normals, supplied tangents must be ignored (spec 3.7.2.1).
         if (attribute("TANGENT") >= 0 && !p.normals.empty()) {
@@ -580,12 +583,13 @@ class GltfLoader {
             out.positions.reserve(p.positions.size());
             for (const vec3& v : p.positions)
                 out.positions.push_back(vec3(world * glm::dvec4(v, 1)));
-            for (const vec3& n : p.normals)
-                out.normals.push_back(vec3(glm::normalize(normal_matrix * glm::dvec3(n))));
-            for (const vec4& t : p.tangents) {
-                const vec3 xyz(glm::normalize(linear * glm::dvec3(t)));
-                out.tangents.push_back(vec4(xyz, float(t.w * handedness)));
-            }
+            out.normals = p.normals;
+            out.tangents = p.tangents;
+            out.tangents_generated = p.tangents_generated;
+            out.tangent_uv_set = p.tangent_uv_set;
+            out.object_to_world = mat3(linear);
+            out.normal_to_world = mat3(normal_matrix);
+            out.handedness = float(handedness);
             out.uvs = p.uvs;
             out.indices = p.indices;
             // A mirroring transform reverses the winding; swap to keep cross(p1-p0, p2-p0) front.
@@ -796,6 +800,24 @@ class GltfLoader {
                                                      : AlphaMode::Opaque;
             m.alpha_cutoff = float(gm.alphaCutoff);
             m.bsdf = create_bsdf(params, path);
+            if (gm.normalTexture.index >= 0) {
+                json normal = json::object();
+                const tinygltf::NormalTextureInfo& nt = gm.normalTexture;
+                if (json v = texture_param(nt.index, nt.texCoord, {1.0, 1.0, 1.0}, false, -1);
+                    !v.is_null()) {
+                    normal["texture"] = std::move(v);
+                    normal["scale"] = nt.scale;
+                    try {
+                        if (auto d = std::dynamic_pointer_cast<const DetailPlugin>(
+                                create_plugin("normal_map", PluginKind::Detail, normal, m_file,
+                                              join_path(path, "normalTexture"), m_base_dir,
+                                              *m_scene.textures, m_problems)))
+                            m.detail.push_back(std::move(d));
+                    } catch (const InputError& e) {
+                        m_problems.add(m_file, join_path(path, "normalTexture"), e.what());
+                    }
+                }
+            }
             m_materials.push_back(std::move(m));
         }
     }

@@ -5,6 +5,27 @@
 
 namespace relief {
 
+const char* normal_policy_name(NormalPolicy policy) {
+    switch (policy) {
+        case NormalPolicy::Leave:
+            return "leave";
+        case NormalPolicy::Flip:
+            return "flip";
+        case NormalPolicy::Bend:
+            return "bend";
+    }
+    return "?";
+}
+
+bool parse_normal_policy(const std::string& name, NormalPolicy& policy) {
+    for (NormalPolicy p : {NormalPolicy::Leave, NormalPolicy::Flip, NormalPolicy::Bend})
+        if (name == normal_policy_name(p)) {
+            policy = p;
+            return true;
+        }
+    return false;
+}
+
 void Scene::bounds(vec3& lo, vec3& hi) const {
     lo = vec3(kInfinity);
     hi = vec3(-kInfinity);

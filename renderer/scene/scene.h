@@ -14,18 +14,36 @@ namespace relief {
 class BsdfPlugin;
 class DetailPlugin;
 
-/// A triangle mesh already transformed to world space. Triangles whose node transform had a
+/// A triangle mesh. Positions are in world space; triangles whose node transform had a
 /// negative determinant have been re-wound, so cross(p1 - p0, p2 - p0) is always the front side.
+/// Normals and tangents stay in the object space of the file (the space the normal map was
+/// baked in): the tangent frame is built there per hit and only the final normal goes to world
+/// space through `normal_to_world` (TECHNIQUES.md 2.5), which keeps mirrored and non-uniformly
+/// scaled instances exact.
 struct Mesh {
     std::string name;                    ///< "mesh name / primitive k" for messages
     std::vector<vec3> positions;         ///< world space
-    std::vector<vec3> normals;           ///< world space, unit; empty = flat shading
-    std::vector<vec4> tangents;          ///< world xyz + handedness w (w already includes
-                                         ///< sign(det) of the node transform); may be empty
+    std::vector<vec3> normals;           ///< object space, unit; empty = flat shading
+    std::vector<vec4> tangents;          ///< object space xyz (as supplied or generated) + w = +-1,
+                                         ///< the file's handedness (glTF TANGENT); may be empty
     std::vector<std::vector<vec2>> uvs;  ///< uvs[set][vertex], glTF convention (v down)
     std::vector<uint32_t> indices;       ///< 3 per triangle
     int material = 0;                    ///< index into Scene::materials
+    mat3 object_to_world{1.0f};          ///< linear part of the node transform (tangents)
+    mat3 normal_to_world{1.0f};          ///< its inverse transpose (normals)
+    float handedness = 1.0f;             ///< sign of the transform's determinant
+    bool tangents_generated = false;     ///< by MikkTSpace at load (glTF: TANGENT missing)
+    int tangent_uv_set = 0;              ///< the uv set the tangents follow
+
     size_t triangle_count() const { return indices.size() / 3; }
+    /// World-space unit normal of vertex i (requires normals).
+    vec3 world_normal(size_t i) const { return glm::normalize(normal_to_world * normals[i]); }
+    /// World-space unit tangent of vertex i with w including the transform's handedness, so
+    /// that w * cross(world_normal, xyz) is the world bitangent.
+    vec4 world_tangent(size_t i) const {
+        return vec4(glm::normalize(object_to_world * vec3(tangents[i])),
+                    tangents[i].w * handedness);
+    }
 };
 
 enum class AlphaMode { Opaque, Mask, Blend };
@@ -74,6 +92,18 @@ enum class IntegratorKind { Path, Raster, Aov };
 enum class FilterKind { Box, Gaussian };
 
 /// Render settings, from the scene file and overridden by the command line.
+/// What happens at a hit whose shading normal (interpolated or perturbed by detail) faces away
+/// from the viewer while the geometry faces it (TECHNIQUES.md 6; docs/normal-mapping.md):
+///  - Leave: keep it; the BSDF is then zero for wo and the path ends (black fringes);
+///  - Flip: mirror the perturbed normal about the unperturbed one (Mitsuba 3's
+///    flip_invalid_normals), falling back to the geometric normal if that is invalid too;
+///  - Bend: turn it towards the geometric normal just enough that the mirror reflection of wo
+///    stays above the geometric surface (Cycles' ensure_valid_reflection).
+enum class NormalPolicy { Leave, Flip, Bend };
+const char* normal_policy_name(NormalPolicy policy);
+/// "leave", "flip" or "bend"; false for anything else.
+bool parse_normal_policy(const std::string& name, NormalPolicy& policy);
+
 struct RenderSettings {
     int width = 640;
     int height = 480;
@@ -89,6 +119,7 @@ struct RenderSettings {
     bool half_float = true;      ///< EXR pixel type
     std::string detail = "";     ///< --detail override ("" = as authored)
     std::string camera = "";     ///< camera name or index ("" = first)
+    NormalPolicy normal_policy = NormalPolicy::Bend;  ///< chosen by measurement, see docs
 };
 
 /// Everything a render needs, as plain data.

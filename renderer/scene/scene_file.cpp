@@ -156,6 +156,9 @@ void SceneFileLoader::read_render(const json& v) {
     s.exposure = r.get_float("exposure", s.exposure, Range::closed(-64, 64));
     s.half_float = r.get_bool("half", s.half_float);
     s.detail = r.get_enum("detail", s.detail, detail_modes(), "detail mode");
+    parse_normal_policy(r.get_enum("normal_policy", normal_policy_name(s.normal_policy),
+                                   {"leave", "flip", "bend"}, "normal policy"),
+                        s.normal_policy);
     if (const json* cam = r.find("camera")) {
         if (cam->is_string() || cam->is_number_integer()) {
             m_render_camera = *cam;

@@ -225,12 +225,12 @@ void transform_mesh(Mesh& mesh, const mat4& transform) {
         for (int r = 0; r < 4; ++r) finite = finite && std::isfinite(transform[c][r]);
     if (!finite || det == 0.0f)
         throw InputError("transform_mesh: the transform is singular or not finite");
-    const mat3 normal_matrix = glm::transpose(glm::inverse(linear));
-    const float sign = det < 0.0f ? -1.0f : 1.0f;
     for (vec3& p : mesh.positions) p = vec3(transform * vec4(p, 1.0f));
-    for (vec3& n : mesh.normals) n = glm::normalize(normal_matrix * n);
-    for (vec4& t : mesh.tangents) t = vec4(glm::normalize(linear * vec3(t)), t.w * sign);
-    if (sign < 0.0f)
+    // Normals and tangents stay in object space; the frame matrices compose.
+    mesh.object_to_world = linear * mesh.object_to_world;
+    mesh.normal_to_world = glm::transpose(glm::inverse(mesh.object_to_world));
+    mesh.handedness = glm::determinant(mesh.object_to_world) < 0.0f ? -1.0f : 1.0f;
+    if (det < 0.0f)
         for (size_t i = 0; i + 2 < mesh.indices.size(); i += 3)
             std::swap(mesh.indices[i + 1], mesh.indices[i + 2]);
 }

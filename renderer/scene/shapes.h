@@ -36,10 +36,10 @@ Mesh make_uv_sphere(float radius, int resolution);
 /// maps the disc onto [0,1]^2, unmirrored seen from outside.
 Mesh make_cylinder(float radius, float height, int resolution);
 
-/// Transforms a mesh: positions by `transform`, normals by its inverse transpose, tangents by
-/// its linear part. A negative determinant (mirror) swaps the winding of every triangle and
-/// negates tangent w, so the front side and the bitangent convention survive. Throws
-/// InputError when the transform is singular or not finite.
+/// Transforms a mesh: positions by `transform`; normals and tangents stay in object space and
+/// the mesh's object_to_world / normal_to_world / handedness compose with the transform. A
+/// negative determinant (mirror) swaps the winding of every triangle, so the front side
+/// survives. Throws InputError when the transform is singular or not finite.
 void transform_mesh(Mesh& mesh, const mat4& transform);
 
 }  // namespace relief

@@ -184,6 +184,7 @@ bool parse_texture(const ParamSpec& spec, const json& v, const std::string& file
     desc.path = p.lexically_normal().string();
     try {
         out.texture = textures.add(desc);
+        out.srgb = desc.srgb;
     } catch (const InputError& e) {
         problems.add(file, join_path(path, "texture"), e.what());
         return false;
@@ -196,7 +197,7 @@ bool parse_texture(const ParamSpec& spec, const json& v, const std::string& file
 Params::Params(const PluginInfo& info, const json& values, const std::string& file,
                const std::string& path, const std::string& base_dir, TextureStore& textures,
                ProblemList& problems)
-    : m_info(info), m_values(json::object()), m_given(json::object()) {
+    : m_info(info), m_values(json::object()), m_given(json::object()), m_textures_store(&textures) {
     if (!values.is_object() && !values.is_null()) {
         problems.add(file, path, "expected an object of parameters, got " + describe(values));
         return;

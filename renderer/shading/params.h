@@ -56,6 +56,7 @@ struct PluginInfo {
     std::string summary;
     std::vector<ParamSpec> params;
     DetailNeeds needs;
+    std::string detail_mode;  ///< detail plugins: the `--detail` mode they implement
 };
 
 /// A texture-or-constant parameter: value = factor * texture(uv) (texture optional).
@@ -63,7 +64,8 @@ struct TextureParam {
     vec4 factor{1.0f};
     TextureId texture = kNoTexture;
     int uv_set = 0;
-    int channel = 0;  ///< FloatTexture: which channel of the image (glTF: roughness G, metal B)
+    int channel = 0;    ///< FloatTexture: which channel of the image (glTF: roughness G, metal B)
+    bool srgb = false;  ///< the texture is sRGB-decoded
     bool has_texture() const { return texture != kNoTexture; }
 };
 
@@ -88,6 +90,8 @@ class Params {
     bool has(const std::string& name) const;
 
     const PluginInfo& info() const { return m_info; }
+    /// The store textures are registered in (plugins that compute images add them here).
+    TextureStore& textures() const { return *m_textures_store; }
 
   private:
     const ParamSpec& spec(const std::string& name) const;
@@ -97,6 +101,7 @@ class Params {
     nlohmann::json m_values;  ///< user values merged over defaults
     nlohmann::json m_given;
     std::vector<std::pair<std::string, TextureParam>> m_textures;
+    TextureStore* m_textures_store = nullptr;
 };
 
 }  // namespace relief

@@ -54,6 +54,8 @@ class BsdfPlugin : public Plugin {
 class DetailPlugin : public Plugin {
   public:
     virtual void apply(ShadingPoint& sp) const = 0;
+    /// The detail mode this plugin implements (DESIGN.md "Detail modes"): "normal", "bump", ...
+    virtual const char* mode() const = 0;
 };
 
 /// A registered plugin: its declaration and its factory.

@@ -17,8 +17,12 @@ struct ShadingPoint {
     vec3 n_geometric{0.0f};       ///< unit true normal, on the side of wo for double-sided hits
     vec3 n_smooth{0.0f};          ///< interpolated vertex normal, unnormalised (MikkTSpace rule),
                                   ///< flipped like n_geometric; equals n_geometric when flat
-    vec4 tangent{0.0f};           ///< interpolated vertex tangent xyz (unnormalised) + w; w == 0
-                                  ///< when the mesh has no tangents
+    vec4 tangent{0.0f};           ///< world tangent: object_to_world * t_object, w including
+                                  ///< the transform's handedness; w == 0 without tangents
+    vec3 n_object{0.0f};          ///< interpolated object-space vertex normal, unnormalised,
+                                  ///< never flipped (the geometric one on flat meshes)
+    vec4 t_object{0.0f};          ///< interpolated object-space tangent xyz, unnormalised, and
+                                  ///< the triangle's w from the file; w == 0 without tangents
     vec3 dpdu{0.0f}, dpdv{0.0f};  ///< of uv set 0
     vec3 dpdx{0.0f}, dpdy{0.0f};  ///< position differentials per pixel step
     vec2 uv[kMaxUvSets] = {};
@@ -28,12 +32,21 @@ struct ShadingPoint {
     vec3 n_shading{0.0f};       ///< unit shading normal after detail
     Frame frame;                ///< orthonormal BSDF frame around n_shading (built after detail)
     bool back_face = false;     ///< the ray hit the back of the triangle
+    bool flipped = false;       ///< back face of a double-sided material: normals reversed
     float depth_offset = 0.0f;  ///< POM: how far the visible point lies below the surface
     const Mesh* mesh = nullptr;
     const Material* material = nullptr;
     uint32_t prim = 0;
     vec2 barycentric{0.0f};
     const TextureStore* textures = nullptr;
+
+    /// World-space unit normal of an object-space direction (e.g. a normal-mapped normal
+    /// built in the object-space tangent frame), reversed on flipped (back-face) hits.
+    vec3 object_normal_to_world(const vec3& n) const {
+        const vec3 w = mesh->normal_to_world * n;
+        const float len = glm::length(w);  // the same normalisation as make_shading_point
+        return flipped ? -(w / len) : w / len;
+    }
 
     /// Texture coordinate of the given set (set 0 when the set is missing).
     vec2 uv_of(int set) const { return uv[set < uv_count ? set : 0]; }

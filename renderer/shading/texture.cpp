@@ -139,6 +139,36 @@ TextureId TextureStore::add(const TextureDesc& desc) {
     return TextureId(m_descs.size() - 1);
 }
 
+TextureId TextureStore::add_image(const std::string& name, int width, int height, int channels,
+                                  const std::vector<float>& pixels, Wrap wrap_s, Wrap wrap_t) {
+    if (width <= 0 || height <= 0 || channels < 1 || channels > 4 ||
+        pixels.size() != size_t(width) * size_t(height) * size_t(channels))
+        throw InputError(name + ": inconsistent in-memory image");
+    OIIO::ImageBuf buf(OIIO::ImageSpec(width, height, channels, OIIO::TypeDesc::FLOAT));
+    buf.set_pixels(buf.roi(), OIIO::TypeDesc::FLOAT, pixels.data());
+    OIIO::ImageSpec config;
+    config.attribute("maketx:filtername", "box");
+    config.format = OIIO::TypeDesc::FLOAT;
+    const std::string file =
+        (fs::path(temp_dir()) / ("image" + std::to_string(m_descs.size()) + ".exr")).string();
+    if (!OIIO::ImageBufAlgo::make_texture(OIIO::ImageBufAlgo::MakeTxTexture, buf, file, config))
+        throw InputError(name + ": cannot write the texture: " + OIIO::geterror());
+    OIIO::TextureSystem::Perthread*& thread_info = m_impl->thread_info.local();
+    if (!thread_info) thread_info = m_impl->system->create_thread_info();
+    OIIO::TextureSystem::TextureHandle* handle =
+        m_impl->system->get_texture_handle(OIIO::ustring(file), thread_info);
+    if (!handle) throw InputError(name + ": cannot open as a texture");
+    TextureDesc desc;
+    desc.path = name;
+    desc.wrap_s = wrap_s;
+    desc.wrap_t = wrap_t;
+    m_impl->handles.push_back(handle);
+    m_impl->files.push_back(file);
+    m_descs.push_back(desc);
+    m_channels.push_back(channels);
+    return TextureId(m_descs.size() - 1);
+}
+
 vec4 TextureStore::sample(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const {
     const TextureDesc& d = m_descs[size_t(id)];
     TextureOpt opt;

@@ -46,6 +46,12 @@ class TextureStore {
     /// Identical descriptions share one id. Throws InputError naming the file on failure.
     TextureId add(const TextureDesc& desc);
 
+    /// Registers an image computed in memory (procedural maps): `pixels` holds width x height
+    /// x channels floats, row by row from the top. It is written once as a tiled, MIP-mapped
+    /// float texture in temp_dir(); `name` stands for the file in messages. Stored raw (linear).
+    TextureId add_image(const std::string& name, int width, int height, int channels,
+                        const std::vector<float>& pixels, Wrap wrap_s, Wrap wrap_t);
+
     /// Filtered RGBA lookup. Missing channels: grey images fill RGB, alpha defaults to 1.
     /// On a read failure returns magenta and records the error (see take_errors()).
     vec4 sample(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const;

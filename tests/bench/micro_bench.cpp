@@ -119,7 +119,7 @@ void BM_MakeShadingPoint(benchmark::State& state) {
     for (auto _ : state) {
         ShadingPoint sp;
         const auto& [ray, hit] = hits[i++ & 4095];
-        make_shading_point(scene, ray, nullptr, hit, sp);
+        make_shading_point(scene, ray, nullptr, hit, NormalPolicy::Bend, sp);
         benchmark::DoNotOptimize(sp.frame);
     }
 }

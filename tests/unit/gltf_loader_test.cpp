@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <glm/gtc/matrix_transform.hpp>
+#include <set>
 
 #include "renderer/shading/plugin.h"
 #include "renderer/util/error.h"
@@ -163,11 +164,12 @@ TEST(GltfLoader, NodeHierarchyComposesTrsAndMatrix) {
     expect_near(child.positions[0], vec3(11, 2, 3));
     expect_near(child.positions[1], vec3(11, 2, 1));
     expect_near(child.positions[2], vec3(11, 4, 3));
-    expect_near(child.normals[0], vec3(1, 0, 0));
-    expect_near(vec3(child.tangents[0]), vec3(0, 0, -1));
-    EXPECT_EQ(child.tangents[0].w, 1.0f);
+    // Normals and tangents stay in object space; the mesh carries the frame transforms.
+    expect_near(child.world_normal(0), vec3(1, 0, 0));
+    expect_near(vec3(child.world_tangent(0)), vec3(0, 0, -1));
+    EXPECT_EQ(child.world_tangent(0).w, 1.0f);
     EXPECT_EQ(child.indices, (std::vector<uint32_t>{0, 1, 2}));
-    expect_near(geometric_normal(child, 0), child.normals[0]);
+    expect_near(geometric_normal(child, 0), child.world_normal(0));
 }
 
 TEST(GltfLoader, ImportTransformPremultipliesNodeTransforms) {
@@ -184,14 +186,17 @@ TEST(GltfLoader, MirroringNodeRewindsAndFlipsTangentSign) {
     const Mesh& mirror = scene.meshes[1];
     expect_near(mirror.positions[1], vec3(-1, 0, 0));
     EXPECT_EQ(mirror.indices, (std::vector<uint32_t>{0, 2, 1}));
-    expect_near(mirror.normals[0], vec3(0, 0, 1));
+    expect_near(mirror.world_normal(0), vec3(0, 0, 1));
     // The front face still agrees with the transformed normal.
-    expect_near(geometric_normal(mirror, 0), mirror.normals[0]);
-    expect_near(vec3(mirror.tangents[0]), vec3(-1, 0, 0));
-    EXPECT_EQ(mirror.tangents[0].w, -1.0f);
-    // The bitangent w * cross(n, t) equals the mirrored object bitangent (0, 1, 0).
-    const vec3 bitangent =
-        mirror.tangents[0].w * glm::cross(mirror.normals[0], vec3(mirror.tangents[0]));
+    expect_near(geometric_normal(mirror, 0), mirror.world_normal(0));
+    EXPECT_EQ(mirror.handedness, -1.0f);
+    // The file's w is kept in object space; in world space it picks up sign(det).
+    EXPECT_EQ(mirror.tangents[0].w, 1.0f);
+    expect_near(vec3(mirror.world_tangent(0)), vec3(-1, 0, 0));
+    EXPECT_EQ(mirror.world_tangent(0).w, -1.0f);
+    // The world bitangent w * cross(n, t) equals the mirrored object bitangent (0, 1, 0).
+    const vec3 bitangent = mirror.world_tangent(0).w *
+                           glm::cross(mirror.world_normal(0), vec3(mirror.world_tangent(0)));
     expect_near(bitangent, vec3(0, 1, 0));
 }
 
@@ -309,16 +314,20 @@ TEST(GltfLoader, MaterialsTexturesAndWrapModes) {
     EXPECT_TRUE(has_texture(store, "/checker.png", Wrap::Repeat, Wrap::Repeat, false));
     // The bufferView image (occlusion, linear) and the data: URI image (emissive, sRGB) were
     // written as PNG files to the store's temporary folder.
-    int written = 0;
+    std::set<std::string> written;
     for (size_t i = 0; i < store.size(); ++i) {
         const TextureDesc& d = store.desc(TextureId(i));
         if (d.path.rfind(scene.textures->temp_dir(), 0) == 0 &&
             fs::path(d.path).extension() == ".png") {
             EXPECT_TRUE(fs::is_regular_file(d.path)) << d.path;
-            ++written;
+            written.insert(d.path);
         }
     }
-    EXPECT_EQ(written, 2);
+    EXPECT_EQ(written.size(), 2u);
+    // The normalTexture became a normal_map detail plugin; its image (the data: URI, also the
+    // emissive one) is registered a second time, linear.
+    ASSERT_EQ(textured.detail.size(), 1u);
+    EXPECT_STREQ(textured.detail[0]->mode(), "normal");
     EXPECT_TRUE(has_texture(store, ".png", Wrap::Repeat, Wrap::Repeat, true));
 }
 

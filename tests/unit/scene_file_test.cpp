@@ -224,7 +224,7 @@ Mesh placed_plane(const std::string& placement) {
     return scene.meshes.at(0);
 }
 
-vec3 plane_normal(const std::string& placement) { return placed_plane(placement).normals.at(0); }
+vec3 plane_normal(const std::string& placement) { return placed_plane(placement).world_normal(0); }
 
 TEST(SceneFile, EulerAnglesApplyXThenYThenZAboutWorldAxes) {
     // X first: +Y -> +Z, then Y: +Z -> +X. (Y first would leave +Y, then X: -> +Z.)
@@ -248,9 +248,9 @@ TEST(SceneFile, MirroringPlacementKeepsFrontSideAndFlipsHandedness) {
     for (size_t t = 0; t < m.triangle_count(); ++t) {
         const vec3 p0 = m.positions[m.indices[3 * t]], p1 = m.positions[m.indices[3 * t + 1]],
                    p2 = m.positions[m.indices[3 * t + 2]];
-        EXPECT_GT(glm::dot(glm::cross(p1 - p0, p2 - p0), m.normals[m.indices[3 * t]]), 0.0f);
+        EXPECT_GT(glm::dot(glm::cross(p1 - p0, p2 - p0), m.world_normal(m.indices[3 * t])), 0.0f);
     }
-    for (const vec4& t : m.tangents) EXPECT_EQ(t.w, -1.0f);
+    for (size_t v = 0; v < m.tangents.size(); ++v) EXPECT_EQ(m.world_tangent(v).w, -1.0f);
 }
 
 TEST(SceneFile, EnvironmentMapIsRegisteredWrappingInUAndClampedInV) {

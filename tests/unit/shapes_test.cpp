@@ -50,8 +50,8 @@ void expect_valid_mesh(const Mesh& m, const std::string& what) {
     ASSERT_GT(m.triangle_count(), 0u);
     for (uint32_t i : m.indices) ASSERT_LT(i, m.positions.size());
     for (size_t v = 0; v < m.positions.size(); ++v) {
-        const vec3 n = m.normals[v];
-        const vec4 t = m.tangents[v];
+        const vec3 n = m.world_normal(v);
+        const vec4 t = m.world_tangent(v);
         ASSERT_NEAR(glm::length(n), 1.0f, 1e-5f) << "vertex " << v;
         ASSERT_NEAR(glm::length(vec3(t)), 1.0f, 1e-5f) << "vertex " << v;
         ASSERT_NEAR(glm::dot(n, vec3(t)), 0.0f, 1e-5f) << "vertex " << v;
@@ -67,8 +67,8 @@ void expect_valid_mesh(const Mesh& m, const std::string& what) {
         triangle_derivatives(m, tri, dpdu, dpdv);
         ASSERT_TRUE(std::isfinite(dpdu.x) && std::isfinite(dpdv.x)) << "triangle " << tri;
         for (uint32_t i : {i0, i1, i2}) {
-            const vec3 n = m.normals[i];
-            const vec4 t = m.tangents[i];
+            const vec3 n = m.world_normal(i);
+            const vec4 t = m.world_tangent(i);
             // Front side: the winding agrees with the vertex normals.
             ASSERT_GT(glm::dot(face, n), 0.0f) << "triangle " << tri << " vertex " << i;
             // glTF: the tangent follows dP/du and w * cross(n, t) follows -dP/dv.
@@ -266,8 +266,9 @@ TEST(Shapes, TransformKeepsConventionsUnderMirrorAndShear) {
             transform_mesh(m, xf);
             expect_valid_mesh(m, s.name + " transformed");
             const bool flips = glm::determinant(mat3(xf)) < 0.0f;
+            EXPECT_EQ(m.handedness, flips ? -1.0f : 1.0f);
             for (size_t v = 0; v < m.positions.size(); ++v) {
-                EXPECT_EQ(m.tangents[v].w,
+                EXPECT_EQ(m.world_tangent(v).w,
                           flips ? -original.tangents[v].w : original.tangents[v].w);
                 EXPECT_NEAR(
                     glm::distance(m.positions[v], vec3(xf * vec4(original.positions[v], 1))), 0.0f,
@@ -290,7 +291,8 @@ TEST(Shapes, TransformedPlaneNormalIsPerpendicularToTheSurface) {
     transform_mesh(m, xf);
     const vec3 e1 = m.positions[1] - m.positions[0];
     const vec3 e2 = m.positions[3] - m.positions[0];
-    for (const vec3& n : m.normals) {
+    for (size_t v = 0; v < m.normals.size(); ++v) {
+        const vec3 n = m.world_normal(v);
         EXPECT_NEAR(glm::dot(n, glm::normalize(e1)), 0.0f, 1e-5f);
         EXPECT_NEAR(glm::dot(n, glm::normalize(e2)), 0.0f, 1e-5f);
     }

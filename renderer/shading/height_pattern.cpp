@@ -1,0 +1,102 @@
+// renderer/shading/height_pattern.cpp
+#include "renderer/shading/height_pattern.h"
+
+#include "renderer/math/sampler.h"
+
+namespace relief {
+
+namespace {
+
+/// smoothstep on [0, 1] and its derivative.
+float smoothstep01(float x, float& derivative) {
+    if (x <= 0.0f || x >= 1.0f) {
+        derivative = 0.0f;
+        return x <= 0.0f ? 0.0f : 1.0f;
+    }
+    derivative = 6.0f * x * (1.0f - x);
+    return x * x * (3.0f - 2.0f * x);
+}
+
+}  // namespace
+
+HeightSample BrickPattern::eval(vec2 uv) const {
+    // Brick coordinates: one unit per brick height in y, and x scaled so that the mortar
+    // width means the same length along both axes of a brick.
+    const float y = uv.y * float(rows);
+    const float row = std::floor(y);
+    const float shift = (int64_t(row) & 1) ? 0.5f : 0.0f;
+    const float x = uv.x * float(columns) + shift;
+    const float column = std::floor(x);
+    const float aspect = float(rows) / float(columns);  // brick width / height in uv
+    // Distance to the brick's edges in brick-height units, with its derivative in (x, y).
+    const float fx = x - column, fy = y - row;
+    const float dx_left = fx / aspect, dx_right = (1.0f - fx) / aspect;
+    const float dy_top = fy, dy_bottom = 1.0f - fy;
+    float dist = dx_left;
+    vec2 grad(1.0f / aspect, 0.0f);  // d dist / d(x, y) in brick units
+    if (dx_right < dist) dist = dx_right, grad = vec2(-1.0f / aspect, 0.0f);
+    if (dy_top < dist) dist = dy_top, grad = vec2(0.0f, 1.0f);
+    if (dy_bottom < dist) dist = dy_bottom, grad = vec2(0.0f, -1.0f);
+
+    const uint32_t id =
+        hash_combine(uint32_t(int32_t(column)) & 0xffffu, uint32_t(int32_t(row)) & 0xffffu);
+    const float top = 1.0f - variation * u32_to_unit_float(hash_u32(id));
+    const float half_mortar = 0.5f * mortar;
+    HeightSample s;
+    if (dist <= half_mortar) return s;  // mortar: height 0, flat
+    if (!(bevel > 0.0f)) {
+        s.h = top;
+        return s;
+    }
+    float ds;
+    const float ramp = smoothstep01((dist - half_mortar) / bevel, ds);
+    s.h = top * ramp;
+    const float dh_ddist = top * ds / bevel;
+    // Chain rule: x = u * columns + shift, y = v * rows.
+    s.dh_du = dh_ddist * grad.x * float(columns);
+    s.dh_dv = dh_ddist * grad.y * float(rows);
+    return s;
+}
+
+DimplePattern::DimplePattern(int count_, float radius_) : count(count_), radius(radius_) {
+    // Fibonacci lattice: nearly uniform points, z evenly spaced, golden-angle longitude.
+    const float golden = kPi * (3.0f - std::sqrt(5.0f));
+    m_centres.reserve(size_t(count));
+    for (int i = 0; i < count; ++i) {
+        const float z = 1.0f - (2.0f * float(i) + 1.0f) / float(count);
+        const float r = std::sqrt(std::max(0.0f, 1.0f - z * z));
+        const float phi = golden * float(i);
+        m_centres.push_back(vec3(r * std::cos(phi), z, r * std::sin(phi)));
+    }
+}
+
+float DimplePattern::eval(const vec3& d, vec3& gradient) const {
+    // The nearest centre is the one with the largest cosine.
+    float best = -2.0f;
+    const vec3* nearest = nullptr;
+    for (const vec3& c : m_centres) {
+        const float cos_angle = glm::dot(c, d);
+        if (cos_angle > best) best = cos_angle, nearest = &c;
+    }
+    gradient = vec3(0.0f);
+    if (!nearest) return 1.0f;
+    const float angle = std::acos(std::clamp(best, -1.0f, 1.0f));
+    if (angle >= radius) return 1.0f;
+    // h = (angle / radius)^2: 0 at the centre, 1 on the rim (C0 there, like a real dimple).
+    const float t = angle / radius;
+    const float sin_angle = std::sin(angle);
+    if (sin_angle > 1e-6f) {
+        // The unit tangent at d pointing away from the centre: (d cos - c) / sin.
+        const vec3 away = (d * best - *nearest) / sin_angle;
+        gradient = away * (2.0f * t / radius);
+    }
+    return t * t;
+}
+
+vec3 tangent_normal_from_gradient(float dh_du, float dh_dv, float depth, vec2 extent) {
+    // The relief z = D h(u, v) over x = Lu u, y = -Lv v (v runs down, tangent-space y up).
+    const vec3 n(-depth / extent.x * dh_du, depth / extent.y * dh_dv, 1.0f);
+    return glm::normalize(n);
+}
+
+}  // namespace relief
