@@ -90,9 +90,10 @@ PluginInfo NormalMap::info() {
         "fraction of the radius for `dimples`.");
     add("pattern_extent", ParamType::Vec3, nlohmann::json::array({1.0, 1.0, 1.0}), 1e-6, 1e6,
         "`bricks`: world size [Lu, Lv, unused] that the uv square spans on the surface.");
-    add("pattern_repeat", ParamType::Vec3, nlohmann::json::array({4.0, 8.0, 0.0}), 0.0, 4096,
-        "`bricks`: [columns, rows, unused] bricks across the uv square; `dimples`: [count, "
-        "angular radius in degrees, unused] (0 = 320 dimples of 6.3 degrees).");
+    add("pattern_repeat", ParamType::Vec3, nlohmann::json::array({0.0, 0.0, 0.0}), 0.0, 4096,
+        "`bricks`: [columns, rows, unused] bricks across the uv square (0 = 4 x 8); "
+        "`dimples`: [count, angular radius in degrees, unused] (0 = 320 dimples of 6.3 "
+        "degrees).");
     add("pattern_resolution", ParamType::Int, 1024, 16, 8192,
         "Width in texels of the baked pattern (dimples: height = width / 2).");
     return info;
@@ -150,8 +151,8 @@ TextureParam NormalMap::bake_pattern(const Params& params) const {
         });
     } else {
         BrickPattern bricks;
-        bricks.columns = std::max(1, int(repeat.x));
-        bricks.rows = std::max(1, int(repeat.y));
+        if (repeat.x > 0.0f) bricks.columns = std::max(1, int(repeat.x));
+        if (repeat.y > 0.0f) bricks.rows = std::max(1, int(repeat.y));
         tbb::parallel_for(0, height, [&](int y) {
             for (int x = 0; x < width; ++x) {
                 const vec2 uv((float(x) + 0.5f) / float(width), (float(y) + 0.5f) / float(height));

@@ -30,11 +30,11 @@ HeightSample BrickPattern::eval(vec2 uv) const {
     const float aspect = float(rows) / float(columns);  // brick width / height in uv
     // Distance to the brick's edges in brick-height units, with its derivative in (x, y).
     const float fx = x - column, fy = y - row;
-    const float dx_left = fx / aspect, dx_right = (1.0f - fx) / aspect;
+    const float dx_left = fx * aspect, dx_right = (1.0f - fx) * aspect;
     const float dy_top = fy, dy_bottom = 1.0f - fy;
     float dist = dx_left;
-    vec2 grad(1.0f / aspect, 0.0f);  // d dist / d(x, y) in brick units
-    if (dx_right < dist) dist = dx_right, grad = vec2(-1.0f / aspect, 0.0f);
+    vec2 grad(aspect, 0.0f);  // d dist / d(x, y), x in brick widths, y in brick heights
+    if (dx_right < dist) dist = dx_right, grad = vec2(-aspect, 0.0f);
     if (dy_top < dist) dist = dy_top, grad = vec2(0.0f, 1.0f);
     if (dy_bottom < dist) dist = dy_bottom, grad = vec2(0.0f, -1.0f);
 
