@@ -174,6 +174,11 @@ TextureParam NormalMap::bake_pattern(const Params& params) const {
 vec3 NormalMap::decode(const ShadingPoint& sp) const {
     const vec4 texel = eval_texture(m_texture, sp);
     vec3 c = 2.0f * vec3(texel) - 1.0f;
+    // Texture filtering rounds a constant 0.5 to 0.5 +- 1 ulp; such round-off is no tilt (a
+    // flat map must leave the image bit-identical). 8-bit maps are never that close to 0.5.
+    constexpr float kRoundOff = 1.0f / (1 << 20);
+    if (std::abs(c.x) < kRoundOff) c.x = 0.0f;
+    if (std::abs(c.y) < kRoundOff) c.y = 0.0f;
     if (m_dx) c.y = -c.y;
     if (!m_object_space) {
         c.x *= m_scale;
@@ -183,6 +188,7 @@ vec3 NormalMap::decode(const ShadingPoint& sp) const {
 }
 
 void NormalMap::apply(ShadingPoint& sp) const {
+    if (m_strength == 0.0f) return;
     const vec3 c = decode(sp);
     if (!(glm::dot(c, c) > 0.0f)) return;  // a zero texel carries no direction
     const vec3 base = sp.n_shading;        // the unperturbed (or previously detailed) normal
