@@ -39,6 +39,7 @@ class NormalMap final : public DetailPlugin {
     TextureParam m_texture;
     bool m_object_space = false;
     bool m_dx = false;
+    enum class FrameKind { Vertex, Face, Unsigned } m_frame = FrameKind::Vertex;
     float m_scale = 1.0f;
     float m_strength = 1.0f;
 };
@@ -81,6 +82,13 @@ PluginInfo NormalMap::info() {
     add("strength", ParamType::Float, 1.0, 0.0, 10.0,
         "Blend towards the unperturbed normal after mapping: normalize(N0 + strength (N - N0)) "
         "(Cycles' Strength); 0 = no effect, 1 = the map as is.");
+    add("frame", ParamType::Enum, "vertex", 0, 0,
+        "Tangent frame: `vertex` (MikkTSpace-exact, interpolated vertex tangents with their "
+        "sign; the only correct choice). The others reproduce known renderer faults for "
+        "comparisons and tests: `face` (per-face tangent from dP/du, sign from the uv "
+        "orientation), `unsigned` (dP/du with b = cross(n, t), ignoring handedness and any "
+        "supplied tangents, like pbrt-v4).",
+        {"vertex", "face", "unsigned"});
     add("pattern", ParamType::Enum, "none", 0, 0,
         "Bake a built-in procedural map instead of reading `texture`: `bricks` (running bond on "
         "the uv square) or `dimples` (a golf ball, for the uv layout of the built-in `sphere`).",
@@ -104,6 +112,10 @@ NormalMap::NormalMap(const Params& params)
       m_dx(params.get_string("y") == "dx"),
       m_scale(params.get_float("scale")),
       m_strength(params.get_float("strength")) {
+    const std::string frame = params.get_string("frame");
+    m_frame = frame == "face"       ? FrameKind::Face
+              : frame == "unsigned" ? FrameKind::Unsigned
+                                    : FrameKind::Vertex;
     m_texture = params.get_texture("texture");
     if (m_texture.srgb)
         throw ParamError("texture",
@@ -195,6 +207,15 @@ void NormalMap::apply(ShadingPoint& sp) const {
     vec3 mapped;
     if (m_object_space) {
         mapped = sp.object_normal_to_world(c);
+    } else if (m_frame != FrameKind::Vertex) {
+        // The faulty frames of other renderers, in world space from the triangle's dP/du.
+        const vec3 t = glm::normalize(sp.dpdu - glm::dot(sp.dpdu, base) * base);
+        float sign = 1.0f;
+        if (m_frame == FrameKind::Face)
+            sign = glm::dot(glm::cross(base, sp.dpdu), -sp.dpdv) < 0.0f ? -1.0f : 1.0f;
+        const vec3 v = c.x * t + c.y * sign * glm::cross(base, t) + c.z * base;
+        if (!(glm::dot(v, v) > 0.0f)) return;
+        mapped = v / glm::length(v);
     } else if (sp.t_object.w != 0.0f) {
         // The normalisation of c cancels in the final one, so it is skipped (TECHNIQUES 2.5).
         const vec3 n = sp.n_object, t(sp.t_object);

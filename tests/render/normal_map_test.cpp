@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <glm/gtc/matrix_transform.hpp>
+#include <iostream>
 
 #include "renderer/shading/texture.h"
 #include "tests/render/render_fixture.h"
@@ -249,6 +250,64 @@ TEST(NormalMap, DirectXConventionWithYDx) {
     AnalyticCase c{"dx"};
     c.dx = true;
     check_analytic(c);
+}
+
+/// Largest angle between the normals of 4-neighbour pixels on a low-poly sphere (16 segments)
+/// whose constant tangent-space map tilts every normal by 30 degrees, away from the silhouette.
+/// With interpolated vertex tangents the mapped normal is continuous across triangle edges;
+/// per-face tangents make it jump at every edge.
+double largest_normal_step(const std::string& frame) {
+    Scene scene = empty_scene();
+    const int material = add_material(scene, "diffuse", {});
+    const float tilt = glm::radians(30.0f);
+    const vec3 c(std::sin(tilt) * 0.8f, std::sin(tilt) * 0.6f, std::cos(tilt));
+    add_detail(
+        scene, material,
+        {{"texture", {0.5 * c.x + 0.5, 0.5 * c.y + 0.5, 0.5 * c.z + 0.5}}, {"frame", frame}});
+    Mesh sphere = make_uv_sphere(1.0f, 16);
+    sphere.material = material;
+    scene.meshes.push_back(sphere);
+    const vec3 eye(0.3f, 0.5f, 4.0f);
+    scene.cameras.push_back(look_at(eye, vec3(0.0f), 35.0f));
+    scene.settings.width = scene.settings.height = 160;
+    scene.settings.spp = 1;
+    scene.settings.integrator = IntegratorKind::Aov;
+    scene.settings.filter = FilterKind::Box;
+    const Film film = render_scene(scene);
+    const auto normal = [&](int x, int y) {
+        return vec3(film.at(x, y, film_channel("normal.X")),
+                    film.at(x, y, film_channel("normal.Y")),
+                    film.at(x, y, film_channel("normal.Z")));
+    };
+    const auto inside = [&](int x, int y) {
+        if (film.at(x, y, film_channel("A")) != 1.0f) return false;
+        const vec3 p(film.at(x, y, film_channel("position.X")),
+                     film.at(x, y, film_channel("position.Y")),
+                     film.at(x, y, film_channel("position.Z")));
+        return glm::dot(glm::normalize(p), glm::normalize(eye - p)) > 0.75f;  // off the rim
+    };
+    double worst = 0.0;
+    for (int y = 0; y + 1 < film.height(); ++y)
+        for (int x = 0; x + 1 < film.width(); ++x) {
+            if (!inside(x, y)) continue;
+            for (const glm::ivec2 q : {glm::ivec2(x + 1, y), glm::ivec2(x, y + 1)}) {
+                if (!inside(q.x, q.y)) continue;
+                const double cos_step = glm::dot(normal(x, y), normal(q.x, q.y));
+                worst = std::max(worst, glm::degrees(std::acos(std::clamp(cos_step, -1.0, 1.0))));
+            }
+        }
+    return worst;
+}
+
+TEST(NormalMap, VertexTangentsAreContinuousAndPerFaceTangentsAreNot) {
+    const double vertex = largest_normal_step("vertex");
+    const double face = largest_normal_step("face");
+    std::cout << "largest normal step between neighbour pixels: vertex frame " << vertex
+              << " degrees, per-face frame " << face << " degrees\n";
+    // A pixel step on this sphere turns the normal by about 1.3 degrees; a face frame jumps by
+    // the angle between neighbouring faces' dP/du (22.5 degrees apart) times the tilt's share.
+    EXPECT_LT(vertex, 3.0) << "vertex frame";
+    EXPECT_GT(face, 2.0 * 3.0) << "per-face frame (vertex frame: " << vertex << " degrees)";
 }
 
 TEST(NormalMap, SrgbColourspaceIsRefused) {
