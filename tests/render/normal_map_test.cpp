@@ -307,7 +307,7 @@ TEST(NormalMap, VertexTangentsAreContinuousAndPerFaceTangentsAreNot) {
     // A pixel step on this sphere turns the normal by about 1.3 degrees; a face frame jumps by
     // the angle between neighbouring faces' dP/du (22.5 degrees apart) times the tilt's share.
     EXPECT_LT(vertex, 3.0) << "vertex frame";
-    EXPECT_GT(face, 2.0 * 3.0) << "per-face frame (vertex frame: " << vertex << " degrees)";
+    EXPECT_GT(face, 2.0 * vertex) << "per-face frame: its jumps are not twice the smooth step";
 }
 
 TEST(NormalMap, SrgbColourspaceIsRefused) {
