@@ -665,6 +665,30 @@ void SceneFileLoader::read_environment(ObjectReader& r, Light& light) {
     light.env_rotation =
         mat3(glm::rotate(mat4(1.0f), glm::radians(-rotation), vec3(0.0f, 1.0f, 0.0f)));
     const json* file_json = r.find("file");
+    if (const json* sky = r.find("sky")) {
+        // A procedural sky over a ground with a sharp horizon, made into a lat-long map (the
+        // clear horizon that normal-mapping tests look at; TECHNIQUES.md 1.6).
+        light.intensity = intensity;
+        if (file_json || r.has("radiance"))
+            m_ctx.error(r.path_of("sky"), "give one of \"radiance\", \"file\" or \"sky\"");
+        ObjectReader sr(m_ctx, *sky, r.path_of("sky"));
+        if (!sr.ok()) return;
+        const Color zenith = sr.get_color("zenith", Color(0.25f, 0.45f, 0.9f));
+        const Color horizon = sr.get_color("horizon", Color(0.85f, 0.9f, 1.0f));
+        const Color ground = sr.get_color("ground", Color(0.3f, 0.22f, 0.15f));
+        sr.finish();
+        const int width = 1024, height = 512;
+        std::vector<float> rgb(size_t(width) * height * 3);
+        for (int y = 0; y < height; ++y) {
+            const float up = std::cos(kPi * (float(y) + 0.5f) / float(height));
+            const Color c = up > 0.0f ? glm::mix(horizon, zenith, std::sqrt(up)) : ground;
+            for (int x = 0; x < width; ++x)
+                for (int k = 0; k < 3; ++k) rgb[(size_t(y) * width + x) * 3 + k] = c[k];
+        }
+        light.env_map = m_scene.textures->add_image("environment sky", width, height, 3, rgb,
+                                                    Wrap::Repeat, Wrap::Clamp);
+        return;
+    }
     if (!file_json) {
         light.intensity = r.get_float("radiance", 1.0f, Range::at_least(0.0)) * intensity;
         return;
