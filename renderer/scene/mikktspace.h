@@ -21,15 +21,19 @@ struct TangentInput {
 
 /// The tangent space MikkTSpace assigns to one triangle corner.
 struct CornerTangent {
-    vec3 tangent{1, 0, 0};   ///< unit, in the tangent plane of the vertex normal
-    float sign = 1.0f;       ///< glTF TANGENT.w: bitangent = sign * cross(normal, tangent)
-    vec3 bitangent{0, 1, 0}; ///< MikkTSpace's "real" bitangent (unit, not forced orthogonal)
-    float mag_s = 0.0f;      ///< |dP/ds|: world length per unit of u
-    float mag_t = 0.0f;      ///< |dP/dt|: world length per unit of v
+    vec3 tangent{1, 0, 0};    ///< unit, in the tangent plane of the vertex normal
+    float sign = 1.0f;        ///< glTF TANGENT.w: bitangent = sign * cross(normal, tangent)
+    vec3 bitangent{0, 1, 0};  ///< MikkTSpace's "real" bitangent (unit, not forced orthogonal),
+                              ///< in glTF's convention: roughly sign * cross(normal, tangent)
+    float mag_s = 0.0f;       ///< |dP/ds|: world length per unit of u
+    float mag_t = 0.0f;       ///< |dP/dt|: world length per unit of v
 };
 
 /// One tangent space per triangle corner (3 per triangle, in index order), unindexed as the
 /// algorithm defines it. `angular_threshold_degrees` 180 is MikkTSpace's default (no split).
+/// Corners the algorithm leaves undefined (no triangle with a uv area at the vertex, derivatives
+/// that cancel) get a unit tangent orthogonal to the normal; nothing is ever NaN. Throws
+/// std::invalid_argument when the attribute counts differ or an index is out of range.
 std::vector<CornerTangent> mikktspace_tangents(const TangentInput& mesh,
                                                float angular_threshold_degrees = 180.0f);
 
