@@ -8,8 +8,8 @@ packages=(
   libembree-dev libopenimageio-dev openimageio-tools libopenexr-dev libtinygltf-dev
   libglm-dev libtbb-dev libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   libfmt-dev python3 clang-format git
+  nodejs npm
 )
-[ "${RELIEF_WITH_NODE:-0}" = 1 ] && packages+=(nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do

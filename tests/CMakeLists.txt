@@ -2,27 +2,55 @@
 include(GoogleTest)
 set(RELIEF_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Shared assets (Khronos models, textures)")
 
+# The reference implementations some tests compare with (npm packages, tests/oracle): CMake
+# copies their manifest and scripts to RELIEF_ORACLE_DIR, and the fixture test
+# npm_oracles_install runs `npm ci` there; the tests that need them require the fixture.
+set(RELIEF_ORACLE_DIR "${CMAKE_BINARY_DIR}/oracle")
+find_program(RELIEF_NODE node)
+find_program(RELIEF_NPM npm)
+foreach(file package.json package-lock.json mikktspace_oracle.mjs)
+  configure_file(oracle/${file} ${RELIEF_ORACLE_DIR}/${file} COPYONLY)
+endforeach()
+add_test(NAME npm_oracles_install
+         COMMAND ${CMAKE_COMMAND} -DORACLE_DIR=${RELIEF_ORACLE_DIR} -DNPM=${RELIEF_NPM}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/oracle/install_oracles.cmake)
+set_tests_properties(npm_oracles_install PROPERTIES FIXTURES_SETUP npm_oracles LABELS oracle
+                     TIMEOUT 300)
+
+# Helpers shared by several test folders (tests/common).
+file(GLOB RELIEF_TEST_SUPPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cpp)
+add_library(relief_test_support STATIC ${RELIEF_TEST_SUPPORT_SOURCES})
+target_link_libraries(relief_test_support PUBLIC relief_core PRIVATE relief_warnings
+                      TinyGLTF::TinyGLTF)
+
+# relief_add_test_folder(folder [PROPERTIES <ctest properties>...]): the properties are set on
+# every test discovered in the folder, after LABELS <folder>.
 function(relief_add_test_folder folder)
+  cmake_parse_arguments(arg "" "" "PROPERTIES" ${ARGN})
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
   if(NOT sources)
     return()
   endif()
   add_executable(relief_${folder}_tests ${sources})
   target_link_libraries(relief_${folder}_tests PRIVATE relief_core relief_materials
-                        relief_warnings GTest::gtest_main OpenImageIO::OpenImageIO embree)
+                        relief_test_support relief_warnings GTest::gtest_main
+                        OpenImageIO::OpenImageIO embree)
   target_compile_definitions(relief_${folder}_tests PRIVATE
     RELIEF_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
     RELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     RELIEF_SHARED_DIR="${RELIEF_SHARED_DIR}"
-    RELIEF_BINARY="$<TARGET_FILE:relief>")
+    RELIEF_BINARY="$<TARGET_FILE:relief>"
+    RELIEF_ORACLE_DIR="${RELIEF_ORACLE_DIR}"
+    RELIEF_NODE="$<IF:$<BOOL:${RELIEF_NODE}>,${RELIEF_NODE},node>")
   add_dependencies(relief_${folder}_tests relief)
   gtest_discover_tests(relief_${folder}_tests DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS ${folder})
+                       PROPERTIES LABELS ${folder} ${arg_PROPERTIES})
 endfunction()
 
 relief_add_test_folder(unit)
 relief_add_test_folder(stat)
 relief_add_test_folder(render)
+relief_add_test_folder(oracle PROPERTIES FIXTURES_REQUIRED npm_oracles)
 
 # Formatting is part of the suite (STYLE.md: clang-format checked in CI).
 add_test(NAME clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
