@@ -59,5 +59,5 @@ set_tests_properties(clang_format PROPERTIES LABELS style)
 # Micro-benchmarks of the per-vertex pieces (Google Benchmark); built, not run by ctest.
 find_package(benchmark CONFIG REQUIRED)
 add_executable(relief_micro_bench bench/micro_bench.cpp)
-target_link_libraries(relief_micro_bench PRIVATE relief_core relief_materials relief_warnings
-                      benchmark::benchmark embree)
+target_link_libraries(relief_micro_bench PRIVATE relief_core relief_materials relief_test_support
+                      relief_warnings benchmark::benchmark embree)

@@ -8,8 +8,10 @@
 #include "renderer/integrators/lights.h"
 #include "renderer/integrators/surface.h"
 #include "renderer/math/sampler.h"
+#include "renderer/scene/mikktspace.h"
 #include "renderer/scene/shapes.h"
 #include "renderer/shading/plugin.h"
+#include "tests/common/tangent_meshes.h"
 
 namespace relief {
 namespace {
@@ -136,6 +138,14 @@ void BM_LightSample(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_LightSample);
+
+// MikkTSpace tangents of a welded bumpy grid with a mirrored half (tests/common), per mesh.
+void BM_MikktspaceTangents(benchmark::State& state) {
+    const test::TangentMesh mesh = test::make_large_grid(int(state.range(0)));
+    for (auto _ : state) benchmark::DoNotOptimize(mikktspace_tangents(mesh.input()));
+    state.counters["triangles"] = double(mesh.triangle_count());
+}
+BENCHMARK(BM_MikktspaceTangents)->Arg(10000)->Arg(1000000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace relief
