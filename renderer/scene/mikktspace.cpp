@@ -17,6 +17,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "renderer/math/sampler.h"
+
 namespace relief {
 namespace {
 
@@ -50,11 +52,6 @@ uint32_t key_bits(float x) {
     return b;
 }
 
-uint64_t mix(uint64_t h, uint32_t v) {
-    h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
-    return h * 0xff51afd7ed558ccdull;
-}
-
 // Gives every corner the id of its welded vertex: corners weld when position, normal and uv
 // compare equal (float ==, so NaN never welds), whatever their input vertex index. Ids are
 // dense, in order of first use. Corners sharing an input index are equal by construction, so
@@ -70,8 +67,8 @@ std::vector<uint32_t> weld_corners(const TangentInput& mesh) {
         const vec3& p = mesh.positions[v];
         const vec3& n = mesh.normals[v];
         const vec2& t = mesh.uvs[v];
-        uint64_t h = 0;
-        for (float x : {p.x, p.y, p.z, n.x, n.y, n.z, t.x, t.y}) h = mix(h, key_bits(x));
+        uint32_t h = 0;
+        for (float x : {p.x, p.y, p.z, n.x, n.y, n.z, t.x, t.y}) h = hash_combine(h, key_bits(x));
         return h;
     };
     size_t table_size = 16;

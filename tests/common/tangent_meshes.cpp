@@ -8,6 +8,8 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "renderer/math/sampler.h"
+
 namespace relief::test {
 namespace {
 
@@ -74,16 +76,6 @@ std::vector<uint32_t> read_indices(const tinygltf::Model& model, int accessor) {
 bool no_image(tinygltf::Image*, const int, std::string*, std::string*, int, int,
               const unsigned char*, int, void*) {
     return true;
-}
-
-// A small deterministic generator (splitmix-like) for scrambled layouts.
-uint32_t hash32(uint32_t x) {
-    x ^= x >> 16;
-    x *= 0x7feb352du;
-    x ^= x >> 15;
-    x *= 0x846ca68bu;
-    x ^= x >> 16;
-    return x;
 }
 
 // A smooth height field over [0,1]^2 and its unit normal.
@@ -180,7 +172,7 @@ TangentMesh scrambled(const TangentMesh& mesh, uint32_t seed) {
     const size_t n = mesh.positions.size();
     std::vector<uint32_t> slot(n);  // new index of old vertex v
     std::iota(slot.begin(), slot.end(), 0u);
-    for (size_t i = n; i > 1; --i) std::swap(slot[i - 1], slot[hash32(uint32_t(i) ^ seed) % i]);
+    for (size_t i = n; i > 1; --i) std::swap(slot[i - 1], slot[hash_u32(uint32_t(i) ^ seed) % i]);
     TangentMesh m;
     m.name = mesh.name + " (scrambled " + std::to_string(seed) + ")";
     m.positions.resize(n);
@@ -193,7 +185,7 @@ TangentMesh scrambled(const TangentMesh& mesh, uint32_t seed) {
     }
     for (size_t c = 0; c < mesh.indices.size(); ++c) {
         const uint32_t v = mesh.indices[c];
-        if (hash32(uint32_t(c) * 2654435761u ^ seed) % 3 == 0) {  // a private copy
+        if (hash_u32(uint32_t(c) * 2654435761u ^ seed) % 3 == 0) {  // a private copy
             m.indices.push_back(uint32_t(m.positions.size()));
             m.positions.push_back(mesh.positions[v]);
             m.normals.push_back(mesh.normals[v]);

@@ -232,6 +232,8 @@ struct Procedural {
     const char* name;
     TangentMesh (*make)();
 };
+// Names the parameter in test output and ctest's test names (not its bytes).
+void PrintTo(const Procedural& p, std::ostream* os) { *os << p.name; }
 
 TangentMesh relief_sphere() {
     const Mesh s = make_uv_sphere(1.5f, 24);
