@@ -25,9 +25,8 @@ namespace {
 constexpr uint32_t kNone = 0xffffffffu;
 
 // Per-triangle flags.
-constexpr uint8_t kDegenerate = 1;        // two corners share a position
-constexpr uint8_t kGroupWithAny = 2;      // zero uv area or zero derivative: joins any group
-constexpr uint8_t kOrientPreserving = 4;  // positive signed uv area (raw glTF uvs)
+constexpr uint8_t kGroupWithAny = 1;      // zero uv area or zero derivative: joins any group
+constexpr uint8_t kOrientPreserving = 2;  // positive signed uv area (raw glTF uvs)
 
 // The reference's zero test: a magnitude at or below the smallest normal float is zero.
 bool not_zero(float x) { return std::abs(x) > std::numeric_limits<float>::min(); }
@@ -55,7 +54,8 @@ uint32_t key_bits(float x) {
 // Gives every corner the id of its welded vertex: corners weld when position, normal and uv
 // compare equal (float ==, so NaN never welds), whatever their input vertex index. Ids are
 // dense, in order of first use. Corners sharing an input index are equal by construction, so
-// only the referenced vertices are hashed.
+// only the referenced vertices are hashed (unlike the reference, corners of one index with a
+// NaN attribute therefore share an id; their tangents are replaced by valid ones anyway).
 std::vector<uint32_t> weld_corners(const TangentInput& mesh) {
     const size_t vertex_count = mesh.positions.size();
     std::vector<uint32_t> id_of_vertex(vertex_count, kNone);
@@ -407,7 +407,6 @@ std::vector<CornerTangent> mikktspace_tangents(const TangentInput& mesh,
         const vec3& p1 = mesh.positions[mesh.indices[3 * t + 1]];
         const vec3& p2 = mesh.positions[mesh.indices[3 * t + 2]];
         if (p0 == p1 || p0 == p2 || p1 == p2) {
-            tris[t].flags |= kDegenerate;
             degenerate.push_back(t);
         } else {
             init_triangle(mesh, t, tris[t]);
