@@ -30,6 +30,9 @@ class NormalMap final : public DetailPlugin {
     explicit NormalMap(const Params& params);
     void apply(ShadingPoint& sp) const override;
     const char* mode() const override { return "normal"; }
+    int tangent_uv_set() const override {
+        return m_object_space || m_frame != FrameKind::Vertex ? -1 : m_texture.uv_set;
+    }
 
   private:
     /// The map's value as a unit vector in its own space (tangent or object).

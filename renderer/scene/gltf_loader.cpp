@@ -21,6 +21,7 @@
 #include "renderer/scene/gltf_private.h"
 #include "renderer/scene/gltf_uri.h"
 #include "renderer/scene/json_reader.h"
+#include "renderer/scene/tangents.h"
 #include "renderer/shading/plugin.h"
 
 namespace relief {
@@ -542,6 +543,23 @@ class GltfLoader {
         if (m_problems.size() != before || p.indices.empty()) return p;
         p.ok = true;
         drop_degenerate(p, prim.mode, path);
+        // glTF 3.7.2.1: a normal-mapped primitive without TANGENT gets MikkTSpace tangents
+        // from the uv set of its normal texture.
+        if (p.ok && p.tangents.empty() && prim.material >= 0) {
+            const tinygltf::NormalTextureInfo& nt =
+                m_model.materials[size_t(prim.material)].normalTexture;
+            if (nt.index >= 0) {
+                if (add_mikktspace_tangents(p, p.positions, nt.texCoord)) {
+                    p.tangents_generated = true;
+                    p.tangent_uv_set = nt.texCoord;
+                } else {
+                    warn(m_file, path,
+                         "the material's normalTexture reads TEXCOORD_" +
+                             std::to_string(nt.texCoord) +
+                             ", which the primitive lacks; its normal map has no tangent frame");
+                }
+            }
+        }
         return p;
     }
 

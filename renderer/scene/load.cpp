@@ -6,6 +6,8 @@
 
 #include "renderer/scene/gltf_loader.h"
 #include "renderer/scene/scene_file.h"
+#include "renderer/scene/tangents.h"
+#include "renderer/shading/plugin.h"
 #include "renderer/util/error.h"
 
 namespace relief {
@@ -45,9 +47,7 @@ Scene load_gltf_scene(const std::string& path) {
     return scene;
 }
 
-}  // namespace
-
-Scene load_scene(const std::string& path) {
+Scene load_by_extension(const std::string& path) {
     std::string ext = fs::path(path).extension().string();
     for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
     if (ext == ".json") return load_scene_file(path);
@@ -60,6 +60,35 @@ Scene load_scene(const std::string& path) {
     }
     throw InputError(path + ": unsupported scene file type \"" + ext +
                      "\"; expected a scene file (.json) or a glTF asset (.gltf, .glb)");
+}
+
+}  // namespace
+
+void prepare_tangents(Scene& scene) {
+    for (Mesh& mesh : scene.meshes) {
+        if (!mesh.tangents.empty() || mesh.material < 0) continue;
+        const Material& material = scene.materials[size_t(mesh.material)];
+        int uv_set = -1;
+        for (const auto& d : material.detail)
+            if (d->tangent_uv_set() >= 0) uv_set = d->tangent_uv_set();
+        if (uv_set < 0) continue;
+        // MikkTSpace runs in object space: undo the instance's linear part (translation does
+        // not matter); a mirroring instance was re-wound, which flips MikkTSpace's sign.
+        const mat3 world_to_object = glm::transpose(mesh.normal_to_world);
+        std::vector<vec3> object_positions;
+        object_positions.reserve(mesh.positions.size());
+        for (const vec3& p : mesh.positions) object_positions.push_back(world_to_object * p);
+        if (add_mikktspace_tangents(mesh, std::move(object_positions), uv_set, mesh.handedness)) {
+            mesh.tangents_generated = true;
+            mesh.tangent_uv_set = uv_set;
+        }
+    }
+}
+
+Scene load_scene(const std::string& path) {
+    Scene scene = load_by_extension(path);
+    prepare_tangents(scene);
+    return scene;
 }
 
 }  // namespace relief

@@ -13,6 +13,12 @@ namespace relief {
 /// no lights. Anything else, and any problem in the file, is an InputError naming the file.
 Scene load_scene(const std::string& path);
 
+/// Geometry preparation: every mesh whose material has a detail plugin that needs a tangent
+/// frame (tangent-space normal maps) and has no tangents gets MikkTSpace tangents of that
+/// plugin's uv set, computed in object space (load_scene calls it; glTF primitives with a
+/// normalTexture already got theirs in the loader).
+void prepare_tangents(Scene& scene);
+
 /// Adds the lights used for a glTF asset that brings none: a constant environment of
 /// radiance 1 and a sun from the front-left above, so that its shape and relief are visible.
 void add_default_lights(Scene& scene);

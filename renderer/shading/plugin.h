@@ -56,6 +56,8 @@ class DetailPlugin : public Plugin {
     virtual void apply(ShadingPoint& sp) const = 0;
     /// The detail mode this plugin implements (DESIGN.md "Detail modes"): "normal", "bump", ...
     virtual const char* mode() const = 0;
+    /// The uv set whose MikkTSpace tangents the plugin reads, or -1 when it needs none.
+    virtual int tangent_uv_set() const { return -1; }
 };
 
 /// A registered plugin: its declaration and its factory.

@@ -4,8 +4,8 @@
 // every direction, whatever relief it has (an energy-conserving surface in a furnace). A
 // normal-mapped plane is not a real surface: where the shading normal faces away from the
 // viewer the path turns black ("leave"), and elsewhere light under the shading hemisphere is
-// lost. The policy that keeps the plane's mean radiance closest to 1 at grazing views is the default; this
-// test measures all three and requires the default to be the best one.
+// lost. The policy that keeps the plane's mean radiance closest to 1 at grazing views is the
+// default; this test measures all three and requires the default to be the best one.
 #include <iostream>
 
 #include "renderer/integrators/surface.h"
@@ -42,8 +42,8 @@ PolicyError furnace(NormalPolicy policy, float elevation_degrees) {
     scene.lights.push_back(env);
     const float e = glm::radians(elevation_degrees);
     const vec3 target(0.0f);
-    scene.cameras.push_back(look_at(target + 3.0f * vec3(0.0f, std::sin(e), std::cos(e)), target,
-                                    20.0f));
+    scene.cameras.push_back(
+        look_at(target + 3.0f * vec3(0.0f, std::sin(e), std::cos(e)), target, 20.0f));
     scene.settings.width = scene.settings.height = 64;
     scene.settings.spp = 32;
     scene.settings.max_depth = 8;
@@ -80,7 +80,8 @@ TEST(NormalPolicy, DefaultIsTheMostEnergyConservingInAFurnace) {
         }
         if (total < best_error) best_error = total, best = p;
     }
-    EXPECT_EQ(normal_policy_name(RenderSettings().normal_policy), std::string(normal_policy_name(best)))
+    EXPECT_EQ(normal_policy_name(RenderSettings().normal_policy),
+              std::string(normal_policy_name(best)))
         << "the measured best policy is not the default";
 }
 
