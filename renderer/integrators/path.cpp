@@ -28,7 +28,7 @@ bool is_occluded(const IntegratorContext& ctx, const Ray& ray, uint32_t ray_key,
 
 void record_aovs(const ShadingPoint& sp, float distance, const Color& albedo, SampleRecord& out) {
     out.coverage = 1.0f;
-    out.normal = sp.n_shading;
+    out.normal = sp.n_detail;  // the technique's normal, before the consistency policy
     out.geonormal = sp.n_geometric;
     out.tangent = sp.frame.x;
     out.uv = sp.uv[0];

@@ -22,11 +22,10 @@ vec2 solve_uv_differential(const vec3& dpdu, const vec3& dpdv, const vec3& dp) {
 void apply_normal_policy(NormalPolicy policy, ShadingPoint& sp) {
     const vec3 ng = sp.n_geometric;
     const float cos_og = glm::dot(sp.wo, ng);
+    if (policy == NormalPolicy::Leave || !(cos_og > 0.0f)) return;
     constexpr float kMinCos = 1e-4f;  // wo must lie this far above the shading horizon
-    if (policy == NormalPolicy::Leave || !(cos_og > 0.0f) ||
-        glm::dot(sp.wo, sp.n_shading) >= kMinCos)
-        return;
     if (policy == NormalPolicy::Flip) {
+        if (glm::dot(sp.wo, sp.n_shading) >= kMinCos) return;
         const float len = glm::length(sp.n_smooth);
         const vec3 n0 = len > 0.0f ? sp.n_smooth / len : ng;
         // Mirror the tangential part: (x, y, z) -> (-x, -y, z) in the unperturbed frame.
@@ -34,11 +33,13 @@ void apply_normal_policy(NormalPolicy policy, ShadingPoint& sp) {
         sp.n_shading = glm::dot(sp.wo, flipped) >= kMinCos ? glm::normalize(flipped) : ng;
         return;
     }
-    // Bend: choose the reflected direction r' = sqrt(1 - q^2) * (r projected on the geometric
-    // tangent plane) + q * ng, with q = min(0.9 * cos_og, 0.01) as in Cycles, and take the half
-    // vector of wo and r' as the new normal: it reflects wo exactly into r', above the surface.
+    // Bend (Cycles' ensure_valid_reflection): the mirror reflection r of wo about the shading
+    // normal must lie at least q = min(0.9 cos_og, 0.01) above the geometric surface. If it
+    // does not, choose r' = sqrt(1 - q^2) * (r projected on the geometric tangent plane) + q ng
+    // and take the half vector of wo and r' as the new normal: it reflects wo exactly into r'.
     const float q = std::min(0.9f * cos_og, 0.01f);
     const vec3 r = 2.0f * glm::dot(sp.wo, sp.n_shading) * sp.n_shading - sp.wo;
+    if (glm::dot(sp.wo, sp.n_shading) > 0.0f && glm::dot(r, ng) >= q) return;
     vec3 rt = r - glm::dot(r, ng) * ng;
     const float rt_len = glm::length(rt);
     if (!(rt_len > 1e-6f)) {
@@ -170,6 +171,7 @@ void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* dif
 
     for (const auto& detail : sp.material->detail) detail->apply(sp);
 
+    sp.n_detail = sp.n_shading;
     apply_normal_policy(policy, sp);
     sp.build_frame();
 }

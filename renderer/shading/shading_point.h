@@ -29,7 +29,8 @@ struct ShadingPoint {
     vec2 duv_dx[kMaxUvSets] = {};  ///< zero = point-sampled lookups
     vec2 duv_dy[kMaxUvSets] = {};
     int uv_count = 0;
-    vec3 n_shading{0.0f};       ///< unit shading normal after detail
+    vec3 n_shading{0.0f};       ///< unit shading normal after detail and the normal policy
+    vec3 n_detail{0.0f};        ///< the same before the policy: the `normal` layer
     Frame frame;                ///< orthonormal BSDF frame around n_shading (built after detail)
     bool back_face = false;     ///< the ray hit the back of the triangle
     bool flipped = false;       ///< back face of a double-sided material: normals reversed

@@ -136,23 +136,29 @@ void override_normal_maps(Scene& scene, const std::string& image, const nlohmann
     }
 }
 
-/// Mean angle per cell pair (degrees), worst first, for the model rendered with `extra` normal
-/// map parameters (empty: as the file says).
-std::vector<PairStats> measure(const std::string& name, const nlohmann::json& extra) {
+/// The `normal` layer of the model from the front (or the back) with a distant, narrow camera
+/// (nearly orthographic, so the two cells of a pair are seen alike).
+Film render_normals(const std::string& name, bool back, const nlohmann::json& extra = {}) {
     Scene scene = load_scene(model(name));
     if (!extra.empty()) {
         const std::string image =
             fs::path(model(name)).parent_path().string() + "/NormalTangentTest_Normal.png";
         override_normal_maps(scene, image, extra);
     }
-    // Distant and narrow: nearly orthographic, so the two cells of a pair are seen alike.
-    scene.cameras = {look_at(vec3(0.0f, -0.12f, 60.0f), vec3(0.0f, -0.12f, 0.0f), 2.9f)};
+    scene.cameras = {
+        look_at(vec3(0.0f, -0.12f, back ? -60.0f : 60.0f), vec3(0.0f, -0.12f, 0.0f), 2.9f)};
     scene.settings.width = scene.settings.height = 600;
     scene.settings.spp = 4;
     scene.settings.integrator = IntegratorKind::Aov;
     scene.settings.filter = FilterKind::Box;
     scene.settings.camera = "";
-    const Film film = render_scene(scene);
+    return render_scene(scene);
+}
+
+/// Mean angle per cell pair (degrees), worst first, for the model rendered with `extra` normal
+/// map parameters (empty: as the file says).
+std::vector<PairStats> measure(const std::string& name, const nlohmann::json& extra) {
+    const Film film = render_normals(name, false, extra);
     const std::vector<Box> cells = find_cells(film);
     // NormalTangentTest has 3 x 5 pairs; the mirror test adds a mirrored column: 4 x 5 pairs.
     const size_t expected = name == "NormalTangentTest" ? 30 : 40;
@@ -182,6 +188,46 @@ TEST_P(NormalTangentModels, MappedCellsMatchTheirGeometryNeighbours) {
     for (const PairStats& p : pairs)
         EXPECT_LT(p.mean_angle, kPairThreshold)
             << "cells at x " << p.a.x0 << " and " << p.b.x0 << ", y " << p.a.y0;
+}
+
+// The back side (doubleSided: "the back-face MUST have its normals reversed"): seen from behind,
+// every normal-mapped cell (the right cell of each pair seen from the front) shows exactly the
+// negated front normals at the mirrored pixel, so the maps turn into bowls like the geometry.
+// (The geometry cells are not compared: the camera's slight perspective sees their relief
+// from two sides.)
+TEST_P(NormalTangentModels, BackSideReversesTheMappedNormals) {
+    if (!fs::is_regular_file(model(GetParam())))
+        GTEST_SKIP() << "shared glTF sample model not found: " << model(GetParam());
+    const Film front = render_normals(GetParam(), false);
+    const Film back = render_normals(GetParam(), true);
+    const std::vector<PairStats> pairs = compare_pairs(front, find_cells(front));
+    ASSERT_FALSE(pairs.empty());
+    const int nx = film_channel("normal.X"), ny = film_channel("normal.Y"),
+              nz = film_channel("normal.Z");
+    const auto normal = [&](const Film& f, int x, int y) {
+        return glm::normalize(vec3(f.at(x, y, nx), f.at(x, y, ny), f.at(x, y, nz)));
+    };
+    double worst = 0.0, sum = 0.0;
+    int count = 0;
+    for (const PairStats& p : pairs) {
+        const Box& b = p.b;
+        const int margin = int(0.12f * float(b.w()));
+        for (int y = b.y0 + margin; y <= b.y1 - margin; ++y)
+            for (int x = b.x0 + margin; x <= b.x1 - margin; ++x) {
+                const vec3 n = normal(front, x, y), m = normal(back, back.width() - 1 - x, y);
+                const double c = glm::dot(n, -m);
+                const double angle = glm::degrees(std::acos(std::clamp(c, -1.0, 1.0)));
+                worst = std::max(worst, angle);
+                sum += angle;
+                ++count;
+            }
+    }
+    // Pixel samples differ between the two views (the sample pattern is not mirrored), so
+    // single pixels on steep parts of a map differ by a few degrees; the mean is the measure.
+    std::cout << GetParam() << ": mapped cells, front normal vs reversed back normal, mean "
+              << sum / count << ", worst pixel " << worst << " degrees\n";
+    // (Measured 0.25 degrees; a back face left unreversed would be 180 degrees off.)
+    EXPECT_LT(sum / count, 1.0);
 }
 
 /// The known faults: each makes some pairs disagree by far more than the threshold.
