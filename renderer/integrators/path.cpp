@@ -30,7 +30,10 @@ void record_aovs(const ShadingPoint& sp, float distance, const Color& albedo, Sa
     out.coverage = 1.0f;
     out.normal = sp.n_detail;  // the technique's normal, before the consistency policy
     out.geonormal = sp.n_geometric;
-    out.tangent = sp.frame.x;
+    // The frame's tangent, made perpendicular to the recorded normal.
+    const vec3 t = sp.frame.x - glm::dot(sp.frame.x, sp.n_detail) * sp.n_detail;
+    const float t_len = glm::length(t);
+    out.tangent = t_len > 1e-6f ? t / t_len : sp.frame.x;
     out.uv = sp.uv[0];
     out.depth = distance;
     out.position = sp.p;
