@@ -29,11 +29,13 @@ fs::path scratch_dir() {
     return dir;
 }
 
-/// Writes a float RGB EXR (rows from the top).
-std::string write_rgb_exr(const std::string& name, int w, int h, const std::vector<float>& rgb) {
+/// Writes an RGB image (rows from the top) in the format of the file name's extension, with
+/// pixels stored as `type` (FLOAT for EXR, UINT8 or UINT16 for PNG).
+std::string write_rgb_exr(const std::string& name, int w, int h, const std::vector<float>& rgb,
+                          OIIO::TypeDesc type = OIIO::TypeDesc::FLOAT) {
     const std::string path = (scratch_dir() / name).string();
     auto out = OIIO::ImageOutput::create(path);
-    EXPECT_TRUE(out && out->open(path, OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::FLOAT)));
+    EXPECT_TRUE(out && out->open(path, OIIO::ImageSpec(w, h, 3, type)));
     EXPECT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, rgb.data()));
     out->close();
     return path;
@@ -130,6 +132,9 @@ struct AnalyticCase {
     bool object_space = false;
     bool dx = false;  ///< store the map in DirectX convention and say y: dx
     mat4 node{1.0f};  ///< transform of the plane
+    std::string extension = ".exr";
+    OIIO::TypeDesc type = OIIO::TypeDesc::FLOAT;
+    double threshold = 0.5;  ///< degrees
 };
 
 /// Renders the normal layer of a 2 x 2 plane (object space XZ, facing +Y) carrying a map of
@@ -174,7 +179,7 @@ void check_analytic(const AnalyticCase& c) {
             if (c.dx) e.y = -e.y;
             for (int k = 0; k < 3; ++k) rgb[(size_t(y) * res + x) * 3 + k] = 0.5f * e[k] + 0.5f;
         }
-    const std::string file = write_rgb_exr(c.name + ".exr", res, res, rgb);
+    const std::string file = write_rgb_exr(c.name + c.extension, res, res, rgb, c.type);
     add_detail(scene, material,
                {{"texture", {{"texture", file}}},
                 {"space", c.object_space ? "object" : "tangent"},
@@ -212,7 +217,9 @@ void check_analytic(const AnalyticCase& c) {
             ++count;
         }
     ASSERT_GT(count, 1000);
-    EXPECT_LT(worst, 0.5) << "mean " << sum / count << " degrees over " << count << " pixels";
+    std::cout << c.name << ": worst " << worst << ", mean " << sum / count << " degrees\n";
+    EXPECT_LT(worst, c.threshold) << "mean " << sum / count << " degrees over " << count
+                                  << " pixels";
 }
 
 TEST(NormalMap, TangentSpaceMapGivesTheReliefsTrueNormals) { check_analytic({"tangent"}); }
@@ -244,6 +251,20 @@ TEST(NormalMap, UnderANegativeScaleNode) {
                  glm::scale(mat4(1.0f), vec3(-1.5f, 1.0f, 0.7f));
         check_analytic(c);
     }
+}
+
+TEST(NormalMap, SixteenAndEightBitPngMaps) {
+    AnalyticCase c16{"png16"};
+    c16.extension = ".png";
+    c16.type = OIIO::TypeDesc::UINT16;
+    check_analytic(c16);
+    // 8 bits quantise each component to 1/255 (up to 0.22 degree per component on its own);
+    // measured 0.56 worst, 0.19 mean, against 0.17 / 0.09 for float and 16-bit maps.
+    AnalyticCase c8{"png8"};
+    c8.extension = ".png";
+    c8.type = OIIO::TypeDesc::UINT8;
+    c8.threshold = 0.8;
+    check_analytic(c8);
 }
 
 TEST(NormalMap, DirectXConventionWithYDx) {
