@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
     add(relief::tools::add_diff_command);
     add(relief::tools::add_plugins_command);
     add(relief::tools::add_bench_command);
+    add(relief::tools::add_tangents_command);
+    add(relief::tools::add_lint_command);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

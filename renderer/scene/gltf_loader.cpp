@@ -262,6 +262,14 @@ std::string list_indices(const std::vector<size_t>& items, size_t total) {
     return total > items.size() ? s + ", ..." : s;
 }
 
+/// True when a triangle has zero area relative to its size (the loader drops it).
+bool zero_area(const vec3& a, const vec3& b, const vec3& c) {
+    const glm::dvec3 p0(a), p1(b), p2(c);
+    const double longest = std::max(
+        {glm::dot(p1 - p0, p1 - p0), glm::dot(p2 - p0, p2 - p0), glm::dot(p2 - p1, p2 - p1)});
+    return glm::length(glm::cross(p1 - p0, p2 - p0)) <= kDegenerateSine * longest;
+}
+
 /// A primitive decoded and checked in object space, before instancing.
 struct ObjectPrimitive {
     bool ok = false;
@@ -295,6 +303,40 @@ class GltfLoader {
         traverse();
         m_problems.throw_if_any("cannot load " + m_file);
         return append();
+    }
+
+    /// The validated file and its primitives in object space, for tools (read_gltf_document).
+    GltfDocument document() {
+        read();
+        m_scene.textures = std::make_shared<TextureStore>();
+        GltfDocument d;
+        d.file = m_file;
+        d.base_dir = m_base_dir;
+        d.textures = m_scene.textures;
+        for (size_t i = 0; i < m_model.images.size(); ++i) d.image_files.push_back(image_file(i));
+        for (size_t mesh = 0; mesh < m_model.meshes.size(); ++mesh) {
+            for (size_t k = 0; k < m_model.meshes[mesh].primitives.size(); ++k) {
+                ObjectPrimitive p = decode_attributes(mesh, k);
+                GltfPrimitive& out = d.primitives.emplace_back();
+                out.mesh = mesh;
+                out.primitive = k;
+                out.path = join_path(join_path(join_path("meshes", mesh), "primitives"), k);
+                out.ok = p.ok;
+                for (size_t c = 0; p.ok && c + 2 < p.indices.size(); c += 3)
+                    out.degenerate.push_back(zero_area(p.positions[p.indices[c]],
+                                                       p.positions[p.indices[c + 1]],
+                                                       p.positions[p.indices[c + 2]]));
+                out.positions = std::move(p.positions);
+                out.normals = std::move(p.normals);
+                out.tangents = std::move(p.tangents);
+                out.uvs = std::move(p.uvs);
+                out.indices = std::move(p.indices);
+                out.material = p.material;
+            }
+        }
+        m_problems.throw_if_any("cannot load " + m_file);
+        d.model = std::make_shared<const tinygltf::Model>(std::move(m_model));
+        return d;
     }
 
   private:
@@ -477,10 +519,7 @@ class GltfLoader {
         for (size_t t = 0; t < triangles; ++t) {
             const uint32_t a = p.indices[3 * t], b = p.indices[3 * t + 1], c = p.indices[3 * t + 2];
             if ((a == b || b == c || a == c) && mode != TINYGLTF_MODE_TRIANGLES) continue;
-            const glm::dvec3 p0(p.positions[a]), p1(p.positions[b]), p2(p.positions[c]);
-            const double longest = std::max({glm::dot(p1 - p0, p1 - p0), glm::dot(p2 - p0, p2 - p0),
-                                             glm::dot(p2 - p1, p2 - p1)});
-            if (glm::length(glm::cross(p1 - p0, p2 - p0)) <= kDegenerateSine * longest) {
+            if (zero_area(p.positions[a], p.positions[b], p.positions[c])) {
                 if (dropped++ < kListedTriangles) listed.push_back(t);
                 continue;
             }
@@ -501,7 +540,9 @@ class GltfLoader {
         p.indices = std::move(kept);
     }
 
-    ObjectPrimitive decode(size_t mesh, size_t index) {
+    /// The primitive's attributes and triangles as stored (strips and fans converted), checked
+    /// but before degenerate triangles are dropped and tangents generated.
+    ObjectPrimitive decode_attributes(size_t mesh, size_t index) {
         const tinygltf::Primitive& prim = m_model.meshes[mesh].primitives[index];
         const std::string path =
             join_path(join_path(join_path("meshes", mesh), "primitives"), index);
@@ -540,8 +581,16 @@ class GltfLoader {
         }
         p.indices = triangle_corners(prim, p.positions.size(), path);
         p.material = prim.material;
-        if (m_problems.size() != before || p.indices.empty()) return p;
-        p.ok = true;
+        p.ok = m_problems.size() == before && !p.indices.empty();
+        return p;
+    }
+
+    ObjectPrimitive decode(size_t mesh, size_t index) {
+        const tinygltf::Primitive& prim = m_model.meshes[mesh].primitives[index];
+        const std::string path =
+            join_path(join_path(join_path("meshes", mesh), "primitives"), index);
+        ObjectPrimitive p = decode_attributes(mesh, index);
+        if (!p.ok) return p;
         drop_degenerate(p, prim.mode, path);
         // glTF 3.7.2.1: a normal-mapped primitive without TANGENT gets MikkTSpace tangents
         // from the uv set of its normal texture.
@@ -885,6 +934,11 @@ class GltfLoader {
 
 GltfImport append_gltf(const std::string& path, const mat4& transform, Scene& scene) {
     return GltfLoader(path, transform, scene).run();
+}
+
+GltfDocument read_gltf_document(const std::string& path) {
+    Scene scene;
+    return GltfLoader(path, mat4(1.0f), scene).document();
 }
 
 }  // namespace relief
