@@ -21,7 +21,7 @@ Runner add_lint_command(CLI::App& app) {
     cmd->add_option("model", o->model, "glTF model (.gltf or .glb)")->required();
     cmd->add_flag("--json", o->json, "Print the findings as JSON");
     return [o]() {
-        const GltfDocument doc = read_gltf_document(o->model);
+        const GltfDocument doc = read_gltf_document(o->model, /*allow_missing_uv_sets=*/true);
         const LintResult result = lint_document(doc);
         const std::vector<LintFinding>& findings = result.findings;
         if (o->json) {

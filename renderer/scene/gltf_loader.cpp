@@ -306,7 +306,8 @@ class GltfLoader {
     }
 
     /// The validated file and its primitives in object space, for tools (read_gltf_document).
-    GltfDocument document() {
+    GltfDocument document(bool allow_missing_uv_sets) {
+        m_allow_missing_uv_sets = allow_missing_uv_sets;
         read();
         m_scene.textures = std::make_shared<TextureStore>();
         GltfDocument d;
@@ -345,6 +346,7 @@ class GltfLoader {
         Container container = split_container(bytes, m_file);
         m_doc = parse_gltf_json(container.json, container.json_size, m_file);
         container.ctx.base_dir = m_base_dir;
+        container.ctx.allow_missing_uv_sets = m_allow_missing_uv_sets;
         gltf::check_document(m_doc, container.ctx, m_info, m_problems);
         m_problems.throw_if_any("invalid glTF file " + m_file);
 
@@ -924,6 +926,7 @@ class GltfLoader {
     std::set<size_t> m_nan_reported;
     std::set<size_t> m_skipped_cameras;
     int m_default_material = -1;
+    bool m_allow_missing_uv_sets = false;
     std::vector<Mesh> m_meshes;
     std::vector<Material> m_materials;
     std::vector<Camera> m_cameras;
@@ -936,9 +939,9 @@ GltfImport append_gltf(const std::string& path, const mat4& transform, Scene& sc
     return GltfLoader(path, transform, scene).run();
 }
 
-GltfDocument read_gltf_document(const std::string& path) {
+GltfDocument read_gltf_document(const std::string& path, bool allow_missing_uv_sets) {
     Scene scene;
-    return GltfLoader(path, mat4(1.0f), scene).document();
+    return GltfLoader(path, mat4(1.0f), scene).document(allow_missing_uv_sets);
 }
 
 }  // namespace relief

@@ -54,6 +54,8 @@ struct GltfDocument {
     std::vector<GltfPrimitive> primitives;         ///< every primitive, in mesh order
     std::shared_ptr<TextureStore> textures;        ///< owns the files of embedded images
 };
-GltfDocument read_gltf_document(const std::string& path);
+/// `allow_missing_uv_sets`: a primitive lacking a TEXCOORD_n its material reads is accepted
+/// (for relief lint, which reports it) instead of being a problem.
+GltfDocument read_gltf_document(const std::string& path, bool allow_missing_uv_sets = false);
 
 }  // namespace relief

@@ -46,6 +46,9 @@ struct DocumentContext {
     bool glb = false;
     bool has_bin_chunk = false;
     uint64_t bin_chunk_size = 0;  ///< GLB BIN chunk payload size
+    /// A primitive may lack a uv set its material reads (relief lint reports it as a finding
+    /// instead of refusing the file).
+    bool allow_missing_uv_sets = false;
 };
 
 /// What the document check learnt on the way, for the loader.

@@ -780,7 +780,7 @@ class DocumentChecker {
         if (!material || !triangles) return;
         for (const UvUse& use : m_material_uvs[*material]) {
             const std::string name = "TEXCOORD_" + std::to_string(use.set);
-            if (!attributes->contains(name))
+            if (!attributes->contains(name) && !m_ctx.allow_missing_uv_sets)
                 m_check.error(ap, name + " is missing but " + use.path + " reads it");
         }
     }
