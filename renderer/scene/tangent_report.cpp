@@ -381,14 +381,15 @@ std::string mime_of(const std::string& file) {
     return "image/" + ext.substr(ext.empty() ? 0 : 1);
 }
 
-/// A relative uri of `file` seen from `dir`, percent-encoding what a uri cannot hold.
-std::string relative_uri(const std::string& file, const fs::path& dir) {
+/// A uri of `file` relative to `dir` when the file is inside it (the loader refuses ".."),
+/// percent-encoding what a uri cannot hold; "" when it is outside.
+std::string uri_inside(const std::string& file, const fs::path& dir) {
     std::error_code ec;
     const fs::path rel = fs::relative(fs::absolute(file), fs::absolute(dir), ec);
-    const std::string s = (ec || rel.empty() ? fs::absolute(file) : rel).generic_string();
+    if (ec || rel.empty() || *rel.begin() == "..") return "";
     std::string out;
     const char* hex = "0123456789ABCDEF";
-    for (unsigned char c : s) {
+    for (unsigned char c : rel.generic_string()) {
         if (std::isalnum(c) || std::strchr("-._~/", c)) {
             out += char(c);
         } else {
@@ -532,10 +533,11 @@ TangentWriteResult write_with_tangents(const GltfDocument& doc, const std::strin
         tinygltf::Image& image = m.images[i];
         if (image.bufferView >= 0 || doc.image_files[i].empty()) continue;
         if (!image.uri.empty()) {
-            image.uri = relative_uri(doc.image_files[i], out_dir);
-            continue;
+            image.uri = uri_inside(doc.image_files[i], out_dir);
+            if (!image.uri.empty()) continue;
         }
-        // A data: URI image (the loader wrote its bytes to a temporary file): embed it again.
+        // A data: URI image (the loader wrote its bytes to a temporary file), or a file outside
+        // the output's folder: embedded as a data: URI.
         std::ifstream in(doc.image_files[i], std::ios::binary);
         const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
                                                std::istreambuf_iterator<char>());

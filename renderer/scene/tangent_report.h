@@ -73,9 +73,9 @@ struct TangentWriteResult {
 /// MikkTSpace TANGENT added to every triangle primitive that lacks one and has NORMAL and the
 /// uv set (normalTexture.texCoord, else 0). Such a primitive's vertices are split as
 /// weld_tangents says and its zero-area triangles dropped (as the loader does), so all its
-/// attribute and morph-target accessors and its indices are new. Image uris are rewritten
-/// relative to `out`'s folder. Written to a temporary file and renamed. Throws InputError when
-/// `out` is the input file.
+/// attribute and morph-target accessors and its indices are new. Images inside `out`'s folder
+/// keep a relative uri; others are embedded as data: URIs. Written to a temporary file and renamed.
+/// Throws InputError when `out` is the input file.
 TangentWriteResult write_with_tangents(const GltfDocument& doc, const std::string& out);
 
 }  // namespace relief
