@@ -53,7 +53,7 @@ std::vector<fs::path> bad_files() {
 }
 
 TEST(Cli, HelpOnEverySubcommand) {
-    for (const char* sub : {"render", "diff", "plugins", "bench"}) {
+    for (const char* sub : {"render", "diff", "plugins", "bench", "tangents", "lint"}) {
         const RunResult r = run(std::string(sub) + " --help");
         EXPECT_EQ(r.exit_code, 0) << sub << ": " << r.output;
         EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
