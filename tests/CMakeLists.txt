@@ -8,7 +8,7 @@ set(RELIEF_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Shared asset
 set(RELIEF_ORACLE_DIR "${CMAKE_BINARY_DIR}/oracle")
 find_program(RELIEF_NODE node)
 find_program(RELIEF_NPM npm)
-foreach(file package.json package-lock.json mikktspace_oracle.mjs)
+foreach(file package.json package-lock.json mikktspace_oracle.mjs gltf_validator.mjs)
   configure_file(oracle/${file} ${RELIEF_ORACLE_DIR}/${file} COPYONLY)
 endforeach()
 add_test(NAME npm_oracles_install
