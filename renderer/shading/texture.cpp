@@ -192,15 +192,22 @@ vec4 TextureStore::sample(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const
     return vec4(result[0], result[1], result[2], n == 4 ? result[3] : 1.0f);
 }
 
-void TextureStore::read_rgb(TextureId id, int& width, int& height, std::vector<float>& rgb) const {
+void TextureStore::read_pixels(TextureId id, int& width, int& height, int& channels,
+                               std::vector<float>& pixels) const {
     OIIO::ImageBuf buf(m_impl->files[size_t(id)]);
     if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT) || buf.has_error())
         throw InputError(m_descs[size_t(id)].path + ": cannot read image: " + buf.geterror());
     width = buf.spec().width;
     height = buf.spec().height;
-    const int n = buf.nchannels();
-    std::vector<float> all(size_t(width) * height * n);
-    buf.get_pixels(buf.roi(), OIIO::TypeDesc::FLOAT, all.data());
+    channels = buf.nchannels();
+    pixels.resize(size_t(width) * height * size_t(channels));
+    buf.get_pixels(buf.roi(), OIIO::TypeDesc::FLOAT, pixels.data());
+}
+
+void TextureStore::read_rgb(TextureId id, int& width, int& height, std::vector<float>& rgb) const {
+    int n = 0;
+    std::vector<float> all;
+    read_pixels(id, width, height, n, all);
     rgb.resize(size_t(width) * height * 3);
     for (size_t i = 0; i < size_t(width) * height; ++i)
         for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = all[i * n + (n >= 3 ? c : 0)];

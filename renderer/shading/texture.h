@@ -56,6 +56,10 @@ class TextureStore {
     /// On a read failure returns magenta and records the error (see take_errors()).
     vec4 sample(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const;
 
+    /// Full-resolution pixels of a texture, all its channels interleaved, rows from the top
+    /// (heights for bump mapping read them once; lookups then need no TextureSystem).
+    void read_pixels(TextureId id, int& width, int& height, int& channels,
+                     std::vector<float>& pixels) const;
     /// Full-resolution linear RGB pixels of a texture (for environment importance sampling).
     void read_rgb(TextureId id, int& width, int& height, std::vector<float>& rgb) const;
 
