@@ -26,6 +26,39 @@
 
 namespace relief {
 
+/// One component, dequantised when normalized (spec 3.11: max(c / 127, -1) etc.).
+double gltf::decode_component(const uint8_t* p, int type, bool normalized) {
+    switch (type) {
+        case gltf::kByte: {
+            int8_t v;
+            std::memcpy(&v, p, 1);
+            return normalized ? std::max(v / 127.0, -1.0) : v;
+        }
+        case gltf::kUnsignedByte:
+            return normalized ? *p / 255.0 : *p;
+        case gltf::kShort: {
+            int16_t v;
+            std::memcpy(&v, p, 2);
+            return normalized ? std::max(v / 32767.0, -1.0) : v;
+        }
+        case gltf::kUnsignedShort: {
+            uint16_t v;
+            std::memcpy(&v, p, 2);
+            return normalized ? v / 65535.0 : v;
+        }
+        case gltf::kUnsignedInt: {
+            uint32_t v;
+            std::memcpy(&v, p, 4);
+            return v;
+        }
+        default: {
+            float v;
+            std::memcpy(&v, p, 4);
+            return v;
+        }
+    }
+}
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -172,39 +205,6 @@ bool capture_image(tinygltf::Image* image, const int index, std::string*, std::s
     }
     image->as_is = true;
     return true;
-}
-
-/// One component, dequantised when normalized (spec 3.11: max(c / 127, -1) etc.).
-double decode_component(const uint8_t* p, int type, bool normalized) {
-    switch (type) {
-        case gltf::kByte: {
-            int8_t v;
-            std::memcpy(&v, p, 1);
-            return normalized ? std::max(v / 127.0, -1.0) : v;
-        }
-        case gltf::kUnsignedByte:
-            return normalized ? *p / 255.0 : *p;
-        case gltf::kShort: {
-            int16_t v;
-            std::memcpy(&v, p, 2);
-            return normalized ? std::max(v / 32767.0, -1.0) : v;
-        }
-        case gltf::kUnsignedShort: {
-            uint16_t v;
-            std::memcpy(&v, p, 2);
-            return normalized ? v / 65535.0 : v;
-        }
-        case gltf::kUnsignedInt: {
-            uint32_t v;
-            std::memcpy(&v, p, 4);
-            return v;
-        }
-        default: {
-            float v;
-            std::memcpy(&v, p, 4);
-            return v;
-        }
-    }
 }
 
 /// The world transform of a node relative to its parent (glTF matrix, or T * R * S).
@@ -409,8 +409,8 @@ class GltfLoader {
             const size_t stride = view.byteStride ? view.byteStride : n * size;
             for (size_t i = 0; i < a.count; ++i)
                 for (size_t c = 0; c < n; ++c)
-                    out[i * n + c] = T(decode_component(base + i * stride + c * size,
-                                                        a.componentType, a.normalized));
+                    out[i * n + c] = T(gltf::decode_component(base + i * stride + c * size,
+                                                              a.componentType, a.normalized));
         }
         if (!a.sparse.isSparse) return out;
         const auto& sparse = a.sparse;
@@ -424,8 +424,8 @@ class GltfLoader {
         const size_t index_size = size_t(gltf::component_size(sparse.indices.componentType));
         uint64_t previous = 0;
         for (size_t k = 0; k < size_t(sparse.count); ++k) {
-            const auto target = uint64_t(
-                decode_component(indices + k * index_size, sparse.indices.componentType, false));
+            const auto target = uint64_t(gltf::decode_component(
+                indices + k * index_size, sparse.indices.componentType, false));
             if (target >= a.count || (k > 0 && target <= previous)) {
                 m_problems.add(m_file, "accessors[" + std::to_string(index) + "].sparse.indices",
                                "index " + std::to_string(target) + " at position " +
@@ -437,8 +437,8 @@ class GltfLoader {
             }
             previous = target;
             for (size_t c = 0; c < n; ++c)
-                out[target * n + c] =
-                    T(decode_component(values + (k * n + c) * size, a.componentType, a.normalized));
+                out[target * n + c] = T(gltf::decode_component(values + (k * n + c) * size,
+                                                               a.componentType, a.normalized));
         }
         return out;
     }

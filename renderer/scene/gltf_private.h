@@ -79,4 +79,8 @@ uint64_t element_size(const std::string& type, int component_type);
 /// (json_reader's describe_json words values for scene files: string "abc", an array of 2.)
 std::string describe(const nlohmann::json& value);
 
+/// One accessor component of `type` (a glTF componentType) at p, dequantised when normalized
+/// (spec 3.11: max(c / 127, -1) etc.).
+double decode_component(const uint8_t* p, int type, bool normalized);
+
 }  // namespace relief::gltf

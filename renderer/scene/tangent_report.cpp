@@ -16,6 +16,7 @@
 #include <map>
 #include <numeric>
 
+#include "renderer/scene/gltf_private.h"
 #include "renderer/scene/tangents.h"
 #include "renderer/util/atomic_file.h"
 #include "renderer/util/error.h"
@@ -237,35 +238,6 @@ std::vector<uint8_t> accessor_bytes(const tinygltf::Model& m, const tinygltf::Ac
     return out;
 }
 
-double component_value(const uint8_t* p, int type) {
-    switch (type) {
-        case TINYGLTF_COMPONENT_TYPE_BYTE:
-            return double(int8_t(*p));
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-            return *p;
-        case TINYGLTF_COMPONENT_TYPE_SHORT: {
-            int16_t v;
-            std::memcpy(&v, p, 2);
-            return v;
-        }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-            uint16_t v;
-            std::memcpy(&v, p, 2);
-            return v;
-        }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-            uint32_t v;
-            std::memcpy(&v, p, 4);
-            return v;
-        }
-        default: {
-            float v;
-            std::memcpy(&v, p, 4);
-            return v;
-        }
-    }
-}
-
 /// Appends accessors to a model, each with its own bufferView in one new buffer.
 class AccessorWriter {
   public:
@@ -308,7 +280,8 @@ class AccessorWriter {
             a.maxValues.assign(n, -std::numeric_limits<double>::infinity());
             for (size_t i = 0; i < count; ++i)
                 for (size_t c = 0; c < n; ++c) {
-                    const double v = component_value(&bytes[i * size + c * csize], a.componentType);
+                    const double v = gltf::decode_component(&bytes[i * size + c * csize],
+                                                            a.componentType, false);
                     a.minValues[c] = std::min(a.minValues[c], v);
                     a.maxValues[c] = std::max(a.maxValues[c], v);
                 }
