@@ -1,0 +1,102 @@
+// materials/detail/bump_map.cpp: bump mapping from the material's height field.
+//
+// The bumped surface is P' = P + d N with d = (h - midlevel) D (renderer/shading/height_source.h).
+// Its tangents are dP'/du = dP/du + (dd/du) N and dP'/dv = dP/dv + (dd/dv) N (the d dN/du term is
+// dropped: Relief's meshes give no dN/du, and it vanishes on flat faces), and the shading normal
+// is N' = normalize(cross(dP'/du, dP'/dv)) on the side of N (pbrt-v4 BumpMap). dP/du and dP/dv
+// are the triangle's own, so skewed and non-orthogonal uvs are exact; N is the current shading
+// normal and dP/du, dP/dv are projected into its tangent plane, so a bump stacks on a normal
+// map. dd/du and dd/dv are exact for procedural heights; for images they are forward
+// central differences over the pixel footprint (ray differentials, half the sum of |du/dx| and
+// |du/dy| as pbrt-v4 takes for its forward differences, at least a quarter texel) on the B-spline
+// reconstruction, or the B-spline's own derivatives with `step: analytic`.
+#include "renderer/shading/height_source.h"
+#include "renderer/shading/plugin.h"
+
+namespace relief {
+
+class BumpMap final : public DetailPlugin {
+  public:
+    static PluginInfo info();
+    explicit BumpMap(const Params& params);
+    void apply(ShadingPoint& sp) const override;
+    const char* mode() const override { return "bump"; }
+
+  private:
+    HeightSource m_height;
+    bool m_footprint = true;
+    float m_strength = 1.0f;
+};
+
+PluginInfo BumpMap::info() {
+    PluginInfo info;
+    info.name = "bump_map";
+    info.kind = PluginKind::Detail;
+    info.summary =
+        "Shading normal from the gradient of a height field (image or procedural), in "
+        "world units, through the surface's dP/du and dP/dv";
+    info.detail_mode = "bump";
+    info.needs.height = true;
+    HeightSource::declare(info);
+    ParamSpec step;
+    step.name = "step";
+    step.type = ParamType::Enum;
+    step.default_value = "auto";
+    step.enum_values = {"auto", "footprint", "analytic"};
+    step.doc =
+        "How the height's derivatives are taken: `footprint` (central differences over the "
+        "pixel footprint from ray differentials, pbrt-v4's step), `analytic` (exact for "
+        "patterns, B-spline derivatives for images), `auto` (analytic for patterns, footprint "
+        "for images).";
+    info.params.push_back(step);
+    ParamSpec strength;
+    strength.name = "strength";
+    strength.type = ParamType::Float;
+    strength.default_value = 1.0;
+    strength.min = 0.0;
+    strength.max = 100.0;
+    strength.doc = "Multiplies the height's slopes (1 = the relief of depth `scale`).";
+    info.params.push_back(strength);
+    return info;
+}
+
+BumpMap::BumpMap(const Params& params)
+    : m_height(params), m_strength(params.get_float("strength")) {
+    const std::string step = params.get_string("step");
+    m_footprint = step == "footprint" || (step == "auto" && m_height.is_image());
+    if (m_height.uv_set() != 0)
+        throw ParamError("height", "bump_map reads uv set 0 only (dP/du is that set's)");
+}
+
+void BumpMap::apply(ShadingPoint& sp) const {
+    if (m_height.is_constant() || m_strength == 0.0f) return;
+    const vec2 uv = sp.uv[0];
+    HeightSample s;
+    if (m_footprint) {
+        const vec2 texel = m_height.texel_size();
+        float du = 0.5f * (std::abs(sp.duv_dx[0].x) + std::abs(sp.duv_dy[0].x));
+        float dv = 0.5f * (std::abs(sp.duv_dx[0].y) + std::abs(sp.duv_dy[0].y));
+        if (!(du > 0.0f)) du = 0.0005f;  // no differentials (secondary rays): pbrt's default
+        if (!(dv > 0.0f)) dv = 0.0005f;
+        du = std::max(du, 0.25f * texel.x);
+        dv = std::max(dv, 0.25f * texel.y);
+        s = m_height.eval_differences(uv, du, dv);
+    } else {
+        s = m_height.eval(uv);
+    }
+    const float k = m_height.scale() * m_strength;
+    const float dd_du = k * s.dh_du, dd_dv = k * s.dh_dv;
+    if (dd_du == 0.0f && dd_dv == 0.0f) return;  // flat here: exactly the unbumped normal
+    const vec3 n = sp.n_shading;
+    const vec3 tu = sp.dpdu - glm::dot(sp.dpdu, n) * n;
+    const vec3 tv = sp.dpdv - glm::dot(sp.dpdv, n) * n;
+    vec3 bumped = glm::cross(tu + dd_du * n, tv + dd_dv * n);
+    // cross(dP/du, dP/dv) points along -N where the uvs are mirrored; keep N's side.
+    if (glm::dot(glm::cross(tu, tv), n) < 0.0f) bumped = -bumped;
+    const float len = glm::length(bumped);
+    if (len > 0.0f && std::isfinite(len)) sp.n_shading = bumped / len;
+}
+
+RELIEF_REGISTER_PLUGIN(BumpMap);
+
+}  // namespace relief

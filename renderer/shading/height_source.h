@@ -1,0 +1,73 @@
+// renderer/shading/height_source.h: the height field of a material, shared by every technique
+// that turns height into shading or geometry (bump_map, parallax, displacement), so that all
+// of them see the same surface (DESIGN.md: h in [0, 1], depth `scale` D in world units,
+// `midlevel` m, surface at P + (h - m) D N).
+//
+// A height is an image (any format OpenImageIO reads; one channel or luminance) reconstructed
+// with a uniform cubic B-spline, so that its derivatives are continuous (no per-texel stair
+// steps in bump shading), or a procedural pattern with exact values and derivatives.
+#pragma once
+
+#include <vector>
+
+#include "renderer/shading/height_pattern.h"
+#include "renderer/shading/params.h"
+
+namespace relief {
+
+/// A single-channel image with wrap modes, sampled bilinearly or by a cubic B-spline.
+class HeightImage {
+  public:
+    HeightImage() = default;
+    HeightImage(int width, int height, std::vector<float> texels, Wrap wrap_s, Wrap wrap_t);
+    int width() const { return m_width; }
+    int height() const { return m_height; }
+    float texel(int x, int y) const;
+    /// Cubic B-spline through the texels: C2 height, C1 derivatives (per uv unit).
+    HeightSample bspline(vec2 uv) const;
+    /// Bilinear interpolation (derivatives are piecewise constant: the stair steps).
+    HeightSample bilinear(vec2 uv) const;
+
+  private:
+    int wrap(int i, int n, Wrap mode) const;
+    int m_width = 0, m_height = 0;
+    std::vector<float> m_texels;
+    Wrap m_wrap_s = Wrap::Repeat, m_wrap_t = Wrap::Repeat;
+};
+
+class HeightSource {
+  public:
+    /// Declares the height parameters (`height`, `height_channel`, `pattern`,
+    /// `pattern_repeat`, `scale`, `midlevel`) on a plugin's schema.
+    static void declare(PluginInfo& info);
+    /// Reads them; image heights are loaded into memory once. Throws ParamError.
+    explicit HeightSource(const Params& params);
+
+    /// h in [0, 1] and its exact (procedural) or B-spline (image) derivatives per uv unit.
+    HeightSample eval(vec2 uv) const;
+    /// The same by central differences of half-width (du, dv) in uv (footprint-sized steps).
+    HeightSample eval_differences(vec2 uv, float du, float dv) const;
+
+    int uv_set() const { return m_uv_set; }
+    float scale() const { return m_scale; }
+    float midlevel() const { return m_midlevel; }
+    bool is_image() const { return m_kind == Kind::Image; }
+    /// True when h is the same everywhere (no relief at all).
+    bool is_constant() const { return m_kind == Kind::Constant || m_scale == 0.0f; }
+    /// Size of one texel in uv (images), 0 otherwise.
+    vec2 texel_size() const;
+
+  private:
+    enum class Kind { Constant, Image, Bricks, Sine, Bumps, Dimples };
+    Kind m_kind = Kind::Constant;
+    float m_constant = 0.0f;
+    HeightImage m_image;
+    BrickPattern m_bricks;
+    DimplePattern m_dimples;
+    vec2 m_repeat{1.0f};
+    int m_uv_set = 0;
+    float m_scale = 0.0f;
+    float m_midlevel = 0.5f;
+};
+
+}  // namespace relief

@@ -1,0 +1,192 @@
+// tests/render/bump_map_test.cpp: the bump_map plugin against exact answers.
+//
+//  - Identity: a constant height (and scale 0) renders bit-identically to no bump.
+//  - Analytic: on a plane with a procedural height, the `normal` layer equals the displaced
+//    surface's true normal N' = normalize(N - D grad h) (for a plane this is exact), computed
+//    here from the height's gradient in world space alone, within 0.05 degree, also with skewed
+//    (non-orthogonal) uvs.
+//  - The same height as a 512 x 512 image: within 0.2 degree with footprint-sized central
+//    differences, 0.1 degree with the B-spline's own derivatives.
+//  - Reconstruction: the B-spline's derivatives are continuous across texel borders, the
+//    bilinear ones jump (the per-texel stair steps the B-spline avoids).
+#include <OpenImageIO/imageio.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+
+#include "renderer/shading/height_source.h"
+#include "tests/render/render_fixture.h"
+
+namespace relief::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+void add_bump(Scene& scene, int material, const nlohmann::json& params) {
+    ProblemList problems;
+    auto p = create_plugin("bump_map", PluginKind::Detail, params, "test", "detail", "",
+                           *scene.textures, problems);
+    ASSERT_TRUE(problems.empty()) << problems.items().front();
+    scene.materials[size_t(material)].detail.push_back(
+        std::dynamic_pointer_cast<const DetailPlugin>(p));
+}
+
+Scene plane_scene(bool bump, const nlohmann::json& params, const glm::mat2& uv_linear,
+                  IntegratorKind integrator) {
+    Scene scene = empty_scene();
+    const int material = add_material(scene, "diffuse", {});
+    if (bump) add_bump(scene, material, params);
+    Mesh plane = make_plane(2.0f, 1);
+    for (vec2& uv : plane.uvs[0]) uv = uv_linear * (uv - vec2(0.5f)) + vec2(0.5f);
+    plane.material = material;
+    scene.meshes.push_back(plane);
+    Light sun;
+    sun.type = LightType::Directional;
+    sun.direction = glm::normalize(vec3(-0.3f, -1.0f, -0.4f));
+    sun.intensity = 2.0f;
+    Light env;
+    env.type = LightType::Environment;
+    env.intensity = 0.4f;
+    scene.lights = {sun, env};
+    scene.cameras.push_back(look_at(vec3(0.02f, 2.5f, 0.04f), vec3(0.0f), 40.0f, vec3(0, 0, -1)));
+    scene.settings.width = scene.settings.height = 64;
+    scene.settings.spp = integrator == IntegratorKind::Path ? 4 : 1;
+    scene.settings.integrator = integrator;
+    scene.settings.filter = FilterKind::Box;
+    return scene;
+}
+
+TEST(BumpMap, ConstantHeightIsBitIdenticalToNoBump) {
+    const glm::mat2 id(1.0f);
+    const Film plain = render_scene(plane_scene(false, {}, id, IntegratorKind::Path));
+    for (const nlohmann::json& p :
+         {nlohmann::json{{"height", 0.3}}, nlohmann::json{{"pattern", "sine"}, {"scale", 0.0}}}) {
+        const Film bumped = render_scene(plane_scene(true, p, id, IntegratorKind::Path));
+        size_t differ = 0;
+        for (size_t i = 0; i < plain.pixels().size(); ++i)
+            differ += std::memcmp(&plain.pixels()[i], &bumped.pixels()[i], sizeof(float)) != 0;
+        EXPECT_EQ(differ, 0u) << p.dump();
+    }
+}
+
+/// Worst angle (degrees) between the normal layer and the relief's true normal.
+double worst_normal_error(const nlohmann::json& params, const glm::mat2& uv_linear,
+                          double* mean = nullptr) {
+    const Film film = render_scene(plane_scene(true, params, uv_linear, IntegratorKind::Aov));
+    // The true normal: the plane is y = 0 with P = (2 (u0 - 0.5), 0, 2 (v0 - 0.5)) for the
+    // plane's own uv0; the texture uv is L (uv0 - 0.5) + 0.5, so grad_world(uv) = L^T-rows / 2.
+    const float depth = params.value("scale", 0.02f);
+    const glm::mat2 inv_t = glm::transpose(uv_linear);  // d(uv)/d(x, z) = L / 2 (columns)
+    (void)inv_t;
+    double worst = 0.0, sum = 0.0;
+    int n = 0;
+    for (int y = 0; y < film.height(); ++y)
+        for (int x = 0; x < film.width(); ++x) {
+            if (film.at(x, y, film_channel("A")) != 1.0f) continue;
+            const vec3 p(film.at(x, y, film_channel("position.X")), 0.0f,
+                         film.at(x, y, film_channel("position.Z")));
+            const vec2 uv0 = vec2(p.x, p.z) / 2.0f + vec2(0.5f);
+            if (std::min({uv0.x, uv0.y, 1.0f - uv0.x, 1.0f - uv0.y}) < 0.05f) continue;
+            const vec2 uv = uv_linear * (uv0 - vec2(0.5f)) + vec2(0.5f);
+            // h at uv by the pattern's closed form (sine, 3 x 2 periods).
+            const float a = 2.0f * kPi * 3.0f, b = 2.0f * kPi * 2.0f;
+            const vec2 dh_duv(0.5f * a * std::cos(a * uv.x) * std::sin(b * uv.y),
+                              0.5f * b * std::sin(a * uv.x) * std::cos(b * uv.y));
+            // Chain rule to world x, z: d uv / d x = L[0] / 2, d uv / d z = L[1] / 2.
+            const float dh_dx = glm::dot(dh_duv, uv_linear[0]) / 2.0f;
+            const float dh_dz = glm::dot(dh_duv, uv_linear[1]) / 2.0f;
+            const vec3 want = glm::normalize(vec3(-depth * dh_dx, 1.0f, -depth * dh_dz));
+            const vec3 got = glm::normalize(vec3(film.at(x, y, film_channel("normal.X")),
+                                                 film.at(x, y, film_channel("normal.Y")),
+                                                 film.at(x, y, film_channel("normal.Z"))));
+            const double e =
+                glm::degrees(std::acos(std::clamp(double(glm::dot(got, want)), -1.0, 1.0)));
+            worst = std::max(worst, e);
+            sum += e;
+            ++n;
+        }
+    EXPECT_GT(n, 2000);
+    if (mean) *mean = sum / n;
+    return worst;
+}
+
+TEST(BumpMap, ProceduralHeightGivesTheDisplacedSurfacesTrueNormal) {
+    const nlohmann::json p = {{"pattern", "sine"}, {"pattern_repeat", {3, 2, 0}}, {"scale", 0.05}};
+    EXPECT_LT(worst_normal_error(p, glm::mat2(1.0f)), 0.05);
+    // Skewed uvs: u' = u + 0.4 v, v' = 0.8 v (columns of the 2x2 matrix).
+    EXPECT_LT(worst_normal_error(p, glm::mat2(1.0f, 0.0f, 0.4f, 0.8f)), 0.05) << "skewed";
+    // Mirrored uvs.
+    EXPECT_LT(worst_normal_error(p, glm::mat2(-1.0f, 0.0f, 0.0f, 1.0f)), 0.05) << "mirrored";
+}
+
+std::string write_sine_height(int res) {
+    std::vector<float> h(size_t(res) * res);
+    for (int y = 0; y < res; ++y)
+        for (int x = 0; x < res; ++x) {
+            const float u = (float(x) + 0.5f) / res, v = (float(y) + 0.5f) / res;
+            h[size_t(y) * res + x] =
+                0.5f + 0.5f * std::sin(2.0f * kPi * 3.0f * u) * std::sin(2.0f * kPi * 2.0f * v);
+        }
+    const fs::path dir = fs::temp_directory_path() / ("relief-bump-" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    const std::string path = (dir / "sine.exr").string();
+    auto out = OIIO::ImageOutput::create(path);
+    EXPECT_TRUE(out && out->open(path, OIIO::ImageSpec(res, res, 1, OIIO::TypeDesc::FLOAT)));
+    EXPECT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, h.data()));
+    out->close();
+    return path;
+}
+
+TEST(BumpMap, HeightImageMatchesTheSameProceduralHeight) {
+    const std::string file = write_sine_height(512);
+    double mean = 0.0;
+    const double worst = worst_normal_error({{"height", {{"texture", file}}}, {"scale", 0.05}},
+                                            glm::mat2(1.0f), &mean);
+    std::cout << "image height, footprint differences: worst " << worst << ", mean " << mean
+              << " degrees\n";
+    EXPECT_LT(worst, 0.2);  // measured 0.05
+    // The B-spline's own derivatives (no footprint smoothing): close to exact.
+    const double analytic =
+        worst_normal_error({{"height", {{"texture", file}}}, {"scale", 0.05}, {"step", "analytic"}},
+                           glm::mat2(1.0f), &mean);
+    std::cout << "image height, B-spline derivatives: worst " << analytic << ", mean " << mean
+              << " degrees\n";
+    EXPECT_LT(analytic, 0.1);  // measured 0.03
+}
+
+TEST(HeightImage, BsplineDerivativesAreContinuousAndBilinearOnesJump) {
+    // A smooth field sampled on 32 x 32 texels; probe dh/du just left and right of every
+    // texel centre line crossing (where the bilinear slope changes).
+    const int res = 32;
+    std::vector<float> texels(size_t(res) * res);
+    for (int y = 0; y < res; ++y)
+        for (int x = 0; x < res; ++x)
+            texels[size_t(y) * res + x] = std::sin(2.0f * kPi * (float(x) + 0.5f) / res);
+    const HeightImage image(res, res, texels, Wrap::Repeat, Wrap::Repeat);
+    double jump_bspline = 0.0, jump_bilinear = 0.0, slope = 0.0;
+    for (int x = 0; x < res; ++x) {
+        const float u = (float(x) + 0.5f) / res;  // a texel centre: the bilinear slope changes
+        const vec2 left(u - 1e-4f, 0.5f), right(u + 1e-4f, 0.5f);
+        jump_bspline = std::max(
+            jump_bspline, double(std::abs(image.bspline(right).dh_du - image.bspline(left).dh_du)));
+        jump_bilinear =
+            std::max(jump_bilinear,
+                     double(std::abs(image.bilinear(right).dh_du - image.bilinear(left).dh_du)));
+        slope = std::max(slope, double(std::abs(image.bspline(vec2(u, 0.5f)).dh_du)));
+    }
+    std::cout << "largest dh/du jump at texel centres: B-spline " << jump_bspline << ", bilinear "
+              << jump_bilinear << " (largest slope " << slope << ")\n";
+    EXPECT_LT(jump_bspline, 0.01 * slope);
+    EXPECT_GT(jump_bilinear, 0.1 * slope);
+    // A constant image has exactly zero derivatives and its exact value.
+    const HeightImage flat(4, 4, std::vector<float>(16, 0.3f), Wrap::Repeat, Wrap::Repeat);
+    const HeightSample s = flat.bspline(vec2(0.37f, 0.81f));
+    EXPECT_EQ(s.h, 0.3f);
+    EXPECT_EQ(s.dh_du, 0.0f);
+    EXPECT_EQ(s.dh_dv, 0.0f);
+}
+
+}  // namespace
+}  // namespace relief::test
