@@ -91,6 +91,18 @@ void write_float_image(const std::string& path, int width, int height,
     write_spec(path, spec, OIIO::TypeDesc::FLOAT, pixels);
 }
 
+void write_unorm_image(const std::string& path, int width, int height,
+                       const std::vector<std::string>& channels, const float* pixels, int bits) {
+    if (bits != 8 && bits != 16)
+        throw std::invalid_argument("write_unorm_image: bits must be 8 or 16");
+    OIIO::ImageSpec spec(width, height, int(channels.size()),
+                         bits == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16);
+    spec.channelnames = channels;
+    spec.alpha_channel = -1;
+    // OIIO converts float to unsigned integers by clamping to [0, 1] and rounding.
+    write_spec(path, spec, OIIO::TypeDesc::FLOAT, pixels);
+}
+
 void write_rgb8_image(const std::string& path, int width, int height, const unsigned char* rgb) {
     write_spec(path, OIIO::ImageSpec(width, height, 3, OIIO::TypeDesc::UINT8),
                OIIO::TypeDesc::UINT8, rgb);

@@ -64,6 +64,10 @@ void write_exr(const Film& film, const std::string& path, bool half,
 /// through a temporary file and a rename.
 void write_float_image(const std::string& path, int width, int height,
                        const std::vector<std::string>& channels, const float* pixels);
+/// Writes interleaved float pixels quantised to `bits` (8 or 16) unsigned integers per channel
+/// (values clamped to [0, 1], rounded), for PNG and TIFF; temporary file + rename.
+void write_unorm_image(const std::string& path, int width, int height,
+                       const std::vector<std::string>& channels, const float* pixels, int bits);
 /// Writes interleaved 8-bit RGB pixels (format from the extension), temporary file + rename.
 void write_rgb8_image(const std::string& path, int width, int height, const unsigned char* rgb);
 
