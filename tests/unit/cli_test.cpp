@@ -1,35 +1,22 @@
 // tests/unit/cli_test.cpp: the `relief` program end to end: exit codes, messages, outputs.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
+#include <unistd.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "renderer/shading/plugin_docs.h"
+#include "tests/common/run_command.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct RunResult {
-    int exit_code = -1;
-    std::string output;  ///< stdout and stderr together
-};
+using relief::test::RunResult;
 
 RunResult run(const std::string& args) {
-    const std::string cmd = std::string(RELIEF_BINARY) + " " + args + " 2>&1";
-    RunResult r;
-    FILE* pipe = popen(cmd.c_str(), "r");
-    if (!pipe) return r;
-    std::array<char, 4096> buf;
-    size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-    const int status = pclose(pipe);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+    return relief::test::run_command(std::string(RELIEF_BINARY) + " " + args);
 }
 
 fs::path temp_dir() {
@@ -53,7 +40,8 @@ std::vector<fs::path> bad_files() {
 }
 
 TEST(Cli, HelpOnEverySubcommand) {
-    for (const char* sub : {"render", "diff", "plugins", "bench"}) {
+    for (const char* sub :
+         {"render", "diff", "plugins", "bench", "height2normal", "normal2height"}) {
         const RunResult r = run(std::string(sub) + " --help");
         EXPECT_EQ(r.exit_code, 0) << sub << ": " << r.output;
         EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
