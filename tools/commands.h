@@ -13,5 +13,7 @@ Runner add_render_command(CLI::App& app);
 Runner add_diff_command(CLI::App& app);
 Runner add_plugins_command(CLI::App& app);
 Runner add_bench_command(CLI::App& app);
+Runner add_height2normal_command(CLI::App& app);
+Runner add_normal2height_command(CLI::App& app);
 
 }  // namespace relief::tools

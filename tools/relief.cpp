@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
     add(relief::tools::add_diff_command);
     add(relief::tools::add_plugins_command);
     add(relief::tools::add_bench_command);
+    add(relief::tools::add_height2normal_command);
+    add(relief::tools::add_normal2height_command);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
