@@ -88,19 +88,32 @@ std::string extension_of(const std::string& path) {
     return ext;
 }
 
-/// Writes float pixels: EXR (and HDR formats) as float, PNG/TIFF/... quantised to `bits`.
+/// How an output is written, from its extension: float, or unsigned integers. InputError for
+/// formats the tools do not write (checked before any work is done).
+enum class OutputKind { Float, Unorm, Unorm8 };
+OutputKind output_kind(const std::string& path) {
+    const std::string ext = extension_of(path);
+    if (ext == "exr" || ext == "hdr" || ext == "pfm") return OutputKind::Float;
+    if (ext == "png" || ext == "tif" || ext == "tiff") return OutputKind::Unorm;
+    if (ext == "jpg" || ext == "jpeg") return OutputKind::Unorm8;
+    throw InputError(path + ": unsupported output format \"" + ext +
+                     "\"; use .png, .exr, .tif or .jpg");
+}
+
+/// Writes float pixels: EXR (and HDR formats) as float, PNG/TIFF quantised to `bits`.
 void write_output(const std::string& path, int w, int h, const std::vector<std::string>& channels,
                   const std::vector<float>& pixels, int bits) {
-    const std::string ext = extension_of(path);
-    if (ext == "exr" || ext == "hdr" || ext == "pfm")
-        write_float_image(path, w, h, channels, pixels.data());
-    else if (ext == "png" || ext == "tif" || ext == "tiff")
-        write_unorm_image(path, w, h, channels, pixels.data(), bits);
-    else if (ext == "jpg" || ext == "jpeg")
-        write_unorm_image(path, w, h, channels, pixels.data(), 8);
-    else
-        throw InputError(path + ": unsupported output format \"" + ext +
-                         "\"; use .png, .exr, .tif or .jpg");
+    switch (output_kind(path)) {
+        case OutputKind::Float:
+            write_float_image(path, w, h, channels, pixels.data());
+            break;
+        case OutputKind::Unorm:
+            write_unorm_image(path, w, h, channels, pixels.data(), bits);
+            break;
+        case OutputKind::Unorm8:
+            write_unorm_image(path, w, h, channels, pixels.data(), 8);
+            break;
+    }
 }
 
 /// A progress reporter for large images (nullptr otherwise).
@@ -140,6 +153,7 @@ Runner add_height2normal_command(CLI::App& app) {
         ->check(CLI::IsMember({8, 16}));
     return [o]() {
         check_not_input(o->input, o->output);
+        output_kind(o->output);
         if (!o->depth && !o->strength)
             throw InputError(
                 "height2normal needs the relief's units: --depth D [--extent Lu,Lv] (world "

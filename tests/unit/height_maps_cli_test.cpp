@@ -117,6 +117,11 @@ TEST_F(HeightMapCli, RefusesToOverwriteTheInputAndAbsurdSizes) {
         run("height2normal " + q(dir / "wide.png") + " -o " + q(dir / "n.png") + " --strength 1");
     EXPECT_EQ(wide.exit_code, 2) << wide.output;
     EXPECT_NE(wide.output.find("too large"), std::string::npos) << wide.output;
+    // An output format the tools do not write is refused before any work.
+    const auto bmp = run("height2normal " + q(in) + " -o " + q(dir / "n.bmp") + " --strength 1");
+    EXPECT_EQ(bmp.exit_code, 2) << bmp.output;
+    EXPECT_NE(bmp.output.find("unsupported output format"), std::string::npos) << bmp.output;
+    EXPECT_EQ(bmp.output.find("height2normal:"), std::string::npos) << "no report first";
     // Units are required, and must be sane.
     for (const char* units : {"", "--depth -1", "--depth 0.1 --extent 0,1", "--strength nan",
                               "--depth 0.1 --strength 1"}) {
