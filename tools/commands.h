@@ -15,5 +15,7 @@ Runner add_plugins_command(CLI::App& app);
 Runner add_bench_command(CLI::App& app);
 Runner add_tangents_command(CLI::App& app);
 Runner add_lint_command(CLI::App& app);
+Runner add_height2normal_command(CLI::App& app);
+Runner add_normal2height_command(CLI::App& app);
 
 }  // namespace relief::tools

@@ -30,6 +30,8 @@ int main(int argc, char** argv) {
     add(relief::tools::add_bench_command);
     add(relief::tools::add_tangents_command);
     add(relief::tools::add_lint_command);
+    add(relief::tools::add_height2normal_command);
+    add(relief::tools::add_normal2height_command);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
