@@ -20,6 +20,7 @@
 
 #include "renderer/shading/height_pattern.h"
 #include "renderer/shading/plugin.h"
+#include "renderer/shading/tangent_frame.h"
 #include "renderer/shading/texture_param.h"
 
 namespace relief {
@@ -219,21 +220,11 @@ void NormalMap::apply(ShadingPoint& sp) const {
         const vec3 v = c.x * t + c.y * sign * glm::cross(base, t) + c.z * base;
         if (!(glm::dot(v, v) > 0.0f)) return;
         mapped = v / glm::length(v);
-    } else if (sp.t_object.w != 0.0f) {
-        // The normalisation of c cancels in the final one, so it is skipped (TECHNIQUES 2.5).
-        const vec3 n = sp.n_object, t(sp.t_object);
-        if (c.x == 0.0f && c.y == 0.0f && c.z > 0.0f) return;  // exactly the vertex normal
-        const vec3 b = sp.t_object.w * glm::cross(n, t);
-        mapped = sp.object_normal_to_world(c.x * t + c.y * b + c.z * n);
     } else {
-        // No tangents (a mesh without UVs, or none generated): the frame of dP/du and -dP/dv
-        // in world space, orthogonalised against the normal. Meshes with UVs always have
-        // tangents (supplied, or MikkTSpace at load), so this is a last resort.
-        const vec3 t = sp.dpdu - glm::dot(sp.dpdu, base) * base;
-        const vec3 up = -sp.dpdv - glm::dot(-sp.dpdv, base) * base;
-        const vec3 v = c.x * t + c.y * up + c.z * glm::length(t) * base;
-        if (!(glm::dot(v, v) > 0.0f)) return;
-        mapped = v / glm::length(v);
+        // The normalisation of c cancels in the final one, so it is skipped (TECHNIQUES 2.5).
+        if (sp.t_object.w != 0.0f && c.x == 0.0f && c.y == 0.0f && c.z > 0.0f)
+            return;  // exactly the vertex normal
+        if (!tangent_normal_to_world(sp, c, mapped)) return;
     }
     if (m_strength != 1.0f) {
         const vec3 blended = base + m_strength * (mapped - base);

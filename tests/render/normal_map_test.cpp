@@ -15,6 +15,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <iostream>
 
+#include "renderer/shading/tangent_frame.h"
 #include "renderer/shading/texture.h"
 #include "tests/render/render_fixture.h"
 
@@ -329,6 +330,74 @@ TEST(NormalMap, VertexTangentsAreContinuousAndPerFaceTangentsAreNot) {
     // the angle between neighbouring faces' dP/du (22.5 degrees apart) times the tilt's share.
     EXPECT_LT(vertex, 3.0) << "vertex frame";
     EXPECT_GT(face, 2.0 * vertex) << "per-face frame: its jumps are not twice the smooth step";
+}
+
+// ---------------------------------------------------------------------------------------------
+// detail_blend
+
+TEST(DetailBlend, FlatDetailIsBitIdenticalToTheBaseMapAlone) {
+    // The analytic plane's map as the base; a flat detail (constant and as an image).
+    std::vector<float> rgb(32 * 32 * 3);
+    for (int i = 0; i < 32 * 32; ++i) {
+        const float a = 0.3f * std::sin(0.7f * float(i));
+        rgb[size_t(i) * 3 + 0] = 0.5f + 0.5f * a;
+        rgb[size_t(i) * 3 + 1] = 0.5f - 0.3f * a;
+        rgb[size_t(i) * 3 + 2] = 0.9f;
+    }
+    const std::string base = write_rgb_exr("blend_base.exr", 32, 32, rgb);
+    std::vector<float> flat(8 * 8 * 3);
+    for (size_t i = 0; i < flat.size(); i += 3) flat[i] = 0.5f, flat[i + 1] = 0.5f, flat[i + 2] = 1;
+    const std::string detail = write_rgb_exr("blend_flat.exr", 8, 8, flat);
+    const auto render_with = [&](const std::string& plugin, const nlohmann::json& params) {
+        Scene scene = identity_scene(false, {});
+        for (int m = 0; m < 2; ++m) {
+            ProblemList problems;
+            auto p = create_plugin(plugin, PluginKind::Detail, params, "test", "detail", "",
+                                   *scene.textures, problems);
+            EXPECT_TRUE(problems.empty()) << problems.items().front();
+            scene.materials[size_t(m)].detail.push_back(
+                std::dynamic_pointer_cast<const DetailPlugin>(p));
+        }
+        return render_scene(scene);
+    };
+    const Film alone = render_with("normal_map", {{"texture", {{"texture", base}}}});
+    for (const char* method : {"rnm", "udn", "whiteout", "linear"}) {
+        expect_identical(alone,
+                         render_with("detail_blend", {{"base", {{"texture", base}}},
+                                                      {"detail", {{"texture", detail}}},
+                                                      {"method", method}}),
+                         std::string("flat detail image, ") + method);
+        expect_identical(alone, render_with("detail_blend", {{"base", {{"texture", base}}}}),
+                         std::string("constant flat detail, ") + method);
+    }
+}
+
+TEST(DetailBlend, RnmKeepsTheDetailOrientedOnATiltedBase) {
+    // The detail, rotated rigidly by the rotation that takes +z to the base normal, is what
+    // "the detail follows the base" means; RNM is exactly that, the others are not.
+    for (float tilt_degrees : {30.0f, 60.0f, 75.0f}) {
+        const float tb = glm::radians(tilt_degrees), td = glm::radians(25.0f);
+        const vec3 n1 =
+            glm::normalize(vec3(std::sin(tb) * 0.6f, std::sin(tb) * 0.8f, std::cos(tb)));
+        const vec3 n2(0.0f, std::sin(td), std::cos(td));
+        const vec3 z(0.0f, 0.0f, 1.0f);
+        const vec3 axis = glm::normalize(glm::cross(z, n1));
+        const float angle = std::acos(n1.z);
+        // Rodrigues' rotation of n2 about axis by angle.
+        const vec3 want = n2 * std::cos(angle) + glm::cross(axis, n2) * std::sin(angle) +
+                          axis * glm::dot(axis, n2) * (1.0f - std::cos(angle));
+        const auto error = [&](NormalBlend m) {
+            return glm::degrees(
+                std::acos(std::clamp(double(glm::dot(blend_normals(m, n1, n2), want)), -1.0, 1.0)));
+        };
+        EXPECT_LT(error(NormalBlend::Rnm), 0.01) << tilt_degrees;
+        std::cout << "base tilted " << tilt_degrees << " degrees: detail orientation error rnm "
+                  << error(NormalBlend::Rnm) << ", udn " << error(NormalBlend::Udn) << ", whiteout "
+                  << error(NormalBlend::Whiteout) << ", linear " << error(NormalBlend::Linear)
+                  << " degrees\n";
+        EXPECT_GT(error(NormalBlend::Udn), 1.0);
+        EXPECT_GT(error(NormalBlend::Linear), 1.0);
+    }
 }
 
 TEST(NormalMap, SrgbColourspaceIsRefused) {
