@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "renderer/film/height_maps.h"
 #include "renderer/shading/height_source.h"
 #include "tests/render/render_fixture.h"
 
@@ -154,6 +155,66 @@ TEST(BumpMap, HeightImageMatchesTheSameProceduralHeight) {
     std::cout << "image height, B-spline derivatives: worst " << analytic << ", mean " << mean
               << " degrees\n";
     EXPECT_LT(analytic, 0.1);  // measured 0.03
+}
+
+// Bump mapping a height image and normal mapping the map height2normal makes of it (same
+// depth and extent) describe the same relief: their normal layers agree.
+TEST(BumpMap, AgreesWithTheNormalMapHeight2normalMakes) {
+    const int res = 256;
+    const std::string file = write_sine_height(res);
+    std::vector<float> heights(size_t(res) * res);
+    {
+        auto in = OIIO::ImageInput::open(file);
+        ASSERT_TRUE(in);
+        ASSERT_TRUE(in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, heights.data()));
+    }
+    HeightToNormalParams hp;
+    hp.scale = HeightScale::from_units(0.05, 2.0, 2.0, res, res);  // the plane is 2 x 2
+    const std::vector<float> n = height_to_normal(heights.data(), res, res, hp);
+    std::vector<float> rgb(n.size());
+    for (size_t i = 0; i < n.size(); ++i) rgb[i] = 0.5f * n[i] + 0.5f;
+    const fs::path dir = fs::path(file).parent_path();
+    const std::string map = (dir / "sine_normal.exr").string();
+    {
+        auto out = OIIO::ImageOutput::create(map);
+        ASSERT_TRUE(out && out->open(map, OIIO::ImageSpec(res, res, 3, OIIO::TypeDesc::FLOAT)));
+        ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, rgb.data()));
+    }
+    const glm::mat2 id(1.0f);
+    const Film bump = render_scene(plane_scene(
+        true, {{"height", {{"texture", file}}}, {"scale", 0.05}}, id, IntegratorKind::Aov));
+    Scene mapped_scene = plane_scene(false, {}, id, IntegratorKind::Aov);
+    {
+        ProblemList problems;
+        auto p = create_plugin("normal_map", PluginKind::Detail, {{"texture", {{"texture", map}}}},
+                               "test", "detail", "", *mapped_scene.textures, problems);
+        ASSERT_TRUE(problems.empty());
+        mapped_scene.materials[0].detail.push_back(
+            std::dynamic_pointer_cast<const DetailPlugin>(p));
+    }
+    const Film mapped = render_scene(mapped_scene);
+    double worst = 0.0, sum = 0.0;
+    int count = 0;
+    for (int y = 0; y < bump.height(); ++y)
+        for (int x = 0; x < bump.width(); ++x) {
+            if (bump.at(x, y, film_channel("A")) != 1.0f) continue;
+            const vec2 uv(bump.at(x, y, film_channel("uv.U")), bump.at(x, y, film_channel("uv.V")));
+            if (std::min({uv.x, uv.y, 1.0f - uv.x, 1.0f - uv.y}) < 0.03f) continue;
+            const auto normal = [&](const Film& f) {
+                return glm::normalize(vec3(f.at(x, y, film_channel("normal.X")),
+                                           f.at(x, y, film_channel("normal.Y")),
+                                           f.at(x, y, film_channel("normal.Z"))));
+            };
+            const double e = glm::degrees(std::acos(
+                std::clamp(double(glm::dot(normal(bump), normal(mapped))), -1.0, 1.0)));
+            worst = std::max(worst, e);
+            sum += e;
+            ++count;
+        }
+    ASSERT_GT(count, 2000);
+    std::cout << "bump vs normal_map(height2normal): worst " << worst << ", mean " << sum / count
+              << " degrees\n";
+    EXPECT_LT(worst, 0.5);
 }
 
 TEST(HeightImage, BsplineDerivativesAreContinuousAndBilinearOnesJump) {
