@@ -205,8 +205,8 @@ TEST(BumpMap, AgreesWithTheNormalMapHeight2normalMakes) {
                                            f.at(x, y, film_channel("normal.Y")),
                                            f.at(x, y, film_channel("normal.Z"))));
             };
-            const double e = glm::degrees(std::acos(
-                std::clamp(double(glm::dot(normal(bump), normal(mapped))), -1.0, 1.0)));
+            const double e = glm::degrees(
+                std::acos(std::clamp(double(glm::dot(normal(bump), normal(mapped))), -1.0, 1.0)));
             worst = std::max(worst, e);
             sum += e;
             ++count;
