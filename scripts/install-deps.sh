@@ -8,7 +8,6 @@ packages=(
   libembree-dev libopenimageio-dev openimageio-tools libopenexr-dev libtinygltf-dev
   libglm-dev libtbb-dev libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   libfmt-dev python3 clang-format git
-  nodejs npm
 )
 
 missing=()
@@ -17,6 +16,12 @@ for p in "${packages[@]}"; do
     missing+=("$p")
   fi
 done
+# The test oracles run on Node.js with npm. Any installation will do (Debian's nodejs + npm,
+# or NodeSource's nodejs, which bundles npm and conflicts with Debian's npm package), so the
+# commands are checked, not the packages.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  missing+=(nodejs npm)
+fi
 if [ ${#missing[@]} -eq 0 ]; then
   exit 0
 fi
