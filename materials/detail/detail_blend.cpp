@@ -90,14 +90,7 @@ DetailBlend::DetailBlend(const Params& params)
 }
 
 vec3 DetailBlend::decode(const vec4& texel, float xy_scale) const {
-    vec3 c = 2.0f * vec3(texel) - 1.0f;
-    constexpr float kRoundOff = 1.0f / (1 << 20);  // filtering round-off of a flat 0.5
-    if (std::abs(c.x) < kRoundOff) c.x = 0.0f;
-    if (std::abs(c.y) < kRoundOff) c.y = 0.0f;
-    if (m_dx) c.y = -c.y;
-    c.x *= xy_scale;
-    c.y *= xy_scale;
-    return c;
+    return decode_normal_texel(texel, m_dx, xy_scale);
 }
 
 namespace {

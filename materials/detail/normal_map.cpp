@@ -188,19 +188,8 @@ TextureParam NormalMap::bake_pattern(const Params& params) const {
 }
 
 vec3 NormalMap::decode(const ShadingPoint& sp) const {
-    const vec4 texel = eval_texture(m_texture, sp);
-    vec3 c = 2.0f * vec3(texel) - 1.0f;
-    // Texture filtering rounds a constant 0.5 to 0.5 +- 1 ulp; such round-off is no tilt (a
-    // flat map must leave the image bit-identical). 8-bit maps are never that close to 0.5.
-    constexpr float kRoundOff = 1.0f / (1 << 20);
-    if (std::abs(c.x) < kRoundOff) c.x = 0.0f;
-    if (std::abs(c.y) < kRoundOff) c.y = 0.0f;
-    if (m_dx) c.y = -c.y;
-    if (!m_object_space) {
-        c.x *= m_scale;
-        c.y *= m_scale;
-    }
-    return c;
+    // glTF's scale tilts tangent-space maps only.
+    return decode_normal_texel(eval_texture(m_texture, sp), m_dx, m_object_space ? 1.0f : m_scale);
 }
 
 void NormalMap::apply(ShadingPoint& sp) const {

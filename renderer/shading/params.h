@@ -59,6 +59,21 @@ struct PluginInfo {
     std::string detail_mode;  ///< detail plugins: the `--detail` mode they implement
 };
 
+/// Appends a parameter to a plugin's schema (the common case: no sRGB default).
+inline void declare_param(PluginInfo& info, std::string name, ParamType type,
+                          nlohmann::json default_value, double min, double max, std::string doc,
+                          std::vector<std::string> enum_values = {}) {
+    ParamSpec p;
+    p.name = std::move(name);
+    p.type = type;
+    p.default_value = std::move(default_value);
+    p.min = min;
+    p.max = max;
+    p.doc = std::move(doc);
+    p.enum_values = std::move(enum_values);
+    info.params.push_back(std::move(p));
+}
+
 /// A texture-or-constant parameter: value = factor * texture(uv) (texture optional).
 struct TextureParam {
     vec4 factor{1.0f};

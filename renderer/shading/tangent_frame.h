@@ -32,6 +32,21 @@ inline bool tangent_normal_to_world(const ShadingPoint& sp, const vec3& c, vec3&
     return std::isfinite(out.x) && std::isfinite(out.y) && std::isfinite(out.z);
 }
 
+/// The tangent-space vector of a normal-map texel: 2 rgb - 1 (alpha ignored), y negated for
+/// DirectX maps, x and y multiplied by `xy_scale` (glTF scale), not normalised. Filtering rounds
+/// a constant 0.5 to 0.5 +- 1 ulp; such round-off is no tilt, so that a flat map leaves an
+/// image bit-identical (8-bit maps are never that close to 0.5).
+inline vec3 decode_normal_texel(const vec4& texel, bool dx, float xy_scale) {
+    vec3 c = 2.0f * vec3(texel) - 1.0f;
+    constexpr float kRoundOff = 1.0f / (1 << 20);
+    if (std::abs(c.x) < kRoundOff) c.x = 0.0f;
+    if (std::abs(c.y) < kRoundOff) c.y = 0.0f;
+    if (dx) c.y = -c.y;
+    c.x *= xy_scale;
+    c.y *= xy_scale;
+    return c;
+}
+
 enum class NormalBlend { Rnm, Udn, Whiteout, Linear };
 
 /// Blends a detail normal n2 onto a base normal n1 (both unit, tangent space, z > 0):

@@ -217,6 +217,53 @@ TEST(BumpMap, AgreesWithTheNormalMapHeight2normalMakes) {
     EXPECT_LT(worst, 0.5);
 }
 
+// A bump stacks on a normal map: with a constant tilted normal map first, the bump tilts the
+// mapped normal (dP/du and dP/dv taken in its tangent plane), not the geometric one.
+TEST(BumpMap, StacksOnTopOfANormalMap) {
+    const glm::mat2 id(1.0f);
+    const float tilt = glm::radians(25.0f);
+    const vec3 c(std::sin(tilt), 0.0f, std::cos(tilt));  // tangent space: towards +u
+    Scene scene = plane_scene(false, {}, id, IntegratorKind::Aov);
+    for (const auto& [plugin, params] : std::vector<std::pair<std::string, nlohmann::json>>{
+             {"normal_map", {{"texture", {0.5 * c.x + 0.5, 0.5 * c.y + 0.5, 0.5 * c.z + 0.5}}}},
+             {"bump_map", {{"pattern", "sine"}, {"pattern_repeat", {3, 2, 0}}, {"scale", 0.05}}}}) {
+        ProblemList problems;
+        auto p = create_plugin(plugin, PluginKind::Detail, params, "test", "detail", "",
+                               *scene.textures, problems);
+        ASSERT_TRUE(problems.empty());
+        scene.materials[0].detail.push_back(std::dynamic_pointer_cast<const DetailPlugin>(p));
+    }
+    const Film film = render_scene(scene);
+    // The plane: dP/du = (2, 0, 0), dP/dv = (0, 0, 2), tangent-space +y = -z, normal +y.
+    const vec3 n_map = glm::normalize(vec3(c.x, c.z, -c.y));
+    double worst = 0.0;
+    int count = 0;
+    for (int y = 0; y < film.height(); ++y)
+        for (int x = 0; x < film.width(); ++x) {
+            if (film.at(x, y, film_channel("A")) != 1.0f) continue;
+            const vec2 uv(film.at(x, y, film_channel("uv.U")), film.at(x, y, film_channel("uv.V")));
+            const float a = 2.0f * kPi * 3.0f, b = 2.0f * kPi * 2.0f;
+            const float dd_du = 0.05f * 0.5f * a * std::cos(a * uv.x) * std::sin(b * uv.y);
+            const float dd_dv = 0.05f * 0.5f * b * std::sin(a * uv.x) * std::cos(b * uv.y);
+            const vec3 dpdu(2, 0, 0), dpdv(0, 0, 2);
+            const vec3 tu = dpdu - glm::dot(dpdu, n_map) * n_map;
+            const vec3 tv = dpdv - glm::dot(dpdv, n_map) * n_map;
+            vec3 want = glm::cross(tu + dd_du * n_map, tv + dd_dv * n_map);
+            if (glm::dot(want, n_map) < 0.0f) want = -want;
+            want = glm::normalize(want);
+            const vec3 got = glm::normalize(vec3(film.at(x, y, film_channel("normal.X")),
+                                                 film.at(x, y, film_channel("normal.Y")),
+                                                 film.at(x, y, film_channel("normal.Z"))));
+            worst = std::max(
+                worst, glm::degrees(std::acos(std::clamp(double(glm::dot(got, want)), -1.0, 1.0))));
+            ++count;
+        }
+    ASSERT_GT(count, 2000);
+    EXPECT_LT(worst, 0.05);
+    // And the result is really tilted by the map (not the bump about the geometric normal).
+    EXPECT_GT(glm::degrees(std::acos(double(n_map.y))), 20.0);
+}
+
 TEST(HeightImage, BsplineDerivativesAreContinuousAndBilinearOnesJump) {
     // A smooth field sampled on 32 x 32 texels; probe dh/du just left and right of every
     // texel centre line crossing (where the bilinear slope changes).
