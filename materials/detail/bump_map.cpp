@@ -38,25 +38,14 @@ PluginInfo BumpMap::info() {
     info.detail_mode = "bump";
     info.needs.height = true;
     HeightSource::declare(info);
-    ParamSpec step;
-    step.name = "step";
-    step.type = ParamType::Enum;
-    step.default_value = "auto";
-    step.enum_values = {"auto", "footprint", "analytic"};
-    step.doc =
-        "How the height's derivatives are taken: `footprint` (central differences over the "
-        "pixel footprint from ray differentials, pbrt-v4's step), `analytic` (exact for "
-        "patterns, B-spline derivatives for images), `auto` (analytic for patterns, footprint "
-        "for images).";
-    info.params.push_back(step);
-    ParamSpec strength;
-    strength.name = "strength";
-    strength.type = ParamType::Float;
-    strength.default_value = 1.0;
-    strength.min = 0.0;
-    strength.max = 100.0;
-    strength.doc = "Multiplies the height's slopes (1 = the relief of depth `scale`).";
-    info.params.push_back(strength);
+    declare_param(info, "step", ParamType::Enum, "auto", 0, 0,
+                  "How the height's derivatives are taken: `footprint` (central differences over "
+                  "the pixel footprint from ray differentials, pbrt-v4's step), `analytic` (exact "
+                  "for patterns, B-spline derivatives for images), `auto` (analytic for patterns, "
+                  "footprint for images).",
+                  {"auto", "footprint", "analytic"});
+    declare_param(info, "strength", ParamType::Float, 1.0, 0.0, 100.0,
+                  "Multiplies the height's slopes (1 = the relief of depth `scale`).");
     return info;
 }
 

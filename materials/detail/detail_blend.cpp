@@ -41,34 +41,24 @@ PluginInfo DetailBlend::info() {
         "whiteout or linear), MikkTSpace-exact frame";
     info.detail_mode = "normal";
     info.needs.tangents = true;
-    const auto add = [&](std::string name, ParamType type, nlohmann::json def, double lo, double hi,
-                         std::string doc, std::vector<std::string> values = {}) {
-        ParamSpec p;
-        p.name = std::move(name);
-        p.type = type;
-        p.default_value = std::move(def);
-        p.min = lo;
-        p.max = hi;
-        p.doc = std::move(doc);
-        p.enum_values = std::move(values);
-        info.params.push_back(std::move(p));
-    };
     const nlohmann::json flat = nlohmann::json::array({0.5, 0.5, 1.0});
-    add("base", ParamType::ColorTexture, flat, 0.0, 1.0,
-        "The base tangent-space normal map (read raw); its `uv` set carries both maps.");
-    add("detail", ParamType::ColorTexture, flat, 0.0, 1.0,
-        "The detail tangent-space normal map (read raw), sampled at uv * tiling.");
-    add("tiling", ParamType::Float, 8.0, 1e-3, 1e4,
-        "How many times the detail repeats per uv unit.");
-    add("strength", ParamType::Float, 1.0, 0.0, 10.0,
-        "Detail strength: its x and y are scaled before normalisation (0 = no detail).");
-    add("scale", ParamType::Float, 1.0, -1e3, 1e3, "glTF-style scale of the base map's x and y.");
-    add("method", ParamType::Enum, "rnm", 0, 0,
+    declare_param(info, "base", ParamType::ColorTexture, flat, 0.0, 1.0,
+                  "The base tangent-space normal map (read raw); its `uv` set carries both maps.");
+    declare_param(info, "detail", ParamType::ColorTexture, flat, 0.0, 1.0,
+                  "The detail tangent-space normal map (read raw), sampled at uv * tiling.");
+    declare_param(info, "tiling", ParamType::Float, 8.0, 1e-3, 1e4,
+                  "How many times the detail repeats per uv unit.");
+    declare_param(info, "strength", ParamType::Float, 1.0, 0.0, 10.0,
+                  "Detail strength: its x and y are scaled before normalisation (0 = no detail).");
+    declare_param(info, "scale", ParamType::Float, 1.0, -1e3, 1e3,
+                  "glTF-style scale of the base map's x and y.");
+    declare_param(
+        info, "method", ParamType::Enum, "rnm", 0, 0,
         "`rnm` (reoriented normal mapping, Barre-Brisebois and Hill 2012), `udn`, `whiteout` "
         "or `linear` (see docs/height-maps.md).",
         {"rnm", "udn", "whiteout", "linear"});
-    add("y", ParamType::Enum, "gl", 0, 0, "Green convention of both maps: `gl` or `dx`.",
-        {"gl", "dx"});
+    declare_param(info, "y", ParamType::Enum, "gl", 0, 0,
+                  "Green convention of both maps: `gl` or `dx`.", {"gl", "dx"});
     return info;
 }
 

@@ -57,57 +57,55 @@ PluginInfo NormalMap::info() {
         "MikkTSpace-exact per-hit frame), or from a built-in procedural pattern";
     info.needs.tangents = true;
     info.detail_mode = "normal";
-    const auto add = [&](std::string name, ParamType type, nlohmann::json def, double lo, double hi,
-                         std::string doc, std::vector<std::string> values = {}) {
-        ParamSpec p;
-        p.name = std::move(name);
-        p.type = type;
-        p.default_value = std::move(def);
-        p.min = lo;
-        p.max = hi;
-        p.doc = std::move(doc);
-        p.enum_values = std::move(values);
-        info.params.push_back(std::move(p));
-    };
-    add("texture", ParamType::ColorTexture, nlohmann::json::array({0.5, 0.5, 1.0}), 0.0, 1.0,
-        "The normal map, read raw (never sRGB-decoded); RGB in [0,1] maps to [-1,1]. A "
-        "constant [0.5, 0.5, 1] is the unperturbed normal. Its `uv` is glTF's texCoord.");
-    add("space", ParamType::Enum, "tangent", 0, 0,
+    declare_param(info, "texture", ParamType::ColorTexture, nlohmann::json::array({0.5, 0.5, 1.0}),
+                  0.0, 1.0,
+                  "The normal map, read raw (never sRGB-decoded); RGB in [0,1] maps to [-1,1]. A "
+                  "constant [0.5, 0.5, 1] is the unperturbed normal. Its `uv` is glTF's texCoord.");
+    declare_param(
+        info, "space", ParamType::Enum, "tangent", 0, 0,
         "`tangent`: relative to the mesh's tangent frame (glTF); `object`: in the object space "
         "of the mesh (transformed with the node's inverse transpose).",
         {"tangent", "object"});
-    add("y", ParamType::Enum, "gl", 0, 0,
+    declare_param(
+        info, "y", ParamType::Enum, "gl", 0, 0,
         "Green channel convention: `gl` (+Y up, glTF, Blender) or `dx` (+Y down, DirectX, "
         "Unreal); `dx` negates y.",
         {"gl", "dx"});
-    add("scale", ParamType::Float, 1.0, -1e3, 1e3,
+    declare_param(
+        info, "scale", ParamType::Float, 1.0, -1e3, 1e3,
         "glTF normalTexture.scale: multiplies the tangent-space x and y before normalisation "
         "(tangent space only).");
-    add("strength", ParamType::Float, 1.0, 0.0, 10.0,
+    declare_param(
+        info, "strength", ParamType::Float, 1.0, 0.0, 10.0,
         "Blend towards the unperturbed normal after mapping: normalize(N0 + strength (N - N0)) "
         "(Cycles' Strength); 0 = no effect, 1 = the map as is.");
-    add("frame", ParamType::Enum, "vertex", 0, 0,
+    declare_param(
+        info, "frame", ParamType::Enum, "vertex", 0, 0,
         "Tangent frame: `vertex` (MikkTSpace-exact, interpolated vertex tangents with their "
         "sign; the only correct choice). The others reproduce known renderer faults for "
         "comparisons and tests: `face` (per-face tangent from dP/du, sign from the uv "
         "orientation), `unsigned` (dP/du with b = cross(n, t), ignoring handedness and any "
         "supplied tangents, like pbrt-v4).",
         {"vertex", "face", "unsigned"});
-    add("pattern", ParamType::Enum, "none", 0, 0,
+    declare_param(
+        info, "pattern", ParamType::Enum, "none", 0, 0,
         "Bake a built-in procedural map instead of reading `texture`: `bricks` (running bond on "
         "the uv square) or `dimples` (a golf ball, for the uv layout of the built-in `sphere`).",
         {"none", "bricks", "dimples"});
-    add("pattern_depth", ParamType::Float, 0.02, 0.0, 1e3,
+    declare_param(
+        info, "pattern_depth", ParamType::Float, 0.02, 0.0, 1e3,
         "Relief depth of the pattern: world units for `bricks` (with `pattern_extent`), a "
         "fraction of the radius for `dimples`.");
-    add("pattern_extent", ParamType::Vec3, nlohmann::json::array({1.0, 1.0, 1.0}), 1e-6, 1e6,
-        "`bricks`: world size [Lu, Lv, unused] that the uv square spans on the surface.");
-    add("pattern_repeat", ParamType::Vec3, nlohmann::json::array({0.0, 0.0, 0.0}), 0.0, 4096,
-        "`bricks`: [columns, rows, unused] bricks across the uv square (0 = 4 x 8); "
-        "`dimples`: [count, angular radius in degrees, unused] (0 = 320 dimples of 6.3 "
-        "degrees).");
-    add("pattern_resolution", ParamType::Int, 1024, 16, 8192,
-        "Width in texels of the baked pattern (dimples: height = width / 2).");
+    declare_param(info, "pattern_extent", ParamType::Vec3, nlohmann::json::array({1.0, 1.0, 1.0}),
+                  1e-6, 1e6,
+                  "`bricks`: world size [Lu, Lv, unused] that the uv square spans on the surface.");
+    declare_param(info, "pattern_repeat", ParamType::Vec3, nlohmann::json::array({0.0, 0.0, 0.0}),
+                  0.0, 4096,
+                  "`bricks`: [columns, rows, unused] bricks across the uv square (0 = 4 x 8); "
+                  "`dimples`: [count, angular radius in degrees, unused] (0 = 320 dimples of 6.3 "
+                  "degrees).");
+    declare_param(info, "pattern_resolution", ParamType::Int, 1024, 16, 8192,
+                  "Width in texels of the baked pattern (dimples: height = width / 2).");
     return info;
 }
 

@@ -85,39 +85,30 @@ HeightSample HeightImage::bilinear(vec2 uv) const {
 }
 
 void HeightSource::declare(PluginInfo& info) {
-    const auto add = [&](std::string name, ParamType type, nlohmann::json def, double lo, double hi,
-                         std::string doc, std::vector<std::string> values = {}) {
-        ParamSpec p;
-        p.name = std::move(name);
-        p.type = type;
-        p.default_value = std::move(def);
-        p.min = lo;
-        p.max = hi;
-        p.doc = std::move(doc);
-        p.enum_values = std::move(values);
-        info.params.push_back(std::move(p));
-    };
-    add("height", ParamType::FloatTexture, 0.5, 0.0, 1.0,
+    declare_param(
+        info, "height", ParamType::FloatTexture, 0.5, 0.0, 1.0,
         "Height h in [0, 1]: a constant or an image ({\"texture\": file, \"uv\": set, \"wrap\": "
         "...}; read raw, reconstructed with a cubic B-spline). Ignored when `pattern` is set.");
-    add("height_channel", ParamType::Enum, "auto", 0, 0,
-        "Which channel of a height image: `auto` (the only channel of a grey image, the "
-        "luminance of a colour one), `luminance`, `r`, `g`, `b` or `a`.",
-        {"auto", "luminance", "r", "g", "b", "a"});
-    add("pattern", ParamType::Enum, "none", 0, 0,
+    declare_param(info, "height_channel", ParamType::Enum, "auto", 0, 0,
+                  "Which channel of a height image: `auto` (the only channel of a grey image, the "
+                  "luminance of a colour one), `luminance`, `r`, `g`, `b` or `a`.",
+                  {"auto", "luminance", "r", "g", "b", "a"});
+    declare_param(
+        info, "pattern", ParamType::Enum, "none", 0, 0,
         "A procedural height with exact derivatives instead of `height`: `bricks` (running "
         "bond: mortar 0, bevelled bricks near 1), `sine` (0.5 + 0.5 sin sin), `bumps` (a grid "
         "of smooth round bumps), `dimples` (a golf ball, for the uv layout of the built-in "
         "`sphere`).",
         {"none", "bricks", "sine", "bumps", "dimples"});
-    add("pattern_repeat", ParamType::Vec3, nlohmann::json::array({0.0, 0.0, 0.0}), 0.0, 4096,
+    declare_param(
+        info, "pattern_repeat", ParamType::Vec3, nlohmann::json::array({0.0, 0.0, 0.0}), 0.0, 4096,
         "Repeats across the uv square: bricks [columns, rows] (0 = 4 x 8), sine [periods u, "
         "v] (0 = 4 x 4), bumps [cells u, v] (0 = 8 x 8), dimples [count, radius in degrees] "
         "(0 = 320 of 6.3 degrees). The third value is unused.");
-    add("scale", ParamType::Float, 0.02, 0.0, 1e6,
-        "Relief depth D in world units: the surface is at P + (h - midlevel) D N.");
-    add("midlevel", ParamType::Float, 0.5, 0.0, 1.0,
-        "The height that lies on the base surface (Blender's Midlevel).");
+    declare_param(info, "scale", ParamType::Float, 0.02, 0.0, 1e6,
+                  "Relief depth D in world units: the surface is at P + (h - midlevel) D N.");
+    declare_param(info, "midlevel", ParamType::Float, 0.5, 0.0, 1.0,
+                  "The height that lies on the base surface (Blender's Midlevel).");
 }
 
 HeightSource::HeightSource(const Params& params)
