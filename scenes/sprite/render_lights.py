@@ -23,6 +23,6 @@ with tempfile.TemporaryDirectory() as tmp:
         os.remove(variant)
         images.append(exr[:-4] + ".png")
     os.makedirs(os.path.dirname(out), exist_ok=True)
-    subprocess.run(["oiiotool"] + images + ["--mosaic", f"{len(images)}x1", "--resize",
+    subprocess.run(["oiiotool", "--nosoftwareattrib"] + images + ["--mosaic", f"{len(images)}x1", "--resize",
                                             f"{240 * len(images)}x240", "-o", out], check=True)
 print("wrote", out)
