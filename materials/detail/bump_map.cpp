@@ -12,8 +12,37 @@
 // reconstruction, or the B-spline's own derivatives with `step: analytic`.
 #include "renderer/shading/height_source.h"
 #include "renderer/shading/plugin.h"
+#include "renderer/shading/tangent_frame.h"
 
 namespace relief {
+
+/// The `normal` technique for a material that carries only a height: the normal map that
+/// height2normal would bake for this surface (tangent-space slopes D dh/du / |dP/du| and
+/// D dh/dv / |dP/dv|, the local world size of a uv unit), rotated out by the per-hit MikkTSpace
+/// frame like any normal map. It differs from the bump where a tangent frame cannot express
+/// the surface (skewed uvs), as a real normal map would.
+class HeightNormalMap final : public DetailPlugin {
+  public:
+    HeightNormalMap(std::shared_ptr<const HeightSource> height, float strength)
+        : m_height(std::move(height)), m_strength(strength) {}
+    const char* mode() const override { return "normal"; }
+    int tangent_uv_set() const override { return m_height->uv_set(); }
+    void apply(ShadingPoint& sp) const override {
+        if (m_height->is_constant()) return;
+        const HeightSample s = m_height->eval(sp.uv[0]);
+        if (s.dh_du == 0.0f && s.dh_dv == 0.0f) return;
+        const vec2 extent(glm::length(sp.dpdu), glm::length(sp.dpdv));
+        if (!(extent.x > 0.0f && extent.y > 0.0f)) return;
+        const vec3 c =
+            tangent_normal_from_gradient(s.dh_du, s.dh_dv, m_height->scale() * m_strength, extent);
+        vec3 mapped;
+        if (tangent_normal_to_world(sp, c, mapped)) sp.n_shading = mapped;
+    }
+
+  private:
+    std::shared_ptr<const HeightSource> m_height;
+    float m_strength;
+};
 
 class BumpMap final : public DetailPlugin {
   public:
@@ -21,9 +50,16 @@ class BumpMap final : public DetailPlugin {
     explicit BumpMap(const Params& params);
     void apply(ShadingPoint& sp) const override;
     const char* mode() const override { return "bump"; }
+    /// Tangents too: `--detail normal` turns this height into a tangent-space normal map.
+    int tangent_uv_set() const override { return m_height.uv_set(); }
+    std::shared_ptr<const DetailPlugin> as_mode(const std::string& mode) const override {
+        if (mode != "normal") return nullptr;
+        return std::make_shared<HeightNormalMap>(m_shared, m_strength);
+    }
 
   private:
     HeightSource m_height;
+    std::shared_ptr<const HeightSource> m_shared;
     bool m_footprint = true;
     float m_strength = 1.0f;
 };
@@ -51,6 +87,7 @@ PluginInfo BumpMap::info() {
 
 BumpMap::BumpMap(const Params& params)
     : m_height(params), m_strength(params.get_float("strength")) {
+    m_shared = std::make_shared<HeightSource>(m_height);
     const std::string step = params.get_string("step");
     m_footprint = step == "footprint" || (step == "auto" && m_height.is_image());
     if (m_height.uv_set() != 0)

@@ -33,10 +33,22 @@ void apply_detail_mode(Scene& scene, const std::string& mode) {
     if (std::find(available.begin(), available.end(), mode) == available.end())
         throw InputError("--detail " + mode + ": this build has no plugin for that mode yet; " +
                          "available: " + join_names(available));
-    for (Material& m : scene.materials)
+    for (Material& m : scene.materials) {
+        const bool has_mode = std::any_of(m.detail.begin(), m.detail.end(),
+                                          [&](const auto& d) { return mode == d->mode(); });
+        if (!has_mode) {
+            // The material carries its relief in another form: convert it (a height becomes a
+            // normal map of the same relief), else the material has no detail in this mode.
+            for (const auto& d : m.detail)
+                if (auto converted = d->as_mode(mode)) {
+                    m.detail = {converted};
+                    break;
+                }
+        }
         std::erase_if(m.detail, [&](const std::shared_ptr<const DetailPlugin>& d) {
             return mode != d->mode();
         });
+    }
 }
 
 }  // namespace relief

@@ -58,6 +58,11 @@ class DetailPlugin : public Plugin {
     virtual const char* mode() const = 0;
     /// The uv set whose MikkTSpace tangents the plugin reads, or -1 when it needs none.
     virtual int tangent_uv_set() const { return -1; }
+    /// The same relief data turned into another detail mode's technique (e.g. a height used
+    /// as a normal map for `--detail normal`), or nullptr when the plugin cannot.
+    virtual std::shared_ptr<const DetailPlugin> as_mode(const std::string&) const {
+        return nullptr;
+    }
 };
 
 /// A registered plugin: its declaration and its factory.

@@ -17,6 +17,7 @@
 #include <iostream>
 
 #include "renderer/film/height_maps.h"
+#include "renderer/scene/detail_mode.h"
 #include "renderer/shading/height_source.h"
 #include "tests/render/render_fixture.h"
 
@@ -262,6 +263,34 @@ TEST(BumpMap, StacksOnTopOfANormalMap) {
     EXPECT_LT(worst, 0.05);
     // And the result is really tilted by the map (not the bump about the geometric normal).
     EXPECT_GT(glm::degrees(std::acos(double(n_map.y))), 20.0);
+}
+
+// `--detail normal` on a material that carries only a height: the height becomes the normal
+// map height2normal would bake for this surface, which on a plane with orthogonal uvs is the
+// bump's (and the relief's) normal.
+TEST(BumpMap, HeightOnlyMaterialRendersInNormalMode) {
+    const nlohmann::json p = {{"pattern", "sine"}, {"pattern_repeat", {3, 2, 0}}, {"scale", 0.05}};
+    const glm::mat2 id(1.0f);
+    const Film bump = render_scene(plane_scene(true, p, id, IntegratorKind::Aov));
+    Scene scene = plane_scene(true, p, id, IntegratorKind::Aov);
+    apply_detail_mode(scene, "normal");
+    ASSERT_EQ(scene.materials[0].detail.size(), 1u);
+    EXPECT_STREQ(scene.materials[0].detail[0]->mode(), "normal");
+    const Film normal = render_scene(scene);
+    double worst = 0.0;
+    for (int y = 0; y < bump.height(); ++y)
+        for (int x = 0; x < bump.width(); ++x) {
+            if (bump.at(x, y, film_channel("A")) != 1.0f) continue;
+            const auto n = [&](const Film& f) {
+                return glm::normalize(vec3(f.at(x, y, film_channel("normal.X")),
+                                           f.at(x, y, film_channel("normal.Y")),
+                                           f.at(x, y, film_channel("normal.Z"))));
+            };
+            worst = std::max(worst, glm::degrees(std::acos(std::clamp(
+                                        double(glm::dot(n(bump), n(normal))), -1.0, 1.0))));
+        }
+    EXPECT_LT(worst, 0.05);
+    EXPECT_THROW(apply_detail_mode(scene, "pom"), InputError);  // no plugin for it yet
 }
 
 TEST(HeightImage, BsplineDerivativesAreContinuousAndBilinearOnesJump) {
