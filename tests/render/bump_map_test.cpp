@@ -26,20 +26,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void add_bump(Scene& scene, int material, const nlohmann::json& params) {
-    ProblemList problems;
-    auto p = create_plugin("bump_map", PluginKind::Detail, params, "test", "detail", "",
-                           *scene.textures, problems);
-    ASSERT_TRUE(problems.empty()) << problems.items().front();
-    scene.materials[size_t(material)].detail.push_back(
-        std::dynamic_pointer_cast<const DetailPlugin>(p));
-}
-
 Scene plane_scene(bool bump, const nlohmann::json& params, const glm::mat2& uv_linear,
                   IntegratorKind integrator) {
     Scene scene = empty_scene();
     const int material = add_material(scene, "diffuse", {});
-    if (bump) add_bump(scene, material, params);
+    if (bump) add_detail(scene, material, "bump_map", params);
     Mesh plane = make_plane(2.0f, 1);
     for (vec2& uv : plane.uvs[0]) uv = uv_linear * (uv - vec2(0.5f)) + vec2(0.5f);
     plane.material = material;
@@ -185,14 +176,7 @@ TEST(BumpMap, AgreesWithTheNormalMapHeight2normalMakes) {
     const Film bump = render_scene(plane_scene(
         true, {{"height", {{"texture", file}}}, {"scale", 0.05}}, id, IntegratorKind::Aov));
     Scene mapped_scene = plane_scene(false, {}, id, IntegratorKind::Aov);
-    {
-        ProblemList problems;
-        auto p = create_plugin("normal_map", PluginKind::Detail, {{"texture", {{"texture", map}}}},
-                               "test", "detail", "", *mapped_scene.textures, problems);
-        ASSERT_TRUE(problems.empty());
-        mapped_scene.materials[0].detail.push_back(
-            std::dynamic_pointer_cast<const DetailPlugin>(p));
-    }
+    add_detail(mapped_scene, 0, "normal_map", {{"texture", {{"texture", map}}}});
     const Film mapped = render_scene(mapped_scene);
     double worst = 0.0, sum = 0.0;
     int count = 0;
@@ -227,13 +211,8 @@ TEST(BumpMap, StacksOnTopOfANormalMap) {
     Scene scene = plane_scene(false, {}, id, IntegratorKind::Aov);
     for (const auto& [plugin, params] : std::vector<std::pair<std::string, nlohmann::json>>{
              {"normal_map", {{"texture", {0.5 * c.x + 0.5, 0.5 * c.y + 0.5, 0.5 * c.z + 0.5}}}},
-             {"bump_map", {{"pattern", "sine"}, {"pattern_repeat", {3, 2, 0}}, {"scale", 0.05}}}}) {
-        ProblemList problems;
-        auto p = create_plugin(plugin, PluginKind::Detail, params, "test", "detail", "",
-                               *scene.textures, problems);
-        ASSERT_TRUE(problems.empty());
-        scene.materials[0].detail.push_back(std::dynamic_pointer_cast<const DetailPlugin>(p));
-    }
+             {"bump_map", {{"pattern", "sine"}, {"pattern_repeat", {3, 2, 0}}, {"scale", 0.05}}}})
+        add_detail(scene, 0, plugin, params);
     const Film film = render_scene(scene);
     // The plane: dP/du = (2, 0, 0), dP/dv = (0, 0, 2), tangent-space +y = -z, normal +y.
     const vec3 n_map = glm::normalize(vec3(c.x, c.z, -c.y));

@@ -42,23 +42,14 @@ std::string write_rgb_exr(const std::string& name, int w, int h, const std::vect
     return path;
 }
 
-void add_detail(Scene& scene, int material, const nlohmann::json& params) {
-    ProblemList problems;
-    auto p = create_plugin("normal_map", PluginKind::Detail, params, "test", "detail", "",
-                           *scene.textures, problems);
-    ASSERT_TRUE(problems.empty()) << problems.items().front();
-    scene.materials[size_t(material)].detail.push_back(
-        std::dynamic_pointer_cast<const DetailPlugin>(p));
-}
-
 /// Sun, sky, a mirrored plane, a sheared sphere and a double-sided cube seen from behind.
 Scene identity_scene(bool with_map, const nlohmann::json& map) {
     Scene scene = empty_scene();
     const int m_plain = add_material(scene, "gltf_pbr", {{"roughness", 0.4}, {"metallic", 0.0}});
     const int m_two = add_material(scene, "diffuse", {{"reflectance", {0.6, 0.5, 0.4}}}, true);
     if (with_map) {
-        add_detail(scene, m_plain, map);
-        add_detail(scene, m_two, map);
+        add_detail(scene, m_plain, "normal_map", map);
+        add_detail(scene, m_two, "normal_map", map);
     }
     Mesh plane = make_plane(4.0f, 3);
     transform_mesh(plane, glm::scale(mat4(1.0f), vec3(-1.0f, 1.0f, 1.0f)));
@@ -181,7 +172,7 @@ void check_analytic(const AnalyticCase& c) {
             for (int k = 0; k < 3; ++k) rgb[(size_t(y) * res + x) * 3 + k] = 0.5f * e[k] + 0.5f;
         }
     const std::string file = write_rgb_exr(c.name + c.extension, res, res, rgb, c.type);
-    add_detail(scene, material,
+    add_detail(scene, material, "normal_map",
                {{"texture", {{"texture", file}}},
                 {"space", c.object_space ? "object" : "tangent"},
                 {"y", c.dx ? "dx" : "gl"}});
@@ -284,7 +275,7 @@ double largest_normal_step(const std::string& frame) {
     const float tilt = glm::radians(30.0f);
     const vec3 c(std::sin(tilt) * 0.8f, std::sin(tilt) * 0.6f, std::cos(tilt));
     add_detail(
-        scene, material,
+        scene, material, "normal_map",
         {{"texture", {0.5 * c.x + 0.5, 0.5 * c.y + 0.5, 0.5 * c.z + 0.5}}, {"frame", frame}});
     Mesh sphere = make_uv_sphere(1.0f, 16);
     sphere.material = material;
@@ -350,14 +341,7 @@ TEST(DetailBlend, FlatDetailIsBitIdenticalToTheBaseMapAlone) {
     const std::string detail = write_rgb_exr("blend_flat.exr", 8, 8, flat);
     const auto render_with = [&](const std::string& plugin, const nlohmann::json& params) {
         Scene scene = identity_scene(false, {});
-        for (int m = 0; m < 2; ++m) {
-            ProblemList problems;
-            auto p = create_plugin(plugin, PluginKind::Detail, params, "test", "detail", "",
-                                   *scene.textures, problems);
-            EXPECT_TRUE(problems.empty()) << problems.items().front();
-            scene.materials[size_t(m)].detail.push_back(
-                std::dynamic_pointer_cast<const DetailPlugin>(p));
-        }
+        for (int m = 0; m < 2; ++m) add_detail(scene, m, plugin, params);
         return render_scene(scene);
     };
     const Film alone = render_with("normal_map", {{"texture", {{"texture", base}}}});

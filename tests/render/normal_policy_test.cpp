@@ -22,16 +22,11 @@ struct PolicyError {
 PolicyError furnace(NormalPolicy policy, float elevation_degrees) {
     Scene scene = empty_scene();
     const int material = add_material(scene, "diffuse", {{"reflectance", {1.0, 1.0, 1.0}}});
-    ProblemList problems;
-    auto map = create_plugin("normal_map", PluginKind::Detail,
-                             {{"pattern", "bricks"},
-                              {"pattern_depth", 0.04},
-                              {"pattern_extent", {1.0, 1.0, 1.0}},
-                              {"pattern_resolution", 512}},
-                             "test", "detail", "", *scene.textures, problems);
-    EXPECT_TRUE(problems.empty());
-    scene.materials[size_t(material)].detail.push_back(
-        std::dynamic_pointer_cast<const DetailPlugin>(map));
+    add_detail(scene, material, "normal_map",
+               {{"pattern", "bricks"},
+                {"pattern_depth", 0.04},
+                {"pattern_extent", {1.0, 1.0, 1.0}},
+                {"pattern_resolution", 512}});
     Mesh plane = make_plane(40.0f, 1);
     for (vec2& uv : plane.uvs[0]) uv *= 40.0f;  // 1 m bricks tiles
     plane.material = material;

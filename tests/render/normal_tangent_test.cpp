@@ -128,11 +128,7 @@ void override_normal_maps(Scene& scene, const std::string& image, const nlohmann
         if (m.detail.empty()) continue;
         nlohmann::json params = extra;
         params["texture"] = {{"texture", image}};
-        ProblemList problems;
-        auto p = create_plugin("normal_map", PluginKind::Detail, params, "test", "detail", "",
-                               *scene.textures, problems);
-        ASSERT_TRUE(problems.empty()) << problems.items().front();
-        m.detail = {std::dynamic_pointer_cast<const DetailPlugin>(p)};
+        m.detail = {make_detail(scene, "normal_map", params)};
     }
 }
 

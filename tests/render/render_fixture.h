@@ -27,6 +27,23 @@ inline int add_material(Scene& scene, const std::string& plugin, const nlohmann:
     return int(scene.materials.size() - 1);
 }
 
+/// Creates a detail plugin; the test fails (and nullptr is returned) when the parameters are
+/// refused.
+inline std::shared_ptr<const DetailPlugin> make_detail(Scene& scene, const std::string& plugin,
+                                                       const nlohmann::json& params) {
+    ProblemList problems;
+    auto p = create_plugin(plugin, PluginKind::Detail, params, "test", "detail", "",
+                           *scene.textures, problems);
+    EXPECT_TRUE(problems.empty()) << (problems.empty() ? "" : problems.items().front());
+    return std::dynamic_pointer_cast<const DetailPlugin>(p);
+}
+
+/// Appends a detail plugin to a material's stack.
+inline void add_detail(Scene& scene, int material, const std::string& plugin,
+                       const nlohmann::json& params) {
+    scene.materials[size_t(material)].detail.push_back(make_detail(scene, plugin, params));
+}
+
 inline Scene empty_scene() {
     Scene scene;
     scene.source = "test scene";
