@@ -10,8 +10,7 @@
 // central differences over the pixel footprint (ray differentials, half the sum of |du/dx| and
 // |du/dy| as pbrt-v4 takes for its forward differences, at least a quarter texel) on the B-spline
 // reconstruction, or the B-spline's own derivatives with `step: analytic`.
-#include "renderer/shading/height_source.h"
-#include "renderer/shading/plugin.h"
+#include "materials/detail/height_detail.h"
 #include "renderer/shading/tangent_frame.h"
 
 namespace relief {
@@ -48,18 +47,21 @@ class BumpMap final : public DetailPlugin {
   public:
     static PluginInfo info();
     explicit BumpMap(const Params& params);
+    BumpMap(std::shared_ptr<const HeightSource> height, float strength, bool footprint)
+        : m_height(std::move(height)), m_footprint(footprint), m_strength(strength) {}
     void apply(ShadingPoint& sp) const override;
     const char* mode() const override { return "bump"; }
     /// Tangents too: `--detail normal` turns this height into a tangent-space normal map.
-    int tangent_uv_set() const override { return m_height.uv_set(); }
+    int tangent_uv_set() const override { return m_height->uv_set(); }
     std::shared_ptr<const DetailPlugin> as_mode(const std::string& mode) const override {
-        if (mode != "normal") return nullptr;
-        return std::make_shared<HeightNormalMap>(m_shared, m_strength);
+        if (mode == "normal") return make_height_normal_detail(m_height, m_strength);
+        if (mode == "parallax") return make_parallax_detail(m_height, "offset_limited");
+        if (mode == "pom") return make_parallax_detail(m_height, "pom");
+        return nullptr;
     }
 
   private:
-    HeightSource m_height;
-    std::shared_ptr<const HeightSource> m_shared;
+    std::shared_ptr<const HeightSource> m_height;
     bool m_footprint = true;
     float m_strength = 1.0f;
 };
@@ -86,31 +88,30 @@ PluginInfo BumpMap::info() {
 }
 
 BumpMap::BumpMap(const Params& params)
-    : m_height(params), m_strength(params.get_float("strength")) {
-    m_shared = std::make_shared<HeightSource>(m_height);
+    : m_height(std::make_shared<HeightSource>(params)), m_strength(params.get_float("strength")) {
     const std::string step = params.get_string("step");
-    m_footprint = step == "footprint" || (step == "auto" && m_height.is_image());
-    if (m_height.uv_set() != 0)
+    m_footprint = step == "footprint" || (step == "auto" && m_height->is_image());
+    if (m_height->uv_set() != 0)
         throw ParamError("height", "bump_map reads uv set 0 only (dP/du is that set's)");
 }
 
 void BumpMap::apply(ShadingPoint& sp) const {
-    if (m_height.is_constant() || m_strength == 0.0f) return;
+    if (m_height->is_constant() || m_strength == 0.0f) return;
     const vec2 uv = sp.uv[0];
     HeightSample s;
     if (m_footprint) {
-        const vec2 texel = m_height.texel_size();
+        const vec2 texel = m_height->texel_size();
         float du = 0.5f * (std::abs(sp.duv_dx[0].x) + std::abs(sp.duv_dy[0].x));
         float dv = 0.5f * (std::abs(sp.duv_dx[0].y) + std::abs(sp.duv_dy[0].y));
         if (!(du > 0.0f)) du = 0.0005f;  // no differentials (secondary rays): pbrt's default
         if (!(dv > 0.0f)) dv = 0.0005f;
         du = std::max(du, 0.25f * texel.x);
         dv = std::max(dv, 0.25f * texel.y);
-        s = m_height.eval_differences(uv, du, dv);
+        s = m_height->eval_differences(uv, du, dv);
     } else {
-        s = m_height.eval(uv);
+        s = m_height->eval(uv);
     }
-    const float k = m_height.scale() * m_strength;
+    const float k = m_height->scale() * m_strength;
     const float dd_du = k * s.dh_du, dd_dv = k * s.dh_dv;
     if (dd_du == 0.0f && dd_dv == 0.0f) return;  // flat here: exactly the unbumped normal
     const vec3 n = sp.n_shading;
@@ -124,5 +125,15 @@ void BumpMap::apply(ShadingPoint& sp) const {
 }
 
 RELIEF_REGISTER_PLUGIN(BumpMap);
+
+std::shared_ptr<const DetailPlugin> make_bump_detail(std::shared_ptr<const HeightSource> height,
+                                                     float strength, bool footprint) {
+    return std::make_shared<BumpMap>(std::move(height), strength, footprint);
+}
+
+std::shared_ptr<const DetailPlugin> make_height_normal_detail(
+    std::shared_ptr<const HeightSource> height, float strength) {
+    return std::make_shared<HeightNormalMap>(std::move(height), strength);
+}
 
 }  // namespace relief

@@ -14,7 +14,7 @@ const std::vector<Layer>& Film::layers() {
     static const std::vector<Layer> kLayers = {
         {"", {"R", "G", "B", "A"}},    {"normal", {"X", "Y", "Z"}}, {"geonormal", {"X", "Y", "Z"}},
         {"tangent", {"X", "Y", "Z"}},  {"uv", {"U", "V"}},          {"depth", {"Z"}},
-        {"position", {"X", "Y", "Z"}}, {"albedo", {"R", "G", "B"}},
+        {"position", {"X", "Y", "Z"}}, {"albedo", {"R", "G", "B"}}, {"pom_depth", {"Z"}},
     };
     return kLayers;
 }
@@ -39,7 +39,7 @@ void Film::add(int x, int y, const SampleRecord& s) {
     const float attrs[] = {s.normal.x,    s.normal.y,  s.normal.z,   s.geonormal.x, s.geonormal.y,
                            s.geonormal.z, s.tangent.x, s.tangent.y,  s.tangent.z,   s.uv.x,
                            s.uv.y,        s.depth,     s.position.x, s.position.y,  s.position.z,
-                           s.albedo.r,    s.albedo.g,  s.albedo.b};
+                           s.albedo.r,    s.albedo.g,  s.albedo.b,   s.pom_depth};
     for (size_t c = 0; c < std::size(attrs); ++c) p[4 + c] += attrs[c];
 }
 

@@ -15,7 +15,8 @@ struct SampleRecord {
     float coverage = 0.0f;  ///< 1 when the camera ray hit (visible) geometry
     vec3 normal{0.0f}, geonormal{0.0f}, tangent{0.0f}, position{0.0f};
     vec2 uv{0.0f};
-    float depth = 0.0f;  ///< camera distance
+    float depth = 0.0f;      ///< camera distance of the visible point
+    float pom_depth = 0.0f;  ///< parallax/POM: how far beyond the base hit that point lies
     Color albedo{0.0f};
 };
 

@@ -38,6 +38,11 @@ struct ThreadState {
 /// requires (the ray continues through them); alpha coverage is the Accel filter's job.
 bool find_surface(const IntegratorContext& ctx, Ray ray, uint32_t ray_key, ThreadState& ts,
                   Hit& hit);
+/// The closest surface that is there (find_surface, then past hits a parallax technique
+/// discarded at its uv border), shaded into `sp` with the detail stack; false when the ray
+/// escapes. `differentials` are the camera ray's, or null for secondary rays.
+bool find_shading_point(const IntegratorContext& ctx, Ray ray, const CameraRay* differentials,
+                        uint32_t ray_key, ThreadState& ts, Hit& hit, ShadingPoint& sp);
 /// True when the segment is blocked.
 bool is_occluded(const IntegratorContext& ctx, const Ray& ray, uint32_t ray_key, ThreadState& ts);
 
@@ -51,7 +56,8 @@ void trace_raster(const IntegratorContext& ctx, const CameraRay& camera_ray, uin
 void trace_aov(const IntegratorContext& ctx, const CameraRay& camera_ray, uint32_t sample_key,
                ThreadState& ts, SampleRecord& out);
 
-/// Fills the AOV fields of `out` from the first visible shading point.
+/// Fills the AOV fields of `out` from the first visible shading point; `distance` is the camera
+/// distance of the base hit (the technique's depth offset is added to it).
 void record_aovs(const ShadingPoint& sp, float distance, const Color& albedo, SampleRecord& out);
 
 }  // namespace relief

@@ -11,8 +11,8 @@ namespace {
 bool primary_hit(const IntegratorContext& ctx, const CameraRay& camera_ray, uint32_t sample_key,
                  ThreadState& ts, ShadingPoint& sp, BsdfInstance& bsdf, SampleRecord& out) {
     Hit hit;
-    if (!find_surface(ctx, camera_ray.ray, sample_key, ts, hit)) return false;
-    make_shading_point(ctx.scene, camera_ray.ray, &camera_ray, hit, ctx.settings.normal_policy, sp);
+    if (!find_shading_point(ctx, camera_ray.ray, &camera_ray, sample_key, ts, hit, sp))
+        return false;
     sp.material->bsdf->setup(sp, bsdf);
     record_aovs(sp, hit.t * glm::length(camera_ray.ray.dir), bsdf.albedo, out);
     return true;

@@ -1,6 +1,8 @@
 // renderer/integrators/surface.cpp
 #include "renderer/integrators/surface.h"
 
+#include <algorithm>
+
 #include "renderer/shading/plugin.h"
 
 namespace relief {
@@ -168,12 +170,30 @@ void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* dif
     const float ns_len = glm::length(sp.n_smooth);
     sp.n_shading = ns_len > 0.0f ? sp.n_smooth / ns_len : sp.n_geometric;
     sp.depth_offset = 0.0f;
+    sp.discarded = false;
+    sp.shell.technique = nullptr;
 
-    for (const auto& detail : sp.material->detail) detail->apply(sp);
+    for (const auto& detail : sp.material->detail) {
+        detail->apply(sp);
+        if (sp.discarded) return;
+    }
+    finish_shading_point(policy, sp);
+}
 
+void finish_shading_point(NormalPolicy policy, ShadingPoint& sp) {
     sp.n_detail = sp.n_shading;
     apply_normal_policy(policy, sp);
     sp.build_frame();
+}
+
+void finish_shell_hit(NormalPolicy policy, ShadingPoint& sp) {
+    // The plugins after the shell's technique read the moved uv (e.g. a normal map).
+    const auto& stack = sp.material->detail;
+    auto it = std::find_if(stack.begin(), stack.end(),
+                           [&](const auto& d) { return d.get() == sp.shell.technique; });
+    if (it != stack.end())
+        for (++it; it != stack.end(); ++it) (*it)->apply(sp);
+    finish_shading_point(policy, sp);
 }
 
 }  // namespace relief

@@ -1,6 +1,8 @@
 // renderer/scene/detail_mode.cpp
 #include "renderer/scene/detail_mode.h"
 
+#include <sstream>
+
 #include "renderer/shading/plugin.h"
 #include "renderer/util/error.h"
 
@@ -26,10 +28,13 @@ void apply_detail_mode(Scene& scene, const std::string& mode) {
     // Keep the detail plugins that implement the mode; a mode no linked plugin implements is
     // refused rather than ignored.
     std::vector<std::string> available = {"none"};
-    for (const PluginInfo& info : PluginRegistry::instance().list())
-        if (info.kind == PluginKind::Detail && !info.detail_mode.empty() &&
-            std::find(available.begin(), available.end(), info.detail_mode) == available.end())
-            available.push_back(info.detail_mode);
+    for (const PluginInfo& info : PluginRegistry::instance().list()) {
+        if (info.kind != PluginKind::Detail) continue;
+        std::istringstream modes_of(info.detail_mode);
+        for (std::string m; modes_of >> m;)
+            if (std::find(available.begin(), available.end(), m) == available.end())
+                available.push_back(m);
+    }
     if (std::find(available.begin(), available.end(), mode) == available.end())
         throw InputError("--detail " + mode + ": this build has no plugin for that mode yet; " +
                          "available: " + join_names(available));

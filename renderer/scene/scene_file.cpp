@@ -6,6 +6,7 @@
 // referenced glTF files are re-reported under the object that references them.
 #include "renderer/scene/scene_file.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
@@ -232,6 +233,10 @@ void SceneFileLoader::read_materials(const json& v) {
                         read_plugin((*detail)[i], join_path(dpath, i), PluginKind::Detail));
                     if (d) m.detail.push_back(d);
                 }
+                // Point-moving techniques (parallax, POM) first: the maps after them are read
+                // at the uv they move to.
+                std::stable_partition(m.detail.begin(), m.detail.end(),
+                                      [](const auto& d) { return d->moves_point(); });
             }
         }
         m.double_sided = r.get_bool("double_sided", false);

@@ -58,6 +58,51 @@ HeightSample BrickPattern::eval(vec2 uv) const {
     return s;
 }
 
+HeightSample CobblePattern::eval(vec2 uv) const {
+    const vec2 cells{float(columns), float(rows)};
+    const vec2 x = uv * cells;
+    const vec2 base = glm::floor(x);
+    // The two nearest jittered points among the 3 x 3 neighbouring cells.
+    float r1 = 1e30f, r2 = 1e30f;
+    vec2 p1(0.0f), p2(0.0f);
+    uint32_t id1 = 0;
+    for (int j = -1; j <= 1; ++j) {
+        for (int i = -1; i <= 1; ++i) {
+            const vec2 cell = base + vec2(float(i), float(j));
+            // Wrapped cell index: the pattern tiles the uv square.
+            const int ci = ((int(cell.x) % columns) + columns) % columns;
+            const int cj = ((int(cell.y) % rows) + rows) % rows;
+            const uint32_t id = hash_combine(uint32_t(ci), uint32_t(cj) + 0x9e37u);
+            const vec2 jitter(u32_to_unit_float(hash_u32(id)),
+                              u32_to_unit_float(hash_u32(id ^ 0x5bd1e995u)));
+            const vec2 p = cell + vec2(0.5f) + 0.6f * (jitter - vec2(0.5f));
+            const float r = glm::length(x - p);
+            if (r < r1) {
+                r2 = r1, p2 = p1;
+                r1 = r, p1 = p, id1 = id;
+            } else if (r < r2) {
+                r2 = r, p2 = p;
+            }
+        }
+    }
+    HeightSample s;
+    const float edge = 0.5f * (r2 - r1);
+    const float half_joint = 0.5f * joint;
+    if (edge <= half_joint || !(r1 > 0.0f) || !(r2 > 0.0f)) return s;  // joint: height 0, flat
+    const vec2 g_edge = 0.5f * ((x - p2) / r2 - (x - p1) / r1);        // d edge / dx (cell units)
+    float ds = 0.0f;
+    const float ramp = bevel > 0.0f ? smoothstep01((edge - half_joint) / bevel, ds) : 1.0f;
+    const vec2 g_ramp = bevel > 0.0f ? g_edge * (ds / bevel) : vec2(0.0f);
+    const float cap = 1.0f - dome * std::min(r1 * r1, 1.0f);
+    const vec2 g_cap = r1 < 1.0f ? -2.0f * dome * (x - p1) : vec2(0.0f);
+    const float top = 1.0f - variation * u32_to_unit_float(hash_u32(id1 ^ 0x27d4eb2du));
+    s.h = top * ramp * cap;
+    const vec2 g = top * (g_ramp * cap + ramp * g_cap);
+    s.dh_du = g.x * cells.x;  // chain rule: x = uv * cells
+    s.dh_dv = g.y * cells.y;
+    return s;
+}
+
 DimplePattern::DimplePattern(int count_, float radius_) : count(count_), radius(radius_) {
     // Fibonacci lattice: nearly uniform points, z evenly spaced, golden-angle longitude.
     const float golden = kPi * (3.0f - std::sqrt(5.0f));

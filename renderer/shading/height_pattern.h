@@ -33,6 +33,21 @@ struct BrickPattern {
     HeightSample eval(vec2 uv) const;
 };
 
+/// Cobblestones: a jittered `columns` x `rows` grid of stones (cells of a Voronoi diagram of one
+/// jittered point per cell), each a low dome at height 1 - variation * r, separated by joints of
+/// height 0 `joint` wide, with a smoothstep bevel `bevel` wide (all in cell units). Joint
+/// distance is (F2 - F1) / 2 of the two nearest points, whose gradient is exact; tiles with
+/// period 1 across the uv square.
+struct CobblePattern {
+    int columns = 8;
+    int rows = 8;
+    float joint = 0.08f;
+    float bevel = 0.3f;
+    float dome = 0.35f;  ///< the dome's fall from centre to rim: h *= 1 - dome r^2
+    float variation = 0.25f;
+    HeightSample eval(vec2 uv) const;
+};
+
 /// Golf-ball dimples on a unit sphere, as a function of the unit direction d from the centre:
 /// `count` spherical-cap dimples at a Fibonacci lattice of centres, each of angular radius
 /// `radius` (radians) with a parabolic profile, h = 1 outside the dimples and 0 at their

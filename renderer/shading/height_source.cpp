@@ -96,13 +96,15 @@ void HeightSource::declare(PluginInfo& info) {
     declare_param(
         info, "pattern", ParamType::Enum, "none", 0, 0,
         "A procedural height with exact derivatives instead of `height`: `bricks` (running "
-        "bond: mortar 0, bevelled bricks near 1), `sine` (0.5 + 0.5 sin sin), `bumps` (a grid "
+        "bond: mortar 0, bevelled bricks near 1), `cobbles` (domed cobblestones on a "
+        "jittered grid, joints 0), `sine` (0.5 + 0.5 sin sin), `bumps` (a grid "
         "of smooth round bumps), `dimples` (a golf ball, for the uv layout of the built-in "
         "`sphere`).",
-        {"none", "bricks", "sine", "bumps", "dimples"});
+        {"none", "bricks", "cobbles", "sine", "bumps", "dimples"});
     declare_param(
         info, "pattern_repeat", ParamType::Vec3, nlohmann::json::array({0.0, 0.0, 0.0}), 0.0, 4096,
-        "Repeats across the uv square: bricks [columns, rows] (0 = 4 x 8), sine [periods u, "
+        "Repeats across the uv square: bricks [columns, rows] (0 = 4 x 8), cobbles [columns, "
+        "rows] (0 = 8 x 8), sine [periods u, "
         "v] (0 = 4 x 4), bumps [cells u, v] (0 = 8 x 8), dimples [count, radius in degrees] "
         "(0 = 320 of 6.3 degrees). The third value is unused.");
     declare_param(info, "scale", ParamType::Float, 0.02, 0.0, 1e6,
@@ -121,6 +123,10 @@ HeightSource::HeightSource(const Params& params)
         m_kind = Kind::Bricks;
         if (repeat.x > 0.0f) m_bricks.columns = std::max(1, int(repeat.x));
         if (repeat.y > 0.0f) m_bricks.rows = std::max(1, int(repeat.y));
+    } else if (pattern == "cobbles") {
+        m_kind = Kind::Cobbles;
+        if (repeat.x > 0.0f) m_cobbles.columns = std::max(1, int(repeat.x));
+        if (repeat.y > 0.0f) m_cobbles.rows = std::max(1, int(repeat.y));
     } else if (pattern == "sine") {
         m_kind = Kind::Sine;
         m_repeat = vec2(repeat.x > 0.0f ? repeat.x : 4.0f, repeat.y > 0.0f ? repeat.y : 4.0f);
@@ -180,6 +186,8 @@ HeightSample HeightSource::eval(vec2 uv) const {
             return m_image.bspline(uv);
         case Kind::Bricks:
             return m_bricks.eval(uv);
+        case Kind::Cobbles:
+            return m_cobbles.eval(uv);
         case Kind::Sine: {
             const float a = 2.0f * kPi * m_repeat.x, b = 2.0f * kPi * m_repeat.y;
             const float su = std::sin(a * uv.x), cu = std::cos(a * uv.x);

@@ -58,11 +58,12 @@ class HeightSource {
     vec2 texel_size() const;
 
   private:
-    enum class Kind { Constant, Image, Bricks, Sine, Bumps, Dimples };
+    enum class Kind { Constant, Image, Bricks, Cobbles, Sine, Bumps, Dimples };
     Kind m_kind = Kind::Constant;
     float m_constant = 0.0f;
     HeightImage m_image;
     BrickPattern m_bricks;
+    CobblePattern m_cobbles;
     DimplePattern m_dimples;
     vec2 m_repeat{1.0f};
     int m_uv_set = 0;

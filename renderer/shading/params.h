@@ -56,7 +56,8 @@ struct PluginInfo {
     std::string summary;
     std::vector<ParamSpec> params;
     DetailNeeds needs;
-    std::string detail_mode;  ///< detail plugins: the `--detail` mode they implement
+    std::string detail_mode;  ///< detail plugins: the `--detail` modes they implement, separated
+                              ///< by spaces ("parallax pom": by their `method`)
 };
 
 /// Appends a parameter to a plugin's schema (the common case: no sRGB default).

@@ -63,6 +63,27 @@ class DetailPlugin : public Plugin {
     virtual std::shared_ptr<const DetailPlugin> as_mode(const std::string&) const {
         return nullptr;
     }
+    /// True for techniques that move the shading point (parallax, POM): they run first in a
+    /// detail stack, so that the maps after them are read at the moved uv.
+    virtual bool moves_point() const { return false; }
+
+    /// For techniques that set sp.shell (a height field under the surface). The fraction of
+    /// light arriving along world direction `wi` (unit) that the height field lets through to
+    /// the visible point (self-shadowing: 0 or 1 when hard, in between when soft), and in
+    /// `exit` the point where that ray leaves the shell, from which scene rays start.
+    virtual float shell_transmission(const ShadingPoint& sp, const vec3& wi, vec3& exit) const {
+        exit = sp.p;
+        (void)wi;
+        return 1.0f;
+    }
+    /// A ray leaving the visible point along `wi` (unit): true when it meets the height field
+    /// again, and then sp is moved to that hit (uv, p, normals, wo = -wi; the detail plugins
+    /// after this one still have to run). Otherwise `exit` is where it leaves the shell.
+    virtual bool shell_bounce(ShadingPoint& sp, const vec3& wi, vec3& exit) const {
+        exit = sp.p;
+        (void)wi;
+        return false;
+    }
 };
 
 /// A registered plugin: its declaration and its factory.

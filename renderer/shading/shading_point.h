@@ -7,6 +7,20 @@
 namespace relief {
 
 class TextureStore;
+class DetailPlugin;
+
+/// The relief shell of a parallax-family hit (materials/detail/parallax.cpp): the base hit as
+/// it was before the technique moved it, so that rays leaving the visible point can march the
+/// same height field (self-shadowing, inter-reflection) and then leave the shell cleanly.
+/// Shell coordinates q = (du, dv, offset) place a point at p + du dP/du + dv dP/dv + offset n.
+struct ReliefShell {
+    const DetailPlugin* technique = nullptr;  ///< null: no shell, rays leave from sp.p
+    vec3 p{0.0f};                             ///< the base hit on the triangle
+    vec3 n{0.0f};                             ///< unit shell normal (smooth normal before detail)
+    vec3 n_triangle{0.0f};     ///< the triangle's geometric normal on the viewer's side
+    vec2 uv[kMaxUvSets] = {};  ///< uvs of the base hit
+    vec3 q{0.0f};              ///< the visible point, in shell coordinates
+};
 
 /// The hit being shaded. Built by the integrator from the Embree hit (interpolated vertex
 /// attributes, uv derivatives from ray differentials), then changed by the detail stack
@@ -34,7 +48,11 @@ struct ShadingPoint {
     Frame frame;                ///< orthonormal BSDF frame around n_shading (built after detail)
     bool back_face = false;     ///< the ray hit the back of the triangle
     bool flipped = false;       ///< back face of a double-sided material: normals reversed
-    float depth_offset = 0.0f;  ///< POM: how far the visible point lies below the surface
+    float depth_offset = 0.0f;  ///< parallax/POM: distance along the ray from the base hit to
+                                ///< the visible point (negative when it lies in front)
+    bool discarded = false;     ///< parallax `uv_border: discard`: no surface here, the ray
+                                ///< continues past the triangle
+    ReliefShell shell;
     const Mesh* mesh = nullptr;
     const Material* material = nullptr;
     uint32_t prim = 0;

@@ -269,7 +269,7 @@ TEST(BumpMap, HeightOnlyMaterialRendersInNormalMode) {
                                         double(glm::dot(n(bump), n(normal))), -1.0, 1.0))));
         }
     EXPECT_LT(worst, 0.05);
-    EXPECT_THROW(apply_detail_mode(scene, "pom"), InputError);  // no plugin for it yet
+    EXPECT_THROW(apply_detail_mode(scene, "displacement"), InputError);  // no plugin yet
 }
 
 TEST(HeightImage, BsplineDerivativesAreContinuousAndBilinearOnesJump) {
