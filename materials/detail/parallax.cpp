@@ -234,7 +234,7 @@ float Parallax::surface(vec2 uv) const {
     } else if (m_settings.border == UvBorder::Discard && !inside_unit_square(uv)) {
         return -kInfinity;
     }
-    return (m_height->eval(uv).h - m_height->midlevel()) * m_height->scale();
+    return (m_height->height(uv) - m_height->midlevel()) * m_height->scale();
 }
 
 int Parallax::steps(float cos_theta) const {

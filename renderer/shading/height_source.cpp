@@ -46,21 +46,54 @@ float HeightImage::texel(int x, int y) const {
                     size_t(wrap(x, m_width, m_wrap_s))];
 }
 
-HeightSample HeightImage::bspline(vec2 uv) const {
+void HeightImage::footprint(vec2 uv, size_t columns[4], size_t rows[4], float& tx,
+                            float& ty) const {
     const float x = uv.x * float(m_width) - 0.5f, y = uv.y * float(m_height) - 0.5f;
     const float fx = std::floor(x), fy = std::floor(y);
     const int ix = int(fx), iy = int(fy);
+    for (int k = 0; k < 4; ++k) {
+        columns[k] = size_t(wrap(ix - 1 + k, m_width, m_wrap_s));
+        rows[k] = size_t(wrap(iy - 1 + k, m_height, m_wrap_t)) * size_t(m_width);
+    }
+    tx = x - fx;
+    ty = y - fy;
+}
+
+float HeightImage::bspline_value(vec2 uv) const {
+    // bspline()'s arithmetic without the derivatives: bit-identical heights.
+    size_t xs[4], ys[4];
+    float tx, ty;
+    footprint(uv, xs, ys, tx, ty);
     float wx[4], dwx[4], wy[4], dwy[4];
-    bspline_weights(x - fx, wx, dwx);
-    bspline_weights(y - fy, wy, dwy);
+    bspline_weights(tx, wx, dwx);
+    bspline_weights(ty, wy, dwy);
+    const float ref = m_texels[ys[1] + xs[1]];
+    float h = 0.0f;
+    for (int j = 0; j < 4; ++j) {
+        const float* row_texels = &m_texels[ys[j]];
+        float row = 0.0f;
+        for (int i = 0; i < 4; ++i) row += wx[i] * (row_texels[xs[i]] - ref);
+        h += wy[j] * row;
+    }
+    return ref + h;
+}
+
+HeightSample HeightImage::bspline(vec2 uv) const {
+    size_t xs[4], ys[4];
+    float tx, ty;
+    footprint(uv, xs, ys, tx, ty);
+    float wx[4], dwx[4], wy[4], dwy[4];
+    bspline_weights(tx, wx, dwx);
+    bspline_weights(ty, wy, dwy);
     // Relative to one texel, so that a constant image gives exactly its value and exactly zero
     // derivatives (the weights sum to 1 only up to rounding).
-    const float ref = texel(ix, iy);
+    const float ref = m_texels[ys[1] + xs[1]];
     float h = 0.0f, hx = 0.0f, hy = 0.0f;
     for (int j = 0; j < 4; ++j) {
+        const float* row_texels = &m_texels[ys[j]];
         float row = 0.0f, drow = 0.0f;
         for (int i = 0; i < 4; ++i) {
-            const float c = texel(ix - 1 + i, iy - 1 + j) - ref;
+            const float c = row_texels[xs[i]] - ref;
             row += wx[i] * c;
             drow += dwx[i] * c;
         }
@@ -218,6 +251,10 @@ HeightSample HeightSource::eval(vec2 uv) const {
         }
     }
     return {};
+}
+
+float HeightSource::height(vec2 uv) const {
+    return m_kind == Kind::Image ? m_image.bspline_value(uv) : eval(uv).h;
 }
 
 HeightSample HeightSource::eval_differences(vec2 uv, float du, float dv) const {

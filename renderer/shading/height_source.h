@@ -25,11 +25,15 @@ class HeightImage {
     float texel(int x, int y) const;
     /// Cubic B-spline through the texels: C2 height, C1 derivatives (per uv unit).
     HeightSample bspline(vec2 uv) const;
+    /// bspline(uv).h alone, bit-identical to it and cheaper (ray marching).
+    float bspline_value(vec2 uv) const;
     /// Bilinear interpolation (derivatives are piecewise constant: the stair steps).
     HeightSample bilinear(vec2 uv) const;
 
   private:
     int wrap(int i, int n, Wrap mode) const;
+    /// The 4 x 4 texels under uv (wrapped column indices, row offsets) and the fractions.
+    void footprint(vec2 uv, size_t columns[4], size_t rows[4], float& tx, float& ty) const;
     int m_width = 0, m_height = 0;
     std::vector<float> m_texels;
     Wrap m_wrap_s = Wrap::Repeat, m_wrap_t = Wrap::Repeat;
@@ -45,6 +49,8 @@ class HeightSource {
 
     /// h in [0, 1] and its exact (procedural) or B-spline (image) derivatives per uv unit.
     HeightSample eval(vec2 uv) const;
+    /// eval(uv).h alone, bit-identical and cheaper (ray marching).
+    float height(vec2 uv) const;
     /// The same by central differences of half-width (du, dv) in uv (footprint-sized steps).
     HeightSample eval_differences(vec2 uv, float du, float dv) const;
 
