@@ -42,8 +42,8 @@ struct CobblePattern {
     int columns = 8;
     int rows = 8;
     float joint = 0.08f;
-    float bevel = 0.3f;
-    float dome = 0.35f;  ///< the dome's fall from centre to rim: h *= 1 - dome r^2
+    float bevel = 0.12f;
+    float dome = 0.6f;  ///< the dome's fall from centre to rim: h *= 1 - dome r^2
     float variation = 0.25f;
     HeightSample eval(vec2 uv) const;
 };
