@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <iostream>
 
 #include "renderer/accel/accel.h"
 #include "renderer/integrators/render.h"
@@ -52,7 +53,8 @@ Runner add_bench_command(CLI::App& app) {
     return [opts, repeats]() {
         Scene scene = load_scene(opts->scene);
         apply_render_options(*opts, scene.settings);
-        apply_detail_mode(scene, scene.settings.detail);
+        for (const std::string& note : apply_detail_mode(scene, scene.settings.detail))
+            std::cerr << "relief: note: " << note << "\n";
         Accel accel(scene);
         RenderOptions ro;
         ro.threads = opts->threads;

@@ -1,6 +1,7 @@
 // tools/cmd_render.cpp: `relief render SCENE -o OUT.exr`.
 #include <cstdio>
 #include <filesystem>
+#include <iostream>
 
 #include "renderer/accel/accel.h"
 #include "renderer/film/film.h"
@@ -28,7 +29,8 @@ Runner add_render_command(CLI::App& app) {
     return [opts, out, png]() {
         Scene scene = load_scene(opts->scene);
         apply_render_options(*opts, scene.settings);
-        apply_detail_mode(scene, scene.settings.detail);
+        for (const std::string& note : apply_detail_mode(scene, scene.settings.detail))
+            std::cerr << "relief: note: " << note << "\n";
         const std::filesystem::path out_path(*out);
         if (out_path.extension() != ".exr")
             throw InputError(*out + ": the output must be an .exr file");

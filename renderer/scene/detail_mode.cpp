@@ -14,8 +14,9 @@ const std::vector<std::string>& detail_modes() {
     return kModes;
 }
 
-void apply_detail_mode(Scene& scene, const std::string& mode) {
-    if (mode.empty()) return;
+std::vector<std::string> apply_detail_mode(Scene& scene, const std::string& mode) {
+    std::vector<std::string> notes;
+    if (mode.empty()) return notes;
     const auto& modes = detail_modes();
     if (std::find(modes.begin(), modes.end(), mode) == modes.end()) {
         throw InputError("--detail " + mode + ": unknown detail mode; expected one of " +
@@ -23,7 +24,7 @@ void apply_detail_mode(Scene& scene, const std::string& mode) {
     }
     if (mode == "none") {
         for (Material& m : scene.materials) m.detail.clear();
-        return;
+        return notes;
     }
     // Keep the detail plugins that implement the mode; a mode no linked plugin implements is
     // refused rather than ignored.
@@ -50,10 +51,21 @@ void apply_detail_mode(Scene& scene, const std::string& mode) {
                     break;
                 }
         }
+        const bool had_detail = !m.detail.empty();
         std::erase_if(m.detail, [&](const std::shared_ptr<const DetailPlugin>& d) {
             return mode != d->mode();
         });
+        if (had_detail && m.detail.empty()) {
+            const bool height_mode =
+                mode == "bump" || mode == "parallax" || mode == "pom" || mode == "displacement";
+            notes.push_back("material \"" + m.name + "\" renders without detail in --detail " +
+                            mode + ": its relief cannot take that form" +
+                            (height_mode ? " (the mode needs a height source; relief "
+                                           "normal2height integrates one from a normal map)"
+                                         : ""));
+        }
     }
+    return notes;
 }
 
 }  // namespace relief
