@@ -16,6 +16,7 @@
 //    reflects exactly 1 (every path escapes eventually). Shadow rays blocked by the height field
 //    must be matched by bounces that meet it, or energy is lost or gained.
 //  - uv_border discard cuts the surface at the uv square; the conversions to other modes.
+#include <array>
 #include <cstring>
 #include <iostream>
 #include <random>
@@ -245,6 +246,135 @@ TEST(Parallax, PomAgreesWithTheTrueBrickSurfaceAtThreeElevations) {
                   << "), normal mapping " << e.base_mean << " D\n";
         EXPECT_LT(e.mean, 0.05) << elevation;
         EXPECT_LT(e.mean, e.base_mean / 20.0) << elevation;
+    }
+}
+
+/// The truth for the plane: the 2 m plane as a res x res grid displaced by (h - m) D along +y,
+/// with vertex normals from the height's exact gradient (u = x / 2 + 0.5, v = z / 2 + 0.5, so
+/// dh/dx = h_u / 2 and dh/dz = h_v / 2).
+Mesh displaced_plane(const BrickPattern& bricks, int res) {
+    Mesh mesh = make_plane(2.0f, res);
+    for (size_t i = 0; i < mesh.positions.size(); ++i) {
+        const HeightSample s = bricks.eval(mesh.uvs[0][i]);
+        mesh.positions[i].y += (s.h - 0.5f) * kDepth;
+        mesh.normals[i] =
+            glm::normalize(vec3(-kDepth * s.dh_du / 2.0f, 1.0f, -kDepth * s.dh_dv / 2.0f));
+    }
+    mesh.tangents.clear();
+    return mesh;
+}
+
+// Images against a displaced mesh of the same bricks (768 x 768 quads, 2.6 mm: 5 quads across a
+// bevel), at 60, 30 and 10 degrees elevation under a low sun (20 degrees). On interior pixels:
+//  - the visible point (position layer) is within 10% of D of the mesh's on average, and at
+//    least 10 times closer than normal mapping's (the base point); measured 0.004, 0.013,
+//    0.048 D against 0.36, 0.66, 1.9 D;
+//  - the beauty, averaged over 4 x 4 pixel blocks to damp the 16 spp noise (about 1% per
+//    block), differs from the mesh's by under 5% (relative mean absolute error) and by under a
+//    quarter of normal mapping's difference; measured 1.6, 1.2, 2.3% against 30, 18, 12%
+//    (normal mapping has no occlusion and no self-shadowing in the mortar).
+// The mesh is a piecewise-linear approximation of the height, so part of the residue is its own
+// error at the bevels; both techniques are measured against the same mesh.
+TEST(Parallax, PomImagesAgreeWithADisplacedMesh) {
+    BrickPattern bricks;
+    bricks.columns = 8;
+    bricks.rows = 24;
+    const nlohmann::json params = {{"method", "pom"},
+                                   {"pattern", "bricks"},
+                                   {"pattern_repeat", {8, 24, 0}},
+                                   {"scale", kDepth}};
+    const auto setup = [&](Scene& scene, float elevation, IntegratorKind integrator) {
+        Light sun;
+        sun.type = LightType::Directional;
+        const float se = glm::radians(20.0f);
+        sun.direction =
+            -glm::normalize(vec3(0.6f * std::cos(se), std::sin(se), 0.8f * std::cos(se)));
+        sun.intensity = 3.0f;
+        Light env;
+        env.type = LightType::Environment;
+        env.intensity = 0.25f;
+        scene.lights = {sun, env};
+        const float e = glm::radians(elevation);
+        scene.cameras = {
+            look_at(2.0f * vec3(0.3f * std::cos(e), std::sin(e), std::cos(e)), vec3(0.0f), 12.0f)};
+        scene.settings.width = 96;
+        scene.settings.height = 72;
+        scene.settings.spp = integrator == IntegratorKind::Path ? 16 : 4;
+        scene.settings.max_depth = 3;
+        scene.settings.integrator = integrator;
+        scene.settings.filter = FilterKind::Box;
+    };
+    for (float elevation : {60.0f, 30.0f, 10.0f}) {
+        std::vector<std::array<Film, 2>> films;  // [truth, pom, normal][aov, path]
+        for (int m = 0; m < 3; ++m) films.push_back({Film(1, 1), Film(1, 1)});
+        for (int k = 0; k < 2; ++k) {
+            const IntegratorKind integrator = k == 0 ? IntegratorKind::Aov : IntegratorKind::Path;
+            Scene truth = empty_scene();
+            Mesh mesh = displaced_plane(bricks, 768);
+            mesh.material = add_material(truth, "diffuse", {{"reflectance", 0.7}});
+            truth.meshes.push_back(mesh);
+            setup(truth, elevation, integrator);
+            films[0][k] = render_scene(truth);
+            Scene pom = plane_with(params, "diffuse", {{"reflectance", 0.7}});
+            setup(pom, elevation, integrator);
+            films[1][k] = render_scene(pom);
+            apply_detail_mode(pom, "normal");
+            films[2][k] = render_scene(pom);
+        }
+        // Interior pixels: covered in all three, truth within 0.9 m of the centre.
+        double pos_err[3] = {0, 0, 0};
+        int n = 0;
+        const Film& t = films[0][0];
+        std::vector<char> interior(size_t(t.width()) * t.height(), 0);
+        for (int y = 0; y < t.height(); ++y)
+            for (int x = 0; x < t.width(); ++x) {
+                bool ok = true;
+                for (auto& f : films) ok = ok && f[0].at(x, y, film_channel("A")) == 1.0f;
+                const vec3 pt(t.at(x, y, film_channel("position.X")),
+                              t.at(x, y, film_channel("position.Y")),
+                              t.at(x, y, film_channel("position.Z")));
+                if (!ok || std::abs(pt.x) > 0.9f || std::abs(pt.z) > 0.9f) continue;
+                interior[size_t(y) * t.width() + x] = 1;
+                for (int m = 1; m < 3; ++m) {
+                    const Film& f = films[m][0];
+                    const vec3 p(f.at(x, y, film_channel("position.X")),
+                                 f.at(x, y, film_channel("position.Y")),
+                                 f.at(x, y, film_channel("position.Z")));
+                    pos_err[m] += glm::length(p - pt) / kDepth;
+                }
+                ++n;
+            }
+        ASSERT_GT(n, 2000) << elevation;
+        // Beauty over 4 x 4 blocks that are entirely interior.
+        double beauty_err[3] = {0, 0, 0}, truth_sum = 0.0;
+        for (int by = 0; by + 4 <= t.height(); by += 4)
+            for (int bx = 0; bx + 4 <= t.width(); bx += 4) {
+                double mean[3] = {0, 0, 0};
+                bool ok = true;
+                for (int y = by; y < by + 4; ++y)
+                    for (int x = bx; x < bx + 4; ++x) {
+                        ok = ok && interior[size_t(y) * t.width() + x];
+                        for (int m = 0; m < 3; ++m) {
+                            const Film& f = films[m][1];
+                            mean[m] += f.at(x, y, film_channel("R")) +
+                                       f.at(x, y, film_channel("G")) +
+                                       f.at(x, y, film_channel("B"));
+                        }
+                    }
+                if (!ok) continue;
+                truth_sum += mean[0];
+                for (int m = 1; m < 3; ++m) beauty_err[m] += std::abs(mean[m] - mean[0]);
+            }
+        ASSERT_GT(truth_sum, 0.0);
+        const double pom_pos = pos_err[1] / n, nm_pos = pos_err[2] / n;
+        const double pom_img = beauty_err[1] / truth_sum, nm_img = beauty_err[2] / truth_sum;
+        std::cout << "displaced bricks at " << elevation << " deg: position error pom " << pom_pos
+                  << " D, normal mapping " << nm_pos << " D; beauty error pom " << pom_img
+                  << ", normal mapping " << nm_img << "\n";
+        EXPECT_LT(pom_pos, 0.1) << elevation;
+        EXPECT_LT(pom_pos, nm_pos / 10.0) << elevation;
+        EXPECT_LT(pom_img, 0.05) << elevation;
+        EXPECT_LT(pom_img, nm_img / 4.0) << elevation;
     }
 }
 
