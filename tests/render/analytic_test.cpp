@@ -167,17 +167,10 @@ TEST(Analytic, WhiteFurnaceLambertSphere) {
     scene.settings.width = scene.settings.height = 24;
     scene.settings.spp = 64;
     scene.settings.max_depth = 64;
-    const Film film = render_scene(scene);
-    double sum = 0.0;
     int n = 0;
-    for (int y = 0; y < film.height(); ++y)
-        for (int x = 0; x < film.width(); ++x)
-            if (film.at(x, y, film_channel("A")) == 1.0f) {
-                sum += film.at(x, y, film_channel("R"));
-                ++n;
-            }
+    const double mean = mean_over_covered(render_scene(scene), "R", n);
     ASSERT_GT(n, 50);
-    EXPECT_NEAR(sum / n, 1.0, 0.01);
+    EXPECT_NEAR(mean, 1.0, 0.01);
 }
 
 // The seed article's shader, exactly: albedo * (max(N.L, 0) * 0.8 + 0.2), independent of the

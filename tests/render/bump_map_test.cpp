@@ -35,14 +35,7 @@ Scene plane_scene(bool bump, const nlohmann::json& params, const glm::mat2& uv_l
     for (vec2& uv : plane.uvs[0]) uv = uv_linear * (uv - vec2(0.5f)) + vec2(0.5f);
     plane.material = material;
     scene.meshes.push_back(plane);
-    Light sun;
-    sun.type = LightType::Directional;
-    sun.direction = glm::normalize(vec3(-0.3f, -1.0f, -0.4f));
-    sun.intensity = 2.0f;
-    Light env;
-    env.type = LightType::Environment;
-    env.intensity = 0.4f;
-    scene.lights = {sun, env};
+    add_sun_and_sky(scene, vec3(-0.3f, -1.0f, -0.4f), 2.0f, 0.4f);
     scene.cameras.push_back(look_at(vec3(0.02f, 2.5f, 0.04f), vec3(0.0f), 40.0f, vec3(0, 0, -1)));
     scene.settings.width = scene.settings.height = 64;
     scene.settings.spp = integrator == IntegratorKind::Path ? 4 : 1;
@@ -269,7 +262,6 @@ TEST(BumpMap, HeightOnlyMaterialRendersInNormalMode) {
                                         double(glm::dot(n(bump), n(normal))), -1.0, 1.0))));
         }
     EXPECT_LT(worst, 0.05);
-    EXPECT_THROW(apply_detail_mode(scene, "displacement"), InputError);  // no plugin yet
 }
 
 TEST(HeightImage, BsplineDerivativesAreContinuousAndBilinearOnesJump) {

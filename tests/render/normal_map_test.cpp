@@ -65,14 +65,7 @@ Scene identity_scene(bool with_map, const nlohmann::json& map) {
                              glm::scale(mat4(1.0f), vec3(-1.0f, -1.0f, -1.0f)));
     cube.material = m_two;
     scene.meshes = {plane, sphere, cube};
-    Light sun;
-    sun.type = LightType::Directional;
-    sun.direction = glm::normalize(vec3(-0.3f, -1.0f, -0.5f));
-    sun.intensity = 2.0f;
-    Light env;
-    env.type = LightType::Environment;
-    env.intensity = 0.5f;
-    scene.lights = {sun, env};
+    add_sun_and_sky(scene, vec3(-0.3f, -1.0f, -0.5f), 2.0f, 0.5f);
     scene.cameras.push_back(look_at(vec3(0.5f, 2.0f, 3.0f), vec3(0.0f, 0.4f, 0.0f), 45.0f));
     scene.settings.width = 48;
     scene.settings.height = 36;

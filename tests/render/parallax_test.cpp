@@ -159,14 +159,7 @@ nlohmann::json sine_params(const std::string& method, int steps, float midlevel 
 TEST(Parallax, ScaleZeroIsBitIdenticalToNoDetail) {
     const auto render_plane = [](const nlohmann::json& detail) {
         Scene scene = plane_with(detail);
-        Light sun;
-        sun.type = LightType::Directional;
-        sun.direction = glm::normalize(vec3(-0.3f, -1.0f, -0.4f));
-        sun.intensity = 2.0f;
-        Light env;
-        env.type = LightType::Environment;
-        env.intensity = 0.4f;
-        scene.lights = {sun, env};
+        add_sun_and_sky(scene, vec3(-0.3f, -1.0f, -0.4f), 2.0f, 0.4f);
         scene.cameras.push_back(look_at(vec3(0.5f, 1.2f, 2.0f), vec3(0.0f), 50.0f));
         scene.settings.width = scene.settings.height = 48;
         scene.settings.spp = 4;
@@ -284,16 +277,10 @@ TEST(Parallax, PomImagesAgreeWithADisplacedMesh) {
                                    {"pattern_repeat", {8, 24, 0}},
                                    {"scale", kDepth}};
     const auto setup = [&](Scene& scene, float elevation, IntegratorKind integrator) {
-        Light sun;
-        sun.type = LightType::Directional;
         const float se = glm::radians(20.0f);
-        sun.direction =
-            -glm::normalize(vec3(0.6f * std::cos(se), std::sin(se), 0.8f * std::cos(se)));
-        sun.intensity = 3.0f;
-        Light env;
-        env.type = LightType::Environment;
-        env.intensity = 0.25f;
-        scene.lights = {sun, env};
+        scene.lights.clear();
+        add_sun_and_sky(scene, -vec3(0.6f * std::cos(se), std::sin(se), 0.8f * std::cos(se)), 3.0f,
+                        0.25f);
         const float e = glm::radians(elevation);
         scene.cameras = {
             look_at(2.0f * vec3(0.3f * std::cos(e), std::sin(e), std::cos(e)), vec3(0.0f), 12.0f)};
@@ -437,17 +424,10 @@ TEST(Parallax, WhiteFurnaceWithDeepRelief) {
     scene.settings.width = scene.settings.height = 24;
     scene.settings.spp = 64;
     scene.settings.max_depth = 64;
-    const Film film = render_scene(scene);
-    double sum = 0.0;
     int n = 0;
-    for (int y = 0; y < film.height(); ++y)
-        for (int x = 0; x < film.width(); ++x)
-            if (film.at(x, y, film_channel("A")) == 1.0f) {
-                sum += film.at(x, y, film_channel("R"));
-                ++n;
-            }
+    const double mean = mean_over_covered(render_scene(scene), "R", n);
     ASSERT_GT(n, 300);
-    EXPECT_NEAR(sum / n, 1.0, 0.015);
+    EXPECT_NEAR(mean, 1.0, 0.015);
 }
 
 // uv_border: discard removes the surface outside the uv square: with the relief carved below the
@@ -510,6 +490,28 @@ TEST(Parallax, DepthLayersCarryTheOffset) {
             ++n;
         }
     EXPECT_GT(n, 100);
+}
+
+// A camera ray and a bounce ray along the same line see the same surface: the march does not
+// depend on ray differentials (they only pick MIP levels of the other textures).
+TEST(Parallax, CameraAndBounceRaysSeeTheSameSurface) {
+    Scene scene = plane_with(sine_params("pom", 32));
+    Accel accel(scene);
+    for (const RayCase& rc : rays_at(25.0f, 50, 9u)) {
+        CameraRay cr;
+        cr.ray.origin = rc.origin;
+        cr.ray.dir = rc.dir;
+        cr.dir_dx = glm::normalize(rc.dir + vec3(1e-3f, 0.0f, 0.0f));
+        cr.dir_dy = glm::normalize(rc.dir + vec3(0.0f, 0.0f, 1e-3f));
+        Hit hit;
+        ASSERT_TRUE(accel.intersect(cr.ray, hit));
+        ShadingPoint camera, bounce;
+        make_shading_point(scene, cr.ray, &cr, hit, NormalPolicy::Bend, camera);
+        make_shading_point(scene, cr.ray, nullptr, hit, NormalPolicy::Bend, bounce);
+        EXPECT_EQ(camera.p, bounce.p);
+        EXPECT_EQ(camera.uv[0], bounce.uv[0]);
+        EXPECT_EQ(camera.n_shading, bounce.n_shading);
+    }
 }
 
 TEST(Parallax, ConvertsToEveryHeightMode) {

@@ -72,6 +72,20 @@ inline Film render_scene(const Scene& scene, int threads = 0) {
     return render(scene, accel, scene.settings, options, stats);
 }
 
+/// Adds a sun (directional light of irradiance `sun` travelling along `direction`) and a
+/// uniform environment of radiance `sky`.
+inline void add_sun_and_sky(Scene& scene, const vec3& direction, float sun, float sky) {
+    Light s;
+    s.type = LightType::Directional;
+    s.direction = glm::normalize(direction);
+    s.intensity = sun;
+    Light env;
+    env.type = LightType::Environment;
+    env.intensity = sky;
+    scene.lights.push_back(s);
+    scene.lights.push_back(env);
+}
+
 /// Channel index of a named film channel ("R", "position.X", ...).
 inline int film_channel(const std::string& name) {
     int c = 0;
@@ -82,6 +96,20 @@ inline int film_channel(const std::string& name) {
         }
     ADD_FAILURE() << "no film channel " << name;
     return 0;
+}
+
+/// Mean of a channel over the fully covered pixels (coverage 1); their count in `count`.
+inline double mean_over_covered(const Film& film, const std::string& channel, int& count) {
+    const int c = film_channel(channel), a = film_channel("A");
+    double sum = 0.0;
+    count = 0;
+    for (int y = 0; y < film.height(); ++y)
+        for (int x = 0; x < film.width(); ++x)
+            if (film.at(x, y, a) == 1.0f) {
+                sum += film.at(x, y, c);
+                ++count;
+            }
+    return count > 0 ? sum / count : 0.0;
 }
 
 }  // namespace relief::test
