@@ -53,8 +53,7 @@ Runner add_bench_command(CLI::App& app) {
     return [opts, repeats]() {
         Scene scene = load_scene(opts->scene);
         apply_render_options(*opts, scene.settings);
-        for (const std::string& note : apply_detail_mode(scene, scene.settings.detail))
-            std::cerr << "relief: note: " << note << "\n";
+        const std::string displacement = prepare_detail(scene);
         Accel accel(scene);
         RenderOptions ro;
         ro.threads = opts->threads;
@@ -88,6 +87,7 @@ Runner add_bench_command(CLI::App& app) {
         const double raw_rate = double(count) / best_raw;
         std::printf("scene            %s (%s triangles)\n", scene.source.c_str(),
                     format_count(double(scene.triangle_count())).c_str());
+        if (!displacement.empty()) std::printf("detail           %s\n", displacement.c_str());
         std::printf("image            %dx%d, %d spp, max depth %d, %d threads\n",
                     scene.settings.width, scene.settings.height, scene.settings.spp,
                     scene.settings.max_depth,

@@ -29,8 +29,7 @@ Runner add_render_command(CLI::App& app) {
     return [opts, out, png]() {
         Scene scene = load_scene(opts->scene);
         apply_render_options(*opts, scene.settings);
-        for (const std::string& note : apply_detail_mode(scene, scene.settings.detail))
-            std::cerr << "relief: note: " << note << "\n";
+        const std::string displacement = prepare_detail(scene);
         const std::filesystem::path out_path(*out);
         if (out_path.extension() != ".exr")
             throw InputError(*out + ": the output must be an .exr file");
@@ -42,6 +41,7 @@ Runner add_render_command(CLI::App& app) {
         ro.progress = [&progress](double f) { progress.update(f); };
         RenderStats stats;
         Film film = render(scene, accel, scene.settings, ro, stats);
+        stats.displacement = displacement;
         progress.finish();
 
         write_exr(film, *out, scene.settings.half_float, render_metadata(scene, stats));

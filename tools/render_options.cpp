@@ -3,6 +3,9 @@
 
 #include <cstdio>
 
+#include "renderer/integrators/render.h"
+#include "renderer/scene/detail_mode.h"
+#include "renderer/scene/displace.h"
 #include "renderer/util/error.h"
 #include "renderer/util/progress.h"
 
@@ -88,9 +91,18 @@ std::map<std::string, std::string> render_metadata(const Scene& scene, const Ren
         {"relief:max_depth", std::to_string(s.max_depth)},
         {"relief:camera", stats.camera},
         {"relief:render_seconds", seconds},
+        {"relief:bvh_bytes", std::to_string(stats.bvh_bytes)},
+        {"relief:displacement", stats.displacement.empty() ? "none" : stats.displacement},
         {"relief:version", RELIEF_VERSION},
         {"Software", std::string("Relief ") + RELIEF_VERSION},
     };
+}
+
+std::string prepare_detail(Scene& scene) {
+    for (const std::string& note : apply_detail_mode(scene, scene.settings.detail))
+        std::fprintf(stderr, "relief: note: %s\n", note.c_str());
+    const Camera camera = select_camera(scene, scene.settings);
+    return displace_scene(scene, camera, scene.settings.width, scene.settings.height).summary();
 }
 
 void print_summary(const Scene& scene, const RenderStats& stats, const std::string& exr,
@@ -103,6 +115,10 @@ void print_summary(const Scene& scene, const RenderStats& stats, const std::stri
                  format_count(double(scene.triangle_count())).c_str(),
                  format_count(double(stats.samples)).c_str(), format_count(rays).c_str(),
                  format_count(stats.seconds > 0 ? rays / stats.seconds : 0.0).c_str());
+    if (!stats.displacement.empty())
+        std::fprintf(stderr, "%s; BVH %s, %.1f MiB (Embree)\n", stats.displacement.c_str(),
+                     format_seconds(stats.build_seconds).c_str(),
+                     double(stats.bvh_bytes) / (1024.0 * 1024.0));
     std::fprintf(stderr, "wrote %s%s%s\n", exr.c_str(), png.empty() ? "" : " and ", png.c_str());
 }
 

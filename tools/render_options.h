@@ -28,6 +28,9 @@ void add_render_options(CLI::App& cmd, RenderCliOptions& opts);
 void apply_render_options(const RenderCliOptions& opts, RenderSettings& settings);
 /// EXR header attributes recording what made the image.
 std::map<std::string, std::string> render_metadata(const Scene& scene, const RenderStats& stats);
+/// Applies --detail (its notes go to stderr) and builds the displaced geometry of the
+/// `displacement` technique for the render camera; returns DisplacementStats::summary().
+std::string prepare_detail(Scene& scene);
 /// The final summary line: time, samples, rays, rays/s.
 void print_summary(const Scene& scene, const RenderStats& stats, const std::string& exr,
                    const std::string& png);

@@ -57,6 +57,7 @@ class BumpMap final : public DetailPlugin {
         if (mode == "normal") return make_height_normal_detail(m_height, m_strength);
         if (mode == "parallax") return make_parallax_detail(m_height, "offset_limited");
         if (mode == "pom") return make_parallax_detail(m_height, "pom");
+        if (mode == "displacement") return make_displacement_detail(m_height);
         return nullptr;
     }
 

@@ -22,4 +22,8 @@ std::shared_ptr<const DetailPlugin> make_height_normal_detail(
 std::shared_ptr<const DetailPlugin> make_parallax_detail(std::shared_ptr<const HeightSource> height,
                                                          const std::string& method);
 
+/// displacement on this height with the defaults of its schema (adaptive tessellation).
+std::shared_ptr<const DetailPlugin> make_displacement_detail(
+    std::shared_ptr<const HeightSource> height);
+
 }  // namespace relief

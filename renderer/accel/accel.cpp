@@ -3,6 +3,8 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <stdexcept>
 #include <string>
@@ -25,14 +27,49 @@ struct FilterContext {
     uint32_t ray_key;
 };
 
+/// A hit on an Embree grid (grid index, u and v across the whole grid) as the triangle of
+/// Mesh::indices Embree intersected: cells split into (v0, v1, v3) and (v2, v3, v1) with v0 = (i,
+/// j), v1 = (i+1, j), v2 = (i+1, j+1), v3 = (i, j+1); the second's u, v are 1 - its barycentrics.
+void grid_hit_to_triangle(const Mesh& mesh, uint32_t grid_id, float u, float v, uint32_t& prim,
+                          vec2& barycentric) {
+    const Mesh::Grid& g = mesh.grids[grid_id];
+    const float x = u * float(g.width - 1), y = v * float(g.height - 1);
+    const int i = std::clamp(int(x), 0, int(g.width) - 2);
+    const int j = std::clamp(int(y), 0, int(g.height) - 2);
+    const float fu = std::clamp(x - float(i), 0.0f, 1.0f),
+                fv = std::clamp(y - float(j), 0.0f, 1.0f);
+    const uint32_t cell = g.first_triangle + 2 * (uint32_t(j) * (g.width - 1) + uint32_t(i));
+    if (fu + fv <= 1.0f) {
+        prim = cell;
+        barycentric = vec2(fu, fv);
+    } else {
+        prim = cell + 1;
+        barycentric = vec2(1.0f - fu, 1.0f - fv);
+    }
+}
+
 void alpha_filter(const RTCFilterFunctionNArguments* args) {
     const auto* ctx = reinterpret_cast<const FilterContext*>(args->context);
     if (!ctx->filter) return;
     // Single rays only (rtcIntersect1/rtcOccluded1): N == 1.
     RTCHit hit = rtcGetHitFromHitN(args->hit, args->N, 0);
     const uint32_t mesh = hit.geomID;
-    if (!ctx->filter->accept(mesh, hit.primID, vec2(hit.u, hit.v), ctx->ray_key))
-        args->valid[0] = 0;
+    uint32_t prim = hit.primID;
+    vec2 bary(hit.u, hit.v);
+    const Scene* scene = static_cast<const Scene*>(args->geometryUserPtr);
+    if (scene && !scene->meshes[mesh].grids.empty())
+        grid_hit_to_triangle(scene->meshes[mesh], hit.primID, hit.u, hit.v, prim, bary);
+    if (!ctx->filter->accept(mesh, prim, bary, ctx->ray_key)) args->valid[0] = 0;
+}
+
+/// Embree's memory monitor: the bytes it holds (allocations minus frees), and the peak.
+bool memory_monitor(void* user, ssize_t bytes, bool /*post*/) {
+    auto* m = static_cast<std::pair<std::atomic<int64_t>, std::atomic<int64_t>>*>(user);
+    const int64_t now = m->first.fetch_add(int64_t(bytes)) + int64_t(bytes);
+    int64_t peak = m->second.load();
+    while (now > peak && !m->second.compare_exchange_weak(peak, now)) {
+    }
+    return true;
 }
 
 }  // namespace
@@ -40,7 +77,9 @@ void alpha_filter(const RTCFilterFunctionNArguments* args) {
 struct Accel::Impl {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
+    const Scene* source = nullptr;
     std::string last_error;
+    std::pair<std::atomic<int64_t>, std::atomic<int64_t>> memory{0, 0};  // current, peak
     void check(const char* what) {
         if (!last_error.empty()) {
             const std::string msg = std::string(what) + ": " + last_error;
@@ -57,12 +96,22 @@ Accel::Accel(const Scene& scene) : m_impl(std::make_unique<Impl>()) {
         throw std::runtime_error("cannot create the Embree device (error " +
                                  std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
     rtcSetDeviceErrorFunction(m_impl->device, device_error, &m_impl->last_error);
+    rtcSetDeviceMemoryMonitorFunction(m_impl->device, memory_monitor, &m_impl->memory);
+    m_impl->source = &scene;
     m_impl->scene = rtcNewScene(m_impl->device);
     rtcSetSceneBuildQuality(m_impl->scene, RTC_BUILD_QUALITY_HIGH);
-    rtcSetSceneFlags(m_impl->scene, RTC_SCENE_FLAG_NONE);
+    // Displaced surfaces are the ground truth and must be closed for every ray: Embree's robust
+    // mode stops rays from slipping through shared edges (without it, 1 to 3 of 200 000 rays
+    // from inside a displaced cube escape). It costs a few percent, so only then.
+    const bool robust = std::any_of(scene.meshes.begin(), scene.meshes.end(),
+                                    [](const Mesh& m) { return m.displaced; });
+    rtcSetSceneFlags(m_impl->scene, robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
     for (size_t i = 0; i < scene.meshes.size(); ++i) {
         const Mesh& mesh = scene.meshes[i];
-        RTCGeometry geom = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        const bool grid = !mesh.grids.empty();
+        if (grid) m_has_grids = true;
+        RTCGeometry geom = rtcNewGeometry(
+            m_impl->device, grid ? RTC_GEOMETRY_TYPE_GRID : RTC_GEOMETRY_TYPE_TRIANGLE);
         // Embree-owned buffers: Embree may read 4 bytes past the last vertex, which a shared
         // std::vector<vec3> does not allow, so positions and indices are copied once.
         auto* vertices = static_cast<float*>(
@@ -74,11 +123,27 @@ Accel::Accel(const Scene& scene) : m_impl(std::make_unique<Impl>()) {
             vertices[3 * v + 1] = mesh.positions[v].y;
             vertices[3 * v + 2] = mesh.positions[v].z;
         }
-        auto* indices = static_cast<uint32_t*>(
-            rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                    3 * sizeof(uint32_t), mesh.triangle_count()));
-        m_impl->check("index buffer");
-        std::copy(mesh.indices.begin(), mesh.indices.end(), indices);
+        if (grid) {
+            // Grids reference the vertex buffer directly (no index buffer, no copies inside
+            // Embree): the memory-compact form of a displaced surface.
+            auto* grids = static_cast<RTCGrid*>(
+                rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_GRID, 0, RTC_FORMAT_GRID,
+                                        sizeof(RTCGrid), mesh.grids.size()));
+            m_impl->check("grid buffer");
+            for (size_t g = 0; g < mesh.grids.size(); ++g) {
+                grids[g].startVertexID = mesh.grids[g].first_vertex;
+                grids[g].stride = mesh.grids[g].width;
+                grids[g].width = uint16_t(mesh.grids[g].width);
+                grids[g].height = uint16_t(mesh.grids[g].height);
+            }
+            rtcSetGeometryUserData(geom, const_cast<Scene*>(&scene));
+        } else {
+            auto* indices = static_cast<uint32_t*>(
+                rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                        3 * sizeof(uint32_t), mesh.triangle_count()));
+            m_impl->check("index buffer");
+            std::copy(mesh.indices.begin(), mesh.indices.end(), indices);
+        }
         const Material& material = scene.materials.at(size_t(mesh.material));
         if (material.alpha_mode != AlphaMode::Opaque) {
             rtcSetGeometryIntersectFilterFunction(geom, alpha_filter);
@@ -94,6 +159,8 @@ Accel::Accel(const Scene& scene) : m_impl(std::make_unique<Impl>()) {
     m_impl->check("building the BVH");
     m_build_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    m_bytes = size_t(std::max<int64_t>(0, m_impl->memory.first.load()));
+    m_peak_bytes = size_t(std::max<int64_t>(0, m_impl->memory.second.load()));
 }
 
 Accel::~Accel() {
@@ -127,6 +194,9 @@ bool Accel::intersect(const Ray& ray, Hit& hit, uint32_t ray_key) const {
     hit.mesh = rh.hit.geomID;
     hit.prim = rh.hit.primID;
     hit.barycentric = vec2(rh.hit.u, rh.hit.v);
+    if (m_has_grids && !m_impl->source->meshes[hit.mesh].grids.empty())
+        grid_hit_to_triangle(m_impl->source->meshes[hit.mesh], rh.hit.primID, rh.hit.u, rh.hit.v,
+                             hit.prim, hit.barycentric);
     hit.n_geometric = vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
     return true;
 }

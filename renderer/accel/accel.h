@@ -35,7 +35,8 @@ class AnyHitFilter {
 /// A built Embree scene over all meshes of a Scene.
 class Accel {
   public:
-    /// Builds the BVH. Embree device errors become InputError/runtime_error with its message.
+    /// Builds the BVH (the scene must outlive the Accel: grid hits read its meshes). Embree
+    /// device errors become InputError/runtime_error with its message.
     explicit Accel(const Scene& scene);
     ~Accel();
     Accel(const Accel&) = delete;
@@ -50,15 +51,20 @@ class Accel {
     void set_filter(const AnyHitFilter* filter) { m_filter = filter; }
     bool has_alpha_geometry() const { return m_has_alpha; }
 
-    /// Build time in seconds and an estimate of memory, for reports.
+    /// Build time in seconds and Embree's memory (its memory monitor: held after the build, and
+    /// the peak during it), for reports.
     double build_seconds() const { return m_build_seconds; }
+    size_t bytes() const { return m_bytes; }
+    size_t peak_bytes() const { return m_peak_bytes; }
 
   private:
     struct Impl;
     std::unique_ptr<Impl> m_impl;
     const AnyHitFilter* m_filter = nullptr;
     bool m_has_alpha = false;
+    bool m_has_grids = false;
     double m_build_seconds = 0.0;
+    size_t m_bytes = 0, m_peak_bytes = 0;
 };
 
 }  // namespace relief

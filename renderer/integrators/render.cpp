@@ -169,6 +169,7 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
 
     stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     stats.build_seconds = accel.build_seconds();
+    stats.bvh_bytes = accel.bytes();
     stats.samples = uint64_t(settings.width) * settings.height * uint64_t(settings.spp);
     stats.rays = rays;
     stats.shadow_rays = shadow_rays;

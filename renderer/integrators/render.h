@@ -16,6 +16,8 @@ namespace relief {
 struct RenderStats {
     double seconds = 0.0;        ///< rendering only (not loading or BVH build)
     double build_seconds = 0.0;  ///< BVH build
+    size_t bvh_bytes = 0;        ///< Embree's memory after the build (its memory monitor)
+    std::string displacement;    ///< DisplacementStats::summary() of the scene, if displaced
     uint64_t samples = 0;
     uint64_t rays = 0;           ///< closest-hit rays
     uint64_t shadow_rays = 0;    ///< occlusion rays

@@ -32,8 +32,20 @@ struct Mesh {
     mat3 object_to_world{1.0f};          ///< linear part of the node transform (tangents)
     mat3 normal_to_world{1.0f};          ///< its inverse transpose (normals)
     float handedness = 1.0f;             ///< sign of the transform's determinant
-    bool tangents_generated = false;     ///< by MikkTSpace at load (glTF: TANGENT missing)
-    int tangent_uv_set = 0;              ///< the uv set the tangents follow
+    /// A displaced mesh built as Embree grids (renderer/scene/displace.cpp, `embree_grid`): one
+    /// grid of width x height vertices per entry, rows of `width` consecutive vertices from
+    /// first_vertex; `indices` still lists its cells as the triangles Embree intersects
+    /// ((i,j), (i+1,j), (i,j+1)) and ((i+1,j+1), (i,j+1), (i+1,j)) from first_triangle on, for
+    /// shading. Empty = a plain triangle mesh.
+    struct Grid {
+        uint32_t first_vertex = 0;
+        uint32_t width = 0, height = 0;
+        uint32_t first_triangle = 0;
+    };
+    std::vector<Grid> grids;
+    bool displaced = false;           ///< built by displacement: must be traced watertight
+    bool tangents_generated = false;  ///< by MikkTSpace at load (glTF: TANGENT missing)
+    int tangent_uv_set = 0;           ///< the uv set the tangents follow
 
     size_t triangle_count() const { return indices.size() / 3; }
     /// World-space unit normal of vertex i (requires normals).

@@ -50,6 +50,20 @@ class BsdfPlugin : public Plugin {
     virtual Color emitted(const BsdfInstance&, const vec3&) const { return Color(0.0f); }
 };
 
+class HeightSource;
+
+/// How true displacement builds its geometry (DetailPlugin::displacement; the tessellation
+/// itself is renderer/scene/displace.cpp's).
+struct DisplacementSpec {
+    enum class Method { Tessellate, EmbreeGrid, EmbreeSubdiv };
+    std::shared_ptr<const HeightSource> height;
+    Method method = Method::Tessellate;
+    bool adaptive = true;      ///< levels from the camera (and the height's texels), else `level`
+    int level = 64;            ///< uniform: micro-edges along every base edge
+    float edge_pixels = 1.0f;  ///< adaptive: target micro-edge length on screen
+    int max_level = 2048;      ///< adaptive: cap per base edge
+};
+
 /// A detail technique: changes the shading point (uv, position, shading frame) before the BSDF.
 class DetailPlugin : public Plugin {
   public:
@@ -63,6 +77,10 @@ class DetailPlugin : public Plugin {
     virtual std::shared_ptr<const DetailPlugin> as_mode(const std::string&) const {
         return nullptr;
     }
+    /// The displacement to build into the geometry before rendering, or nullptr (all but
+    /// `displacement`). Such a technique's apply() leaves the hit alone: the geometry carries
+    /// the relief and its shading normals.
+    virtual const DisplacementSpec* displacement() const { return nullptr; }
     /// True for techniques that move the shading point (parallax, POM): they run first in a
     /// detail stack, so that the maps after them are read at the moved uv.
     virtual bool moves_point() const { return false; }

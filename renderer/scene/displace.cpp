@@ -1,0 +1,412 @@
+// renderer/scene/displace.cpp: Relief's own tessellation and displacement (TECHNIQUES.md 5).
+//
+// Every base triangle is split into three quads (corner, edge midpoint, centroid, edge midpoint),
+// each an (n+1) x (n+1) vertex grid, so that a base edge carries 2n micro-edges: the level. The
+// same grids are either triangulated (`tessellate`: Embree triangles) or handed to Embree as grid
+// primitives (`embree_grid`), with identical micro-triangles: every cell is split as Embree splits
+// a grid cell, ((i,j), (i+1,j), (i,j+1)) and ((i+1,j+1), (i,j+1), (i+1,j)).
+//
+// Watertight by construction:
+//  - a base edge's level is a property of the edge (the larger of both sides' requirements), and
+//    a triangle tessellated finer than one of its edges snaps that edge's vertices onto the
+//    edge's own points (the extra cells collapse into degenerate triangles, which no ray hits);
+//  - vertices on base edges and corners are computed from the position-welded endpoints in a
+//    canonical order, so both sides get bit-identical base positions, also across uv seams and
+//    hard normals;
+//  - those shared vertices move by one displacement: the mean of every side's height along the
+//    normalized sum of every side's smooth normal (a cube's corner moves along its diagonal).
+// Elsewhere a vertex moves by (h(uv) - midlevel) D along its unit smooth normal: the surface
+// bump mapping and POM assume (DESIGN.md). Its shading normal is the height field's normal
+// there, cross(dP/du + D h_u N, dP/dv + D h_v N) with the base triangle's dP/du, dP/dv, the formula
+// of bump_map and parallax, so that shading differs between the modes only by what the technique
+// does.
+#include "renderer/scene/displace.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <climits>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <sstream>
+#include <unordered_map>
+
+#include "renderer/shading/height_source.h"
+#include "renderer/shading/plugin.h"
+#include "renderer/util/error.h"
+
+namespace relief {
+
+namespace {
+
+constexpr size_t kMaxMicroTriangles = size_t(200) * 1000 * 1000;
+
+/// A base edge's size on screen (pixels, at its midpoint's depth; 0 behind the camera) and in
+/// height texels (0 for procedural heights, which have none).
+struct EdgeSize {
+    float pixels = 0.0f;
+    float texels = 0.0f;
+};
+
+EdgeSize edge_size(const HeightSource& height, const vec3& a, const vec3& b, vec2 uv_a, vec2 uv_b,
+                   const Camera& camera, float pixels_per_unit_at_1) {
+    EdgeSize s;
+    const vec3 eye(camera.camera_to_world[3]);
+    const vec3 forward = -glm::normalize(vec3(camera.camera_to_world[2]));
+    const float z = glm::dot(0.5f * (a + b) - eye, forward);
+    if (z > 1e-4f) s.pixels = glm::length(b - a) * pixels_per_unit_at_1 / z;
+    const vec2 texel = height.texel_size();
+    if (texel.x > 0.0f) {
+        const vec2 d = glm::abs(uv_b - uv_a);
+        s.texels = std::max(d.x / texel.x, d.y / texel.y);
+    }
+    return s;
+}
+
+/// Adaptive level of one base edge: micro-edges of `edge_pixels` on screen, no finer than one
+/// per height texel, at least 2 and at most max_level (2 behind the camera).
+int adaptive_level(const DisplacementSpec& spec, const EdgeSize& size) {
+    float level = size.pixels / spec.edge_pixels;
+    if (size.texels > 0.0f) level = std::min(level, size.texels);
+    if (!std::isfinite(level)) level = float(spec.max_level);
+    return std::clamp(int(std::ceil(level)), 2, std::max(2, spec.max_level));
+}
+
+struct EdgeKey {
+    uint32_t a, b;  ///< welded vertex ids, a < b
+    bool operator<(const EdgeKey& o) const { return a != o.a ? a < o.a : b < o.b; }
+};
+
+/// Welds vertices with bit-identical positions: id per vertex (the first vertex's index).
+std::vector<uint32_t> weld_positions(const Mesh& mesh) {
+    struct Hash {
+        size_t operator()(const vec3& p) const {
+            uint32_t h[3];
+            std::memcpy(h, &p, sizeof(h));
+            return (size_t(h[0]) * 73856093u) ^ (size_t(h[1]) * 19349663u) ^
+                   (size_t(h[2]) * 83492791u);
+        }
+    };
+    std::unordered_map<vec3, uint32_t, Hash> first;
+    std::vector<uint32_t> weld(mesh.positions.size());
+    for (size_t i = 0; i < mesh.positions.size(); ++i) {
+        vec3 p = mesh.positions[i];
+        if (p.x == 0.0f) p.x = 0.0f;  // -0 and +0 are one position
+        if (p.y == 0.0f) p.y = 0.0f;
+        if (p.z == 0.0f) p.z = 0.0f;
+        weld[i] = first.emplace(p, uint32_t(i)).first->second;
+    }
+    return weld;
+}
+
+/// Where a grid vertex lies: a corner or base-edge point shared with other triangles (slot into
+/// the shared accumulators), or the triangle's own.
+struct VertexPlace {
+    vec3 bary{0.0f};    ///< barycentric coordinates in the base triangle
+    int64_t slot = -1;  ///< shared vertex, or -1
+    bool canonical = false;
+    uint32_t wa = 0, wb = 0;  ///< canonical endpoints (welded ids) for shared vertices
+    float t = 0.0f;           ///< position along wa -> wb
+};
+
+Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera& camera,
+                   int image_height, DisplacementStats& stats) {
+    const HeightSource& height = *spec.height;
+    const int uv_set = height.uv_set();
+    if (base.uvs.size() <= size_t(uv_set) || base.uvs[size_t(uv_set)].empty())
+        throw InputError("mesh \"" + base.name +
+                         "\": displacement needs texture coordinates (uv set " +
+                         std::to_string(uv_set) + ") to read its height");
+    const auto& uvs = base.uvs[size_t(uv_set)];
+    const size_t tri_count = base.triangle_count();
+    const std::vector<uint32_t> weld = weld_positions(base);
+    const float pixels_per_unit_at_1 = float(image_height) / (2.0f * std::tan(0.5f * camera.yfov));
+
+    // Per welded edge: its level (half-edge segments n_e = level / 2) and its first shared slot.
+    std::map<EdgeKey, int> edge_half;
+    const auto edge_of = [&](uint32_t i, uint32_t j) {
+        const uint32_t a = weld[i], b = weld[j];
+        return a < b ? EdgeKey{a, b} : EdgeKey{b, a};
+    };
+    std::map<EdgeKey, EdgeSize> edge_sizes;
+    for (size_t t = 0; t < tri_count; ++t) {
+        for (int k = 0; k < 3; ++k) {
+            const uint32_t i = base.indices[3 * t + size_t(k)];
+            const uint32_t j = base.indices[3 * t + size_t((k + 1) % 3)];
+            const EdgeSize size = edge_size(height, base.positions[i], base.positions[j], uvs[i],
+                                            uvs[j], camera, pixels_per_unit_at_1);
+            const int level = spec.adaptive ? adaptive_level(spec, size) : std::max(2, spec.level);
+            const EdgeKey key = edge_of(i, j);
+            int& n = edge_half[key];
+            n = std::max(n, (level + 1) / 2);
+            EdgeSize& s = edge_sizes[key];
+            s.pixels = std::max(s.pixels, size.pixels);
+            s.texels = std::max(s.texels, size.texels);
+        }
+    }
+    // Converged (DESIGN.md): micro-edges of at most a pixel on screen, or of at most a texel.
+    for (const auto& [key, n] : edge_half) {
+        const EdgeSize& s = edge_sizes[key];
+        const float px = s.pixels / float(2 * n), tx = s.texels / float(2 * n);
+        stats.max_micro_edge_pixels = std::max(stats.max_micro_edge_pixels, px);
+        if (px > 1.0f && !(s.texels > 0.0f && tx <= 1.0f)) ++stats.unconverged_edges;
+    }
+    std::map<EdgeKey, int64_t> edge_slot;
+    int64_t slots = int64_t(base.positions.size());  // corners: the welded id itself
+    stats.min_level = stats.min_level == 0 ? INT32_MAX : stats.min_level;
+    for (const auto& [key, n] : edge_half) {
+        edge_slot[key] = slots;
+        slots += 2 * n - 1;  // the points strictly between the endpoints
+        stats.min_level = std::min(stats.min_level, 2 * n);
+        stats.max_level = std::max(stats.max_level, 2 * n);
+    }
+
+    // Per triangle: its grid size and where its vertices and triangles start.
+    std::vector<int> tri_n(tri_count);
+    std::vector<size_t> first_vertex(tri_count + 1, 0), first_triangle(tri_count + 1, 0);
+    for (size_t t = 0; t < tri_count; ++t) {
+        int n = 1;
+        for (int k = 0; k < 3; ++k)
+            n = std::max(n, edge_half[edge_of(base.indices[3 * t + size_t(k)],
+                                              base.indices[3 * t + size_t((k + 1) % 3)])]);
+        tri_n[t] = n;
+        first_vertex[t + 1] = first_vertex[t] + 3 * size_t(n + 1) * size_t(n + 1);
+        first_triangle[t + 1] = first_triangle[t] + 3 * 2 * size_t(n) * size_t(n);
+    }
+    const size_t vertex_count = first_vertex[tri_count];
+    const size_t micro_count = first_triangle[tri_count];
+    if (micro_count > kMaxMicroTriangles)
+        throw InputError("mesh \"" + base.name + "\": displacement would build " +
+                         std::to_string(micro_count) + " micro-triangles (more than " +
+                         std::to_string(kMaxMicroTriangles) +
+                         "); lower `level`, `max_level` or raise `edge_length`");
+
+    Mesh out;
+    out.name = base.name + " (displaced)";
+    out.material = base.material;
+    out.displaced = true;
+    out.positions.resize(vertex_count);
+    out.normals.resize(vertex_count);
+    out.uvs.assign(base.uvs.size(), std::vector<vec2>(vertex_count));
+    out.indices.resize(3 * micro_count);
+    out.grids.resize(3 * tri_count);
+    std::vector<vec3> direction(vertex_count);
+    std::vector<float> heights(vertex_count);
+    std::vector<int64_t> vertex_slot(vertex_count, -1);
+
+    const float D = height.scale(), m = height.midlevel();
+    tbb::parallel_for(size_t(0), tri_count, [&](size_t t) {
+        const uint32_t c[3] = {base.indices[3 * t], base.indices[3 * t + 1],
+                               base.indices[3 * t + 2]};
+        const vec3 p[3] = {base.positions[c[0]], base.positions[c[1]], base.positions[c[2]]};
+        vec3 face = glm::cross(p[1] - p[0], p[2] - p[0]);
+        const float face_len = glm::length(face);
+        face = face_len > 0.0f ? face / face_len : vec3(0, 1, 0);
+        vec3 nrm[3];
+        for (int k = 0; k < 3; ++k)
+            nrm[k] = base.normals.empty() ? face : base.normal_to_world * base.normals[c[k]];
+        // dP/du, dP/dv of the height's uv set (pbrt-v4's triangle derivatives).
+        vec3 dpdu(0.0f), dpdv(0.0f);
+        {
+            const vec2 d02 = uvs[c[0]] - uvs[c[2]], d12 = uvs[c[1]] - uvs[c[2]];
+            const float det = d02.x * d12.y - d02.y * d12.x;
+            if (std::abs(det) > 1e-20f) {
+                dpdu = (d12.y * (p[0] - p[2]) - d02.y * (p[1] - p[2])) / det;
+                dpdv = (d02.x * (p[1] - p[2]) - d12.x * (p[0] - p[2])) / det;
+            }
+        }
+        const int n = tri_n[t];
+        const vec3 corner[3] = {vec3(1, 0, 0), vec3(0, 1, 0), vec3(0, 0, 1)};
+        const vec3 centroid(1.0f / 3.0f);
+        size_t v = first_vertex[t];
+        size_t tri = first_triangle[t];
+        for (int q = 0; q < 3; ++q) {
+            const int next = (q + 1) % 3, prev = (q + 2) % 3;
+            const vec3 A = corner[q], B = 0.5f * (corner[q] + corner[next]),
+                       Dm = 0.5f * (corner[prev] + corner[q]);
+            Mesh::Grid& grid = out.grids[3 * t + size_t(q)];
+            grid.first_vertex = uint32_t(v);
+            grid.width = grid.height = uint32_t(n + 1);
+            grid.first_triangle = uint32_t(tri);
+            const size_t v0 = v;
+            for (int j = 0; j <= n; ++j) {
+                for (int i = 0; i <= n; ++i, ++v) {
+                    const float s = float(i) / float(n), tt = float(j) / float(n);
+                    VertexPlace place;
+                    // Base-edge points: index along the edge in the edge's own partition.
+                    const auto on_edge = [&](int from, int to, int index_2n) {
+                        const EdgeKey key = edge_of(c[from], c[to]);
+                        const int ne = edge_half.at(key);
+                        // Snap onto the edge's points (its level may be lower than n).
+                        const int e = int(std::lround(double(index_2n) * ne / n));
+                        const bool forward = weld[c[from]] == key.a;
+                        const int ec = forward ? e : 2 * ne - e;  // from key.a
+                        if (ec == 0 || ec == 2 * ne) {
+                            place.slot = ec == 0 ? key.a : key.b;
+                            place.wa = place.wb = uint32_t(place.slot);
+                            place.t = 0.0f;
+                        } else {
+                            place.slot = edge_slot.at(key) + (ec - 1);
+                            place.wa = key.a;
+                            place.wb = key.b;
+                            place.t = float(ec) / float(2 * ne);
+                        }
+                        place.canonical = true;
+                    };
+                    if (i == 0 && j == 0) {
+                        place.slot = weld[c[q]];
+                        place.wa = place.wb = weld[c[q]];
+                        place.canonical = true;
+                    } else if (j == 0) {
+                        on_edge(q, next, i);  // corner q -> midpoint of (q, next)
+                    } else if (i == 0) {
+                        on_edge(q, prev, j);  // corner q -> midpoint of (prev, q)
+                    } else if (i == n && j == n) {
+                        place.bary = centroid;
+                    } else if (i == n) {
+                        place.bary = (1.0f - tt) * B + tt * centroid;  // shared with quad next
+                    } else if (j == n) {
+                        place.bary = (1.0f - s) * Dm + s * centroid;  // shared with quad prev
+                    } else {
+                        place.bary = (1.0f - s) * (1.0f - tt) * A + s * (1.0f - tt) * B +
+                                     s * tt * centroid + (1.0f - s) * tt * Dm;
+                    }
+                    vec3 pos;
+                    if (place.canonical) {
+                        const vec3& pa = base.positions[place.wa];
+                        const vec3& pb = base.positions[place.wb];
+                        pos = place.wa == place.wb ? pa : pa + (pb - pa) * place.t;
+                        // Barycentric coordinates of that point in this triangle, for uvs.
+                        const vec3 e1 = p[1] - p[0], e2 = p[2] - p[0], r = pos - p[0];
+                        const float d11 = glm::dot(e1, e1), d12 = glm::dot(e1, e2),
+                                    d22 = glm::dot(e2, e2);
+                        const float r1 = glm::dot(r, e1), r2 = glm::dot(r, e2);
+                        const float det = d11 * d22 - d12 * d12;
+                        if (det > 0.0f) {
+                            const float b1 = (d22 * r1 - d12 * r2) / det;
+                            const float b2 = (d11 * r2 - d12 * r1) / det;
+                            place.bary = vec3(1.0f - b1 - b2, b1, b2);
+                        } else {
+                            place.bary = centroid;
+                        }
+                        vertex_slot[v] = place.slot;
+                    } else {
+                        pos = place.bary.x * p[0] + place.bary.y * p[1] + place.bary.z * p[2];
+                    }
+                    const vec3& b = place.bary;
+                    for (size_t set = 0; set < base.uvs.size(); ++set) {
+                        const auto& u = base.uvs[set];
+                        out.uvs[set][v] = b.x * u[c[0]] + b.y * u[c[1]] + b.z * u[c[2]];
+                    }
+                    vec3 nv = b.x * nrm[0] + b.y * nrm[1] + b.z * nrm[2];
+                    const float nv_len = glm::length(nv);
+                    nv = nv_len > 0.0f ? nv / nv_len : face;
+                    const HeightSample hs = height.eval(out.uvs[size_t(uv_set)][v]);
+                    out.positions[v] = pos;
+                    direction[v] = nv;
+                    heights[v] = hs.h;
+                    // The height field's normal (shading), on the side of the smooth normal.
+                    vec3 hn = glm::cross(dpdu + nv * (D * hs.dh_du), dpdv + nv * (D * hs.dh_dv));
+                    if (glm::dot(glm::cross(dpdu, dpdv), nv) < 0.0f) hn = -hn;
+                    const float hn_len = glm::length(hn);
+                    out.normals[v] = hn_len > 0.0f && std::isfinite(hn_len) ? hn / hn_len : nv;
+                }
+            }
+            // Cells as Embree splits them.
+            const auto at = [&](int i, int j) {
+                return uint32_t(v0 + size_t(j) * size_t(n + 1) + size_t(i));
+            };
+            for (int j = 0; j < n; ++j) {
+                for (int i = 0; i < n; ++i) {
+                    uint32_t* idx = &out.indices[3 * tri];
+                    idx[0] = at(i, j), idx[1] = at(i + 1, j), idx[2] = at(i, j + 1);
+                    idx[3] = at(i + 1, j + 1), idx[4] = at(i, j + 1), idx[5] = at(i + 1, j);
+                    tri += 2;
+                }
+            }
+        }
+    });
+
+    // Shared vertices: one displacement for every side, accumulated in vertex order (the same
+    // sums in every run, whatever the thread count).
+    std::vector<vec3> sum_n(size_t(slots), vec3(0.0f));
+    std::vector<double> sum_h(size_t(slots), 0.0);
+    std::vector<uint32_t> count(size_t(slots), 0);
+    for (size_t v = 0; v < vertex_count; ++v) {
+        const int64_t s = vertex_slot[v];
+        if (s < 0) continue;
+        sum_n[size_t(s)] += direction[v];
+        sum_h[size_t(s)] += heights[v];
+        ++count[size_t(s)];
+    }
+    tbb::parallel_for(size_t(0), vertex_count, [&](size_t v) {
+        const int64_t s = vertex_slot[v];
+        vec3 dir = direction[v];
+        float h = heights[v];
+        if (s >= 0) {
+            const float len = glm::length(sum_n[size_t(s)]);
+            if (len > 0.0f) dir = sum_n[size_t(s)] / len;
+            h = float(sum_h[size_t(s)] / double(count[size_t(s)]));
+        }
+        out.positions[v] += dir * ((h - m) * D);
+    });
+
+    stats.base_triangles += tri_count;
+    stats.micro_triangles += micro_count;
+    stats.micro_vertices += vertex_count;
+    stats.bytes += vertex_count * (sizeof(vec3) * 2 + sizeof(vec2) * base.uvs.size()) +
+                   out.indices.size() * sizeof(uint32_t) + out.grids.size() * sizeof(Mesh::Grid);
+    return out;
+}
+
+}  // namespace
+
+std::string DisplacementStats::summary() const {
+    if (meshes == 0) return "";
+    std::ostringstream s;
+    s.setf(std::ios::fixed);
+    s.precision(2);
+    s << "displacement " << method << ": " << double(micro_triangles) / 1e6
+      << " M micro-triangles from " << base_triangles << " base triangles, levels " << min_level
+      << "-" << max_level << ", " << seconds << " s, " << double(bytes) / (1024.0 * 1024.0)
+      << " MiB of vertex data; largest micro-edge " << max_micro_edge_pixels << " px: ";
+    if (unconverged_edges == 0)
+        s << "converged (micro-edges of at most 1 px or 1 height texel)";
+    else
+        s << "NOT converged on " << unconverged_edges
+          << " base edges (raise `level`/`max_level` or lower `edge_length`)";
+    return s.str();
+}
+
+DisplacementStats displace_scene(Scene& scene, const Camera& camera, int /*image_width*/,
+                                 int image_height) {
+    DisplacementStats stats;
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<std::string> methods;
+    for (Mesh& mesh : scene.meshes) {
+        if (mesh.material < 0) continue;
+        Material& material = scene.materials[size_t(mesh.material)];
+        const DisplacementSpec* spec = nullptr;
+        for (const auto& d : material.detail)
+            if (d->displacement()) spec = d->displacement();
+        if (!spec || spec->height->is_constant()) continue;  // scale 0: the base geometry
+        Mesh displaced = displace_mesh(mesh, *spec, camera, image_height, stats);
+        const char* method =
+            spec->method == DisplacementSpec::Method::EmbreeGrid ? "embree_grid" : "tessellate";
+        if (spec->method != DisplacementSpec::Method::EmbreeGrid) displaced.grids.clear();
+        if (std::find(methods.begin(), methods.end(), method) == methods.end())
+            methods.push_back(method);
+        mesh = std::move(displaced);
+        ++stats.meshes;
+    }
+    // The geometry carries the relief now; the techniques have nothing left to do per hit.
+    for (Material& material : scene.materials)
+        std::erase_if(material.detail, [](const auto& d) { return d->displacement() != nullptr; });
+    for (size_t i = 0; i < methods.size(); ++i) stats.method += (i ? ", " : "") + methods[i];
+    stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return stats;
+}
+
+}  // namespace relief

@@ -1,0 +1,35 @@
+// renderer/scene/displace.h: true displacement as geometry processing, before the BVH is built.
+#pragma once
+
+#include <string>
+
+#include "renderer/scene/scene.h"
+
+namespace relief {
+
+/// What displacement built, for the render summary and the EXR header.
+struct DisplacementStats {
+    size_t meshes = 0;           ///< meshes replaced by their displaced tessellation
+    size_t base_triangles = 0;   ///< of those meshes
+    size_t micro_triangles = 0;  ///< of the displaced meshes (degenerate stitching ones included)
+    size_t micro_vertices = 0;
+    size_t bytes = 0;   ///< Relief's own arrays of the displaced meshes
+    int min_level = 0;  ///< micro-edges along a base edge, smallest and largest
+    int max_level = 0;
+    double seconds = 0.0;  ///< tessellation and displacement (the BVH build is separate)
+    float max_micro_edge_pixels = 0.0f;  ///< the longest micro-edge on screen (render camera)
+    size_t unconverged_edges = 0;        ///< base edges with micro-edges over 1 px and over 1 texel
+    std::string method;  ///< "tessellate", "embree_grid", or several, comma-separated
+    /// One line for humans ("" when nothing was displaced).
+    std::string summary() const;
+};
+
+/// Replaces every mesh whose material has a displacement technique (DetailPlugin::displacement)
+/// by its displaced tessellation, then removes the technique from the stack (the geometry now
+/// carries the relief and its shading normals). `camera` and the image size drive adaptive
+/// levels; throws InputError when a mesh cannot be displaced (no uvs) or the result would be
+/// absurdly large.
+DisplacementStats displace_scene(Scene& scene, const Camera& camera, int image_width,
+                                 int image_height);
+
+}  // namespace relief

@@ -1,0 +1,257 @@
+// tests/render/displacement_test.cpp: true displacement (renderer/scene/displace.cpp and the
+// `displacement` plugin) against exact answers.
+//
+//  - Identity: scale 0 keeps the base geometry, and the image is bit-identical to no detail.
+//  - The micro-geometry: a uniform level L on the 2-triangle plane gives exactly 3 L^2
+//    micro-triangles, every vertex at (h(uv) - m) D above the plane.
+//  - Methods: `tessellate` and `embree_grid` build the same micro-triangles, so their position
+//    layers agree to float precision and their images within noise.
+//  - Watertight: closed displaced spheres and cubes (uv seams on every cube edge, hard normals,
+//    the sphere's poles and seam), uniform and adaptive (levels that differ between neighbours),
+//    both methods: rays from the inside never escape.
+//  - Convergence: the error against a much finer level falls as the level rises.
+#include <cstring>
+#include <random>
+
+#include "renderer/scene/detail_mode.h"
+#include "renderer/scene/displace.h"
+#include "renderer/shading/height_pattern.h"
+#include "tests/render/render_fixture.h"
+
+namespace relief::test {
+namespace {
+
+Scene displaced_plane_scene(const nlohmann::json& params, int size = 64) {
+    Scene scene = empty_scene();
+    const int material = add_material(scene, "diffuse", {{"reflectance", 0.7}});
+    if (!params.is_null()) add_detail(scene, material, "displacement", params);
+    Mesh plane = make_plane(2.0f, 1);
+    plane.material = material;
+    scene.meshes.push_back(plane);
+    add_sun_and_sky(scene, vec3(-0.5f, -0.4f, -0.6f), 3.0f, 0.3f);
+    scene.cameras.push_back(look_at(vec3(0.4f, 1.2f, 1.6f), vec3(0.0f), 40.0f));
+    scene.settings.width = size;
+    scene.settings.height = size * 3 / 4;
+    scene.settings.spp = 4;
+    scene.settings.max_depth = 3;
+    scene.settings.filter = FilterKind::Box;
+    return scene;
+}
+
+DisplacementStats displace(Scene& scene) {
+    return displace_scene(scene, scene.cameras.front(), scene.settings.width,
+                          scene.settings.height);
+}
+
+nlohmann::json bricks(const std::string& method, int level, double scale = 0.05) {
+    return {{"method", method}, {"pattern", "bricks"},       {"pattern_repeat", {8, 24, 0}},
+            {"scale", scale},   {"tessellation", "uniform"}, {"level", level}};
+}
+
+TEST(Displacement, ScaleZeroKeepsTheBaseGeometryBitIdentically) {
+    Scene plain = displaced_plane_scene(nullptr);
+    const Film a = render_scene(plain);
+    for (const char* method : {"tessellate", "embree_grid"}) {
+        Scene scene = displaced_plane_scene(bricks(method, 16, 0.0));
+        const DisplacementStats stats = displace(scene);
+        EXPECT_EQ(stats.meshes, 0u);
+        ASSERT_EQ(scene.meshes[0].triangle_count(), 2u);
+        EXPECT_TRUE(scene.materials[0].detail.empty());
+        const Film b = render_scene(scene);
+        size_t differ = 0;
+        for (size_t i = 0; i < a.pixels().size(); ++i)
+            differ += std::memcmp(&a.pixels()[i], &b.pixels()[i], sizeof(float)) != 0;
+        EXPECT_EQ(differ, 0u) << method;
+    }
+}
+
+TEST(Displacement, UniformLevelBuildsTheExpectedMicroGeometry) {
+    for (int level : {2, 8, 30}) {
+        Scene scene = displaced_plane_scene(bricks("tessellate", level));
+        const DisplacementStats stats = displace(scene);
+        EXPECT_EQ(stats.micro_triangles, size_t(3 * level * level)) << level;
+        EXPECT_EQ(stats.min_level, level);
+        EXPECT_EQ(stats.max_level, level);
+        const Mesh& mesh = scene.meshes[0];
+        EXPECT_TRUE(mesh.grids.empty());
+        BrickPattern pattern;
+        pattern.columns = 8;
+        pattern.rows = 24;
+        float worst = 0.0f;
+        for (size_t v = 0; v < mesh.positions.size(); ++v) {
+            const vec3 p = mesh.positions[v];
+            const vec2 uv(p.x / 2.0f + 0.5f, p.z / 2.0f + 0.5f);
+            worst = std::max(worst, std::abs(p.y - (pattern.eval(uv).h - 0.5f) * 0.05f));
+        }
+        EXPECT_LT(worst, 2e-6f) << level;  // float rounding of h and of the position sum
+    }
+}
+
+TEST(Displacement, TessellateAndGridAgree) {
+    Scene tri = displaced_plane_scene(bricks("tessellate", 64), 96);
+    Scene grid = displaced_plane_scene(bricks("embree_grid", 64), 96);
+    displace(tri);
+    displace(grid);
+    ASSERT_FALSE(grid.meshes[0].grids.empty());
+    EXPECT_EQ(grid.meshes[0].positions, tri.meshes[0].positions);
+    for (IntegratorKind kind : {IntegratorKind::Aov, IntegratorKind::Path}) {
+        tri.settings.integrator = grid.settings.integrator = kind;
+        const Film a = render_scene(tri), b = render_scene(grid);
+        int n = 0;
+        double diff = 0.0, sum = 0.0, worst_pos = 0.0;
+        for (int y = 0; y < a.height(); ++y)
+            for (int x = 0; x < a.width(); ++x) {
+                if (a.at(x, y, film_channel("A")) != 1.0f) continue;
+                if (kind == IntegratorKind::Aov) {
+                    for (const char* c : {"position.X", "position.Y", "position.Z"})
+                        worst_pos =
+                            std::max(worst_pos, double(std::abs(a.at(x, y, film_channel(c)) -
+                                                                b.at(x, y, film_channel(c)))));
+                } else {
+                    diff += std::abs(a.at(x, y, film_channel("R")) - b.at(x, y, film_channel("R")));
+                    sum += a.at(x, y, film_channel("R"));
+                }
+                ++n;
+            }
+        ASSERT_GT(n, 1000);
+        // The same triangles: positions agree to float precision (Embree's two intersectors
+        // round differently; 1e-4 m is 0.2% of D); the beauty within 2% (the only difference
+        // is which of two nearly coincident hits a sample takes at silhouettes).
+        if (kind == IntegratorKind::Aov)
+            EXPECT_LT(worst_pos, 1e-4);
+        else
+            EXPECT_LT(diff / sum, 0.02);
+    }
+}
+
+/// Rays from `centre` in `count` random directions that escape the scene.
+int leaks(const Scene& scene, const vec3& centre, int count) {
+    Accel accel(scene);
+    std::mt19937 rng(17);
+    std::normal_distribution<float> g;
+    int escaped = 0;
+    for (int i = 0; i < count; ++i) {
+        Ray ray;
+        ray.origin = centre;
+        ray.dir = glm::normalize(vec3(g(rng), g(rng), g(rng)));
+        Hit hit;
+        escaped += !accel.intersect(ray, hit);
+    }
+    return escaped;
+}
+
+// Closed meshes, displaced by 8% of their size with relief that does not match across seams
+// (bricks on the cube's six separate uv squares, bumps across the sphere's seam and poles):
+// 200 000 rays from the centre, zero escape. Adaptive levels from a camera close to one side
+// make neighbouring edges differ (2 on the far side, hundreds near the camera).
+TEST(Displacement, ClosedMeshesStayWatertight) {
+    struct Case {
+        const char* name;
+        Mesh mesh;
+        nlohmann::json pattern;
+    };
+    std::vector<Case> cases;
+    cases.push_back({"cube",
+                     make_cube(1.0f, 3),
+                     {{"pattern", "bricks"}, {"pattern_repeat", {3, 9, 0}}, {"scale", 0.08}}});
+    cases.push_back({"sphere",
+                     make_uv_sphere(0.5f, 24),
+                     {{"pattern", "bumps"}, {"pattern_repeat", {7, 5, 0}}, {"scale", 0.08}}});
+    for (const Case& c : cases) {
+        for (const char* method : {"tessellate", "embree_grid"}) {
+            for (const char* tessellation : {"uniform", "adaptive"}) {
+                Scene scene = empty_scene();
+                const int material = add_material(scene, "diffuse", {});
+                nlohmann::json params = c.pattern;
+                params["method"] = method;
+                params["tessellation"] = tessellation;
+                params["level"] = 12;
+                params["edge_length"] = 2.0;
+                add_detail(scene, material, "displacement", params);
+                Mesh mesh = c.mesh;
+                mesh.material = material;
+                scene.meshes.push_back(mesh);
+                scene.cameras.push_back(look_at(vec3(0.2f, 0.3f, 1.1f), vec3(0.0f), 60.0f));
+                scene.settings.width = 320;
+                scene.settings.height = 240;
+                const DisplacementStats stats = displace(scene);
+                ASSERT_EQ(stats.meshes, 1u);
+                if (std::string(tessellation) == "adaptive")
+                    EXPECT_GT(stats.max_level, stats.min_level);
+                EXPECT_EQ(leaks(scene, vec3(0.01f, -0.02f, 0.015f), 200000), 0)
+                    << c.name << " " << method << " " << tessellation << ": levels "
+                    << stats.min_level << "-" << stats.max_level;
+            }
+        }
+    }
+}
+
+// Convergence on the brick plane: the mean distance between the visible points of level L and of
+// level 512 (position layer, one sample at each pixel centre) falls every time L doubles from 8
+// to 128, and by at least 4 times over the range (measured 0.78, 0.49, 0.36, 0.20, 0.074 D: about
+// first order, because pixels that straddle a brick's edge see another face until the 1.25 cm
+// bevels are resolved, at level ~160 on this 2 m plane).
+TEST(Displacement, ConvergesAsTheLevelRises) {
+    const auto positions = [](int level) {
+        Scene scene = displaced_plane_scene(bricks("embree_grid", level), 80);
+        scene.settings.integrator = IntegratorKind::Aov;
+        scene.settings.spp = 1;
+        displace(scene);
+        return render_scene(scene);
+    };
+    const Film reference = positions(512);
+    double previous = 1e30, first = 0.0;
+    for (int level : {8, 16, 32, 64, 128}) {
+        const Film f = positions(level);
+        double sum = 0.0;
+        int n = 0;
+        for (int y = 0; y < f.height(); ++y)
+            for (int x = 0; x < f.width(); ++x) {
+                if (f.at(x, y, film_channel("A")) != 1.0f ||
+                    reference.at(x, y, film_channel("A")) != 1.0f)
+                    continue;
+                vec3 d(0.0f);
+                for (int k = 0; k < 3; ++k) {
+                    const std::string c = std::string("position.") + "XYZ"[k];
+                    d[k] = f.at(x, y, film_channel(c)) - reference.at(x, y, film_channel(c));
+                }
+                sum += glm::length(d) / 0.05;
+                ++n;
+            }
+        const double error = sum / n;
+        std::cout << "level " << level << ": mean visible-point error " << error << " D\n";
+        EXPECT_LT(error, previous) << level;
+        if (level == 8) first = error;
+        previous = error;
+    }
+    EXPECT_LT(previous, first / 4.0);
+}
+
+TEST(Displacement, ConvertsFromAndToTheOtherHeightModes) {
+    for (const char* mode : {"normal", "bump", "parallax", "pom"}) {
+        Scene scene = displaced_plane_scene(bricks("tessellate", 8));
+        apply_detail_mode(scene, mode);
+        ASSERT_EQ(scene.materials[0].detail.size(), 1u);
+        EXPECT_STREQ(scene.materials[0].detail[0]->mode(), mode);
+    }
+    Scene scene = empty_scene();
+    const int material = add_material(scene, "diffuse", {});
+    add_detail(scene, material, "parallax", {{"pattern", "sine"}});
+    apply_detail_mode(scene, "displacement");
+    ASSERT_EQ(scene.materials[0].detail.size(), 1u);
+    EXPECT_NE(scene.materials[0].detail[0]->displacement(), nullptr);
+}
+
+TEST(Displacement, MeshWithoutUvsIsAClearError) {
+    Scene scene = displaced_plane_scene(bricks("tessellate", 8));
+    scene.meshes[0].uvs.clear();
+    try {
+        displace(scene);
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("texture coordinates"), std::string::npos) << e.what();
+    }
+}
+
+}  // namespace
+}  // namespace relief::test
