@@ -99,13 +99,16 @@ Accel::Accel(const Scene& scene) : m_impl(std::make_unique<Impl>()) {
     rtcSetDeviceMemoryMonitorFunction(m_impl->device, memory_monitor, &m_impl->memory);
     m_impl->source = &scene;
     m_impl->scene = rtcNewScene(m_impl->device);
-    rtcSetSceneBuildQuality(m_impl->scene, RTC_BUILD_QUALITY_HIGH);
     // Displaced surfaces are the ground truth and must be closed for every ray: Embree's robust
     // mode stops rays from slipping through shared edges (without it, 1 to 3 of 200 000 rays
     // from inside a displaced cube escape). It costs a few percent, so only then.
     const bool robust = std::any_of(scene.meshes.begin(), scene.meshes.end(),
                                     [](const Mesh& m) { return m.displaced; });
     rtcSetSceneFlags(m_impl->scene, robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
+    // HIGH (spatial splits) pays off on ordinary meshes; on millions of small, evenly sized
+    // micro-triangles MEDIUM builds in 0.4 s instead of 0.6 s (2 M) and renders as fast.
+    rtcSetSceneBuildQuality(m_impl->scene,
+                            robust ? RTC_BUILD_QUALITY_MEDIUM : RTC_BUILD_QUALITY_HIGH);
     for (size_t i = 0; i < scene.meshes.size(); ++i) {
         const Mesh& mesh = scene.meshes[i];
         const bool grid = !mesh.grids.empty();

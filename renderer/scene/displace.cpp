@@ -220,18 +220,22 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
         const int n = tri_n[t];
         const vec3 corner[3] = {vec3(1, 0, 0), vec3(0, 1, 0), vec3(0, 0, 1)};
         const vec3 centroid(1.0f / 3.0f);
-        size_t v = first_vertex[t];
-        size_t tri = first_triangle[t];
+        const size_t quad_vertices = size_t(n + 1) * size_t(n + 1);
+        const size_t quad_triangles = 2 * size_t(n) * size_t(n);
         for (int q = 0; q < 3; ++q) {
+            Mesh::Grid& grid = out.grids[3 * t + size_t(q)];
+            grid.first_vertex = uint32_t(first_vertex[t] + size_t(q) * quad_vertices);
+            grid.width = grid.height = uint32_t(n + 1);
+            grid.first_triangle = uint32_t(first_triangle[t] + size_t(q) * quad_triangles);
+        }
+        // One task per grid row (a plane has only two base triangles).
+        tbb::parallel_for(0, 3 * (n + 1), [&](int row) {
+            const int q = row / (n + 1), j = row % (n + 1);
             const int next = (q + 1) % 3, prev = (q + 2) % 3;
             const vec3 A = corner[q], B = 0.5f * (corner[q] + corner[next]),
                        Dm = 0.5f * (corner[prev] + corner[q]);
-            Mesh::Grid& grid = out.grids[3 * t + size_t(q)];
-            grid.first_vertex = uint32_t(v);
-            grid.width = grid.height = uint32_t(n + 1);
-            grid.first_triangle = uint32_t(tri);
-            const size_t v0 = v;
-            for (int j = 0; j <= n; ++j) {
+            size_t v = first_vertex[t] + size_t(q) * quad_vertices + size_t(j) * size_t(n + 1);
+            {
                 for (int i = 0; i <= n; ++i, ++v) {
                     const float s = float(i) / float(n), tt = float(j) / float(n);
                     VertexPlace place;
@@ -314,19 +318,21 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
                     out.normals[v] = hn_len > 0.0f && std::isfinite(hn_len) ? hn / hn_len : nv;
                 }
             }
-            // Cells as Embree splits them.
-            const auto at = [&](int i, int j) {
-                return uint32_t(v0 + size_t(j) * size_t(n + 1) + size_t(i));
+        });
+        // Cells as Embree splits them.
+        tbb::parallel_for(0, 3 * n, [&](int row) {
+            const int q = row / n, j = row % n;
+            const size_t v0 = first_vertex[t] + size_t(q) * quad_vertices;
+            const auto at = [&](int i, int jj) {
+                return uint32_t(v0 + size_t(jj) * size_t(n + 1) + size_t(i));
             };
-            for (int j = 0; j < n; ++j) {
-                for (int i = 0; i < n; ++i) {
-                    uint32_t* idx = &out.indices[3 * tri];
-                    idx[0] = at(i, j), idx[1] = at(i + 1, j), idx[2] = at(i, j + 1);
-                    idx[3] = at(i + 1, j + 1), idx[4] = at(i, j + 1), idx[5] = at(i + 1, j);
-                    tri += 2;
-                }
+            size_t tri = first_triangle[t] + size_t(q) * quad_triangles + 2 * size_t(j) * size_t(n);
+            for (int i = 0; i < n; ++i, tri += 2) {
+                uint32_t* idx = &out.indices[3 * tri];
+                idx[0] = at(i, j), idx[1] = at(i + 1, j), idx[2] = at(i, j + 1);
+                idx[3] = at(i + 1, j + 1), idx[4] = at(i, j + 1), idx[5] = at(i + 1, j);
             }
-        }
+        });
     });
 
     // Shared vertices: one displacement for every side, accumulated in vertex order (the same
