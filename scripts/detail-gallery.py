@@ -1,0 +1,124 @@
+#!/usr/bin/env python3
+"""Renders the pictures of docs/parallax.md and docs/displacement.md.
+
+  scripts/detail-gallery.py [parallax|displacement ...] [--relief build/tools/relief]
+                            [--spp 32] [--out docs/images]
+
+Each panel is the same scene with one thing changed (the parallax method of every material, its
+self_shadow, or --detail), rendered at 480 x 270, labelled (oiiotool --text with DejaVu Sans when
+that font is installed) and tiled with oiiotool --mosaic into:
+  parallax-methods.png  offset, offset_limited, steep, pom, relief and the height as a normal map,
+                        along the wall at a grazing angle;
+  parallax-shadows.png  pom with self_shadow none, hard and soft on the cobblestones, low sun;
+  parallax-modes.png    --detail none, normal, bump and pom from the front (the block's outline
+                        is the cube's in every mode: POM keeps the flat silhouette).
+From scenes/displacement.json (the golf ball and the brick wall):
+  displacement-modes.png     --detail normal, pom and displacement along the wall;
+  displacement-outline.png   the same three on the ball's upper outline against the sky.
+"""
+import argparse
+import json
+import os
+import subprocess
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PARALLAX = os.path.join(ROOT, "scenes", "parallax.json")
+DISPLACEMENT = os.path.join(ROOT, "scenes", "displacement.json")
+FONT = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"
+
+
+def with_parallax(scene, **params):
+    for material in scene["materials"].values():
+        for d in material.get("detail", []):
+            if d.get("type") == "parallax":
+                d.update(params)
+    return scene
+
+
+def render_panel(args, scene_path, label, change, extra, workdir):
+    with open(scene_path) as f:
+        scene = json.load(f)
+    scene = change(scene)
+    fd, vpath = tempfile.mkstemp(prefix=".gallery-", suffix=".json",
+                                 dir=os.path.dirname(scene_path))
+    with os.fdopen(fd, "w") as f:
+        json.dump(scene, f)
+    out = os.path.join(workdir, f"{len(os.listdir(workdir)):02d}.exr")
+    try:
+        subprocess.run([args.relief, "render", vpath, "-o", out, "--spp", str(args.spp),
+                        "--width", "480", "--height", "270", "--quiet"] + extra, check=True)
+    finally:
+        os.unlink(vpath)
+    png = out[:-4] + ".png"
+    labelled = out[:-4] + "-label.png"
+    if os.path.exists(FONT):
+        subprocess.run(["oiiotool", png, f"--text:x=12:y=30:size=22:color=1,1,1:font={FONT}",
+                        label, "-o", labelled], check=True)
+        return labelled
+    return png
+
+
+def mosaic(panels, columns, path):
+    rows = (len(panels) + columns - 1) // columns
+    tmp = path + ".tmp.png"
+    subprocess.run(["oiiotool", "--nosoftwareattrib"] + panels +
+                   ["--mosaic:pad=4", f"{columns}x{rows}", "--eraseattrib", ".*", "-o", tmp],
+                   check=True)
+    os.replace(tmp, path)
+    print("wrote", os.path.relpath(path, ROOT))
+
+
+def parallax_pictures(args, panel):
+    wall = ["--camera", "wall"]
+    methods = []
+    for m in ("offset", "offset_limited", "steep", "pom", "relief"):
+        mode = "parallax" if m.startswith("offset") else "pom"
+        methods.append(panel(m, lambda s, m=m: with_parallax(s, method=m),
+                             wall + ["--detail", mode]))
+    methods.append(panel("normal map of the height", extra=wall + ["--detail", "normal"]))
+    mosaic(methods, 3, os.path.join(args.out, "parallax-methods.png"))
+
+    def low_sun(s, shadow):
+        for light in s["lights"]:
+            if light["type"] == "sun":
+                light["direction"] = [-0.35, -0.17, -0.92]
+        return with_parallax(s, self_shadow=shadow)
+
+    shadows = [panel(f"pom, self_shadow {sh}", lambda s, sh=sh: low_sun(s, sh),
+                     ["--camera", "grazing"]) for sh in ("none", "hard", "soft")]
+    mosaic(shadows, 3, os.path.join(args.out, "parallax-shadows.png"))
+
+    modes = [panel(f"--detail {m}", extra=["--camera", "front", "--detail", m])
+             for m in ("none", "normal", "bump", "pom")]
+    mosaic(modes, 2, os.path.join(args.out, "parallax-modes.png"))
+
+
+def displacement_pictures(args, panel):
+    for camera, name in (("grazing", "displacement-modes.png"),
+                         ("close", "displacement-outline.png")):
+        panels = [panel(f"--detail {m}", extra=["--camera", camera, "--detail", m])
+                  for m in ("normal", "pom", "displacement")]
+        mosaic(panels, 3, os.path.join(args.out, name))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("sets", nargs="*", default=["parallax", "displacement"],
+                        choices=["parallax", "displacement"])
+    parser.add_argument("--relief", default=os.path.join(ROOT, "build/tools/relief"))
+    parser.add_argument("--spp", type=int, default=32)
+    parser.add_argument("--out", default=os.path.join(ROOT, "docs", "images"))
+    args = parser.parse_args()
+    os.makedirs(args.out, exist_ok=True)
+    for which in args.sets:
+        scene_path = PARALLAX if which == "parallax" else DISPLACEMENT
+        with tempfile.TemporaryDirectory() as work:
+            def panel(label, change=lambda s: s, extra=(), scene_path=scene_path, work=work):
+                return render_panel(args, scene_path, label, change, list(extra), work)
+
+            (parallax_pictures if which == "parallax" else displacement_pictures)(args, panel)
+
+
+if __name__ == "__main__":
+    main()
