@@ -322,8 +322,8 @@ void Parallax::move_to(ShadingPoint& sp, const ShellFrame& frame, vec2 duv) cons
     sp.uv[0] = uv;
     if (sp.uv_count > 1) {
         const Mesh& mesh = *sp.mesh;
-        const uint32_t i0 = mesh.indices[3 * sp.prim], i1 = mesh.indices[3 * sp.prim + 1],
-                       i2 = mesh.indices[3 * sp.prim + 2];
+        const glm::uvec3 tri = mesh.triangle(sp.prim);
+        const uint32_t i0 = tri.x, i1 = tri.y, i2 = tri.z;
         const auto& t0 = mesh.uvs[0];
         const vec2 e1 = t0[i1] - t0[i0], e2 = t0[i2] - t0[i0];
         const float det = e1.x * e2.y - e1.y * e2.x;

@@ -35,7 +35,7 @@ class MaterialAlphaFilter final : public AnyHitFilter {
         sp.prim = prim;
         sp.barycentric = barycentric;
         const float b1 = barycentric.x, b2 = barycentric.y, b0 = 1.0f - b1 - b2;
-        const uint32_t* idx = &mesh.indices[3 * size_t(prim)];
+        const glm::uvec3 idx = mesh.triangle(prim);
         sp.uv_count = int(std::min<size_t>(mesh.uvs.size(), kMaxUvSets));
         for (int s = 0; s < kMaxUvSets; ++s) sp.uv[s] = sp.duv_dx[s] = sp.duv_dy[s] = vec2(0.0f);
         for (int s = 0; s < sp.uv_count; ++s) {

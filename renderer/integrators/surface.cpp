@@ -58,9 +58,8 @@ void apply_normal_policy(NormalPolicy policy, ShadingPoint& sp) {
 void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* differentials,
                         const Hit& hit, NormalPolicy policy, ShadingPoint& sp) {
     const Mesh& mesh = scene.meshes[hit.mesh];
-    const uint32_t i0 = mesh.indices[3 * hit.prim + 0];
-    const uint32_t i1 = mesh.indices[3 * hit.prim + 1];
-    const uint32_t i2 = mesh.indices[3 * hit.prim + 2];
+    const glm::uvec3 tri = mesh.triangle(hit.prim);
+    const uint32_t i0 = tri.x, i1 = tri.y, i2 = tri.z;
     const float b1 = hit.barycentric.x, b2 = hit.barycentric.y, b0 = 1.0f - b1 - b2;
 
     sp.mesh = &mesh;

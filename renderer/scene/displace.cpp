@@ -113,6 +113,7 @@ struct VertexPlace {
 
 Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera& camera,
                    int image_height, DisplacementStats& stats) {
+    const bool as_grids = spec.method == DisplacementSpec::Method::EmbreeGrid;
     const HeightSource& height = *spec.height;
     const int uv_set = height.uv_set();
     if (base.uvs.size() <= size_t(uv_set) || base.uvs[size_t(uv_set)].empty())
@@ -190,7 +191,7 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
     out.positions.resize(vertex_count);
     out.normals.resize(vertex_count);
     out.uvs.assign(base.uvs.size(), std::vector<vec2>(vertex_count));
-    out.indices.resize(3 * micro_count);
+    if (!as_grids) out.indices.resize(3 * micro_count);  // grids number their cells instead
     out.grids.resize(3 * tri_count);
     std::vector<vec3> direction(vertex_count);
     std::vector<float> heights(vertex_count);
@@ -320,6 +321,7 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
             }
         });
         // Cells as Embree splits them.
+        if (as_grids) return;
         tbb::parallel_for(0, 3 * n, [&](int row) {
             const int q = row / n, j = row % n;
             const size_t v0 = first_vertex[t] + size_t(q) * quad_vertices;

@@ -1,9 +1,23 @@
 // renderer/scene/scene.cpp
 #include "renderer/scene/scene.h"
 
+#include <algorithm>
 #include <glm/gtc/matrix_transform.hpp>
 
 namespace relief {
+
+glm::uvec3 Mesh::grid_triangle(size_t prim) const {
+    // The last grid whose first triangle is at most prim.
+    const auto it = std::upper_bound(grids.begin(), grids.end(), prim,
+                                     [](size_t p, const Grid& g) { return p < g.first_triangle; });
+    const Grid& g = *(it - 1);
+    const size_t local = prim - g.first_triangle, cell = local / 2;
+    const uint32_t w = g.width;
+    const uint32_t i = uint32_t(cell % (w - 1)), j = uint32_t(cell / (w - 1));
+    const auto at = [&](uint32_t x, uint32_t y) { return g.first_vertex + y * w + x; };
+    if (local % 2 == 0) return glm::uvec3(at(i, j), at(i + 1, j), at(i, j + 1));
+    return glm::uvec3(at(i + 1, j + 1), at(i, j + 1), at(i + 1, j));
+}
 
 const char* normal_policy_name(NormalPolicy policy) {
     switch (policy) {

@@ -34,9 +34,9 @@ struct Mesh {
     float handedness = 1.0f;             ///< sign of the transform's determinant
     /// A displaced mesh built as Embree grids (renderer/scene/displace.cpp, `embree_grid`): one
     /// grid of width x height vertices per entry, rows of `width` consecutive vertices from
-    /// first_vertex; `indices` still lists its cells as the triangles Embree intersects
-    /// ((i,j), (i+1,j), (i,j+1)) and ((i+1,j+1), (i,j+1), (i+1,j)) from first_triangle on, for
-    /// shading. Empty = a plain triangle mesh.
+    /// first_vertex, and no index buffer: triangle(prim) numbers its cells' triangles as Embree
+    /// intersects them, ((i,j), (i+1,j), (i,j+1)) and ((i+1,j+1), (i,j+1), (i+1,j)), from
+    /// first_triangle on, row by row. Empty = a plain triangle mesh.
     struct Grid {
         uint32_t first_vertex = 0;
         uint32_t width = 0, height = 0;
@@ -47,7 +47,18 @@ struct Mesh {
     bool tangents_generated = false;  ///< by MikkTSpace at load (glTF: TANGENT missing)
     int tangent_uv_set = 0;           ///< the uv set the tangents follow
 
-    size_t triangle_count() const { return indices.size() / 3; }
+    size_t triangle_count() const {
+        if (grids.empty()) return indices.size() / 3;
+        const Grid& g = grids.back();
+        return g.first_triangle + 2 * size_t(g.width - 1) * size_t(g.height - 1);
+    }
+    /// The vertex indices of triangle `prim` (from `indices`, or from the grids).
+    glm::uvec3 triangle(size_t prim) const {
+        if (grids.empty())
+            return glm::uvec3(indices[3 * prim], indices[3 * prim + 1], indices[3 * prim + 2]);
+        return grid_triangle(prim);
+    }
+    glm::uvec3 grid_triangle(size_t prim) const;
     /// World-space unit normal of vertex i (requires normals).
     vec3 world_normal(size_t i) const { return glm::normalize(normal_to_world * normals[i]); }
     /// World-space unit tangent of vertex i with w including the transform's handedness, so

@@ -1,0 +1,111 @@
+# Renders scenes/bench/bricks_image_plane.json's displaced brick plane with Blender Cycles: the same
+# 2 m plane and uvs, the same height image (ambientCG Bricks061, Non-Color, cubic interpolation),
+# Displacement node with the same midlevel and scale (Blender's convention is Relief's: P + (h -
+# midlevel) scale N), true displacement by adaptive subdivision (experimental feature set) diced
+# at 1 pixel, the same camera, sun, sky, Lambert material, resolution, samples and bounces.
+# Writes a linear EXR and prints time and Cycles' peak memory.
+#   blender -b --factory-startup -P scripts/peers/cycles_displacement.py -- OUT.exr SPP THREADS
+# Relief is +Y up, Blender +Z up: Relief (x, y, z) is Blender (x, -z, y).
+import json
+import math
+import os
+import sys
+import time
+
+import bpy
+from mathutils import Vector
+
+args = sys.argv[sys.argv.index("--") + 1:]
+out, spp, threads = args[0], int(args[1]), int(args[2])
+root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+with open(os.path.join(root, "scenes", "bench", "bricks_image_plane.json")) as f:
+    spec = json.load(f)
+detail = spec["materials"]["bricks"]["detail"][0]
+height_path = os.path.normpath(os.path.join(root, "scenes", "bench", detail["height"]["texture"]))
+
+
+def to_blender(v):
+    return Vector((v[0], -v[2], v[1]))
+
+
+bpy.ops.wm.read_factory_settings(use_empty=True)
+scene = bpy.context.scene
+scene.render.engine = "CYCLES"
+scene.cycles.device = "CPU"
+scene.cycles.feature_set = "EXPERIMENTAL"  # adaptive subdivision
+scene.cycles.samples = spp
+scene.cycles.use_adaptive_sampling = False
+scene.cycles.use_denoising = False
+bounces = spec["render"]["max_depth"]
+scene.cycles.max_bounces = bounces
+scene.cycles.diffuse_bounces = bounces
+scene.cycles.glossy_bounces = bounces
+scene.cycles.sample_clamp_indirect = 0.0
+scene.cycles.dicing_rate = 1.0
+scene.cycles.max_subdivisions = 12
+scene.cycles.filter_width = 1.5
+scene.render.threads_mode = "FIXED"
+scene.render.threads = threads
+scene.render.resolution_x = spec["render"]["width"]
+scene.render.resolution_y = spec["render"]["height"]
+scene.render.resolution_percentage = 100
+scene.render.image_settings.file_format = "OPEN_EXR"
+scene.render.image_settings.color_depth = "32"
+scene.view_settings.view_transform = "Standard"
+scene.render.filepath = out
+
+material = bpy.data.materials.new("bricks")
+material.use_nodes = True
+material.cycles.displacement_method = "DISPLACEMENT"
+nodes, links = material.node_tree.nodes, material.node_tree.links
+nodes.remove(nodes["Principled BSDF"])
+diffuse = nodes.new("ShaderNodeBsdfDiffuse")
+r = spec["materials"]["bricks"]["bsdf"]["reflectance"]
+diffuse.inputs["Color"].default_value = (r, r, r, 1.0)
+links.new(diffuse.outputs["BSDF"], nodes["Material Output"].inputs["Surface"])
+image = nodes.new("ShaderNodeTexImage")
+image.image = bpy.data.images.load(height_path)
+image.image.colorspace_settings.name = "Non-Color"
+image.interpolation = "Cubic"
+displacement = nodes.new("ShaderNodeDisplacement")
+displacement.inputs["Midlevel"].default_value = detail.get("midlevel", 0.5)
+displacement.inputs["Scale"].default_value = detail["scale"]
+links.new(image.outputs["Color"], displacement.inputs["Height"])
+links.new(displacement.outputs["Displacement"], nodes["Material Output"].inputs["Displacement"])
+
+# The plane: Blender's default 2 m plane has Relief's uvs (u along +x, image top at Relief -z).
+bpy.ops.mesh.primitive_plane_add(size=2.0)
+plane = bpy.context.active_object
+plane.data.materials.append(material)
+modifier = plane.modifiers.new("subdivision", "SUBSURF")
+modifier.subdivision_type = "SIMPLE"
+plane.cycles.use_adaptive_subdivision = True
+
+cam = spec["cameras"][0]
+camera_data = bpy.data.cameras.new("camera")
+camera_data.sensor_fit = "VERTICAL"
+camera_data.angle = math.radians(cam["fov"])
+camera = bpy.data.objects.new("camera", camera_data)
+scene.collection.objects.link(camera)
+camera.location = to_blender(cam["position"])
+camera.rotation_euler = (to_blender(cam["look_at"]) - camera.location).to_track_quat("-Z", "Y").to_euler()
+scene.camera = camera
+
+for light in spec["lights"]:
+    if light["type"] == "sun":
+        sun_data = bpy.data.lights.new("sun", "SUN")
+        sun_data.energy = light["irradiance"]
+        sun_data.angle = math.radians(light.get("angular_diameter", 0.0))
+        sun = bpy.data.objects.new("sun", sun_data)
+        scene.collection.objects.link(sun)
+        sun.rotation_euler = to_blender(light["direction"]).to_track_quat("-Z", "Y").to_euler()
+    elif light["type"] == "environment":
+        world = bpy.data.worlds.new("world")
+        world.use_nodes = True
+        world.node_tree.nodes["Background"].inputs["Color"].default_value = (1, 1, 1, 1)
+        world.node_tree.nodes["Background"].inputs["Strength"].default_value = light["radiance"]
+        scene.world = world
+
+start = time.time()
+bpy.ops.render.render(write_still=True)
+print("CYCLES_DISPLACEMENT seconds=%.3f" % (time.time() - start))
