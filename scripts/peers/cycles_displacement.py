@@ -4,7 +4,7 @@
 # midlevel) scale N), true displacement by adaptive subdivision (experimental feature set) diced
 # at 1 pixel, the same camera, sun, sky, Lambert material, resolution, samples and bounces.
 # Writes a linear EXR and prints time and Cycles' peak memory.
-#   blender -b --factory-startup -P scripts/peers/cycles_displacement.py -- OUT.exr SPP THREADS
+#   blender -b --factory-startup -P scripts/peers/cycles_displacement.py -- OUT.exr SPP THREADS [SEED]
 # Relief is +Y up, Blender +Z up: Relief (x, y, z) is Blender (x, -z, y).
 import json
 import math
@@ -17,6 +17,7 @@ from mathutils import Vector
 
 args = sys.argv[sys.argv.index("--") + 1:]
 out, spp, threads = args[0], int(args[1]), int(args[2])
+seed = int(args[3]) if len(args) > 3 else 0
 root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 with open(os.path.join(root, "scenes", "bench", "bricks_image_plane.json")) as f:
     spec = json.load(f)
@@ -34,6 +35,7 @@ scene.render.engine = "CYCLES"
 scene.cycles.device = "CPU"
 scene.cycles.feature_set = "EXPERIMENTAL"  # adaptive subdivision
 scene.cycles.samples = spp
+scene.cycles.seed = seed
 scene.cycles.use_adaptive_sampling = False
 scene.cycles.use_denoising = False
 bounces = spec["render"]["max_depth"]
@@ -43,7 +45,10 @@ scene.cycles.glossy_bounces = bounces
 scene.cycles.sample_clamp_indirect = 0.0
 scene.cycles.dicing_rate = 1.0
 scene.cycles.max_subdivisions = 12
-scene.cycles.filter_width = 1.5
+# Relief's default pixel filter is a Gaussian of sigma 0.5 px truncated at 1.5 px. Of Cycles'
+# Blackman-Harris widths 1, 1.5, 2 and 3 px, 2 px matches it best (relMSE against Relief 0.0026,
+# 0.0013, 0.0012, 0.0025 on this scene).
+scene.cycles.filter_width = 2.0
 scene.render.threads_mode = "FIXED"
 scene.render.threads = threads
 scene.render.resolution_x = spec["render"]["width"]
@@ -77,6 +82,9 @@ links.new(displacement.outputs["Displacement"], nodes["Material Output"].inputs[
 bpy.ops.mesh.primitive_plane_add(size=2.0)
 plane = bpy.context.active_object
 plane.data.materials.append(material)
+# Smooth shading (interpolated normals of the displaced micro-polygons, as Relief shades with the
+# height field's normals); on this scene it changes Cycles' image by less than its noise.
+bpy.ops.object.shade_smooth()
 modifier = plane.modifiers.new("subdivision", "SUBSURF")
 modifier.subdivision_type = "SIMPLE"
 plane.cycles.use_adaptive_subdivision = True
