@@ -21,7 +21,7 @@ class Displacement final : public DetailPlugin {
         m_spec.height = m_height;
     }
 
-    void apply(ShadingPoint&) const override {}  // the geometry carries the relief
+    void apply(ShadingPoint& sp) const override;
     const char* mode() const override { return "displacement"; }
     /// Tangents for `--detail normal`, which turns this height into a tangent-space normal map.
     int tangent_uv_set() const override { return m_height->uv_set(); }
@@ -51,9 +51,12 @@ PluginInfo Displacement::info() {
     info.needs.geometry = true;
     HeightSource::declare(info);
     declare_param(info, "method", ParamType::Enum, "tessellate", 0, 0,
-                  "`tessellate` (Relief's tessellation as Embree triangles) or `embree_grid` (the "
-                  "same micro-triangles as Embree grid primitives: the memory-compact form).",
-                  {"tessellate", "embree_grid"});
+                  "`tessellate` (Relief's tessellation as Embree triangles), `embree_grid` (the "
+                  "same micro-triangles as Embree grid primitives: the memory-compact form) or "
+                  "`embree_subdiv` (Embree subdivision geometry, pinned to the base triangles, "
+                  "with the same edge levels and a displacement callback; uv seams whose "
+                  "heights differ open cracks, since the callback sees one side).",
+                  {"tessellate", "embree_grid", "embree_subdiv"});
     declare_param(info, "tessellation", ParamType::Enum, "adaptive", 0, 0,
                   "`adaptive` (each base edge gets micro-edges of about `edge_length` pixels in "
                   "the render camera, no finer than the height's texels, at most `max_level`) or "
@@ -71,13 +74,28 @@ PluginInfo Displacement::info() {
 Displacement::Displacement(const Params& params)
     : m_height(std::make_shared<HeightSource>(params)) {
     m_spec.height = m_height;
-    m_spec.method = params.get_string("method") == "embree_grid"
-                        ? DisplacementSpec::Method::EmbreeGrid
-                        : DisplacementSpec::Method::Tessellate;
+    const std::string method = params.get_string("method");
+    m_spec.method = method == "embree_grid"     ? DisplacementSpec::Method::EmbreeGrid
+                    : method == "embree_subdiv" ? DisplacementSpec::Method::EmbreeSubdiv
+                                                : DisplacementSpec::Method::Tessellate;
     m_spec.adaptive = params.get_string("tessellation") == "adaptive";
     m_spec.level = params.get_int("level");
     m_spec.edge_pixels = params.get_float("edge_length");
     m_spec.max_level = params.get_int("max_level");
+}
+
+void Displacement::apply(ShadingPoint& sp) const {
+    // Relief's tessellations carry the height field's normals in their vertices; on Embree's
+    // subdivision surface the hit has the base's smooth normal, so take the same normal here:
+    // cross(dP/du + D h_u N, dP/dv + D h_v N) with the base triangle's dP/du, dP/dv.
+    if (!sp.mesh->subdiv) return;
+    const HeightSample hs = m_height->eval(sp.uv[0]);
+    const float D = m_height->scale();
+    const vec3 n = sp.n_shading;
+    vec3 hn = glm::cross(sp.dpdu + n * (D * hs.dh_du), sp.dpdv + n * (D * hs.dh_dv));
+    if (glm::dot(glm::cross(sp.dpdu, sp.dpdv), n) < 0.0f) hn = -hn;
+    const float len = glm::length(hn);
+    if (len > 0.0f && std::isfinite(len)) sp.n_shading = hn / len;
 }
 
 }  // namespace

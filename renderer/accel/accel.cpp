@@ -6,8 +6,11 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstring>
 #include <stdexcept>
 #include <string>
+
+#include "renderer/shading/height_source.h"
 
 namespace relief {
 
@@ -62,6 +65,45 @@ void alpha_filter(const RTCFilterFunctionNArguments* args) {
     if (!ctx->filter->accept(mesh, prim, bary, ctx->ray_key)) args->valid[0] = 0;
 }
 
+/// Embree's displacement callback for Mesh::subdiv: each point of Embree's tessellation (patch
+/// coordinates of a base triangle) moves by (h - m) D along the interpolated welded normal, h
+/// read at the interpolated face-varying uv. rtcInterpolate reads the undisplaced base surface.
+void displace_subdiv(const RTCDisplacementFunctionNArguments* args) {
+    const auto* sd = static_cast<const SubdivDisplacement*>(args->geometryUserPtr);
+    const HeightSource& height = *sd->height;
+    const float D = height.scale(), m = height.midlevel();
+    for (unsigned i = 0; i < args->N; ++i) {
+        float uv[2], n[3];
+        rtcInterpolate0(args->geometry, args->primID, args->u[i], args->v[i],
+                        RTC_BUFFER_TYPE_VERTEX_ATTRIBUTE, 0, uv, 2);
+        rtcInterpolate0(args->geometry, args->primID, args->u[i], args->v[i],
+                        RTC_BUFFER_TYPE_VERTEX_ATTRIBUTE, 1, n, 3);
+        vec3 dir(n[0], n[1], n[2]);
+        const float len = glm::length(dir);
+        dir = len > 0.0f ? dir / len : vec3(args->Ng_x[i], args->Ng_y[i], args->Ng_z[i]);
+        const float d = (height.height(vec2(uv[0], uv[1])) - m) * D;
+        args->P_x[i] += dir.x * d;
+        args->P_y[i] += dir.y * d;
+        args->P_z[i] += dir.z * d;
+    }
+}
+
+/// Copies `data` into a new Embree buffer. Vertex data gets one zeroed element after the last:
+/// Embree reads whole SIMD lanes (16 bytes) even of 8-byte uv attributes, and garbage there trips
+/// its assertions on the subdivision 1-ring. (Face, index and level buffers keep their counts.)
+template <class T>
+void copy_buffer(RTCGeometry geom, RTCBufferType type, unsigned slot, RTCFormat format,
+                 const std::vector<T>& data) {
+    const bool vertex_data =
+        type == RTC_BUFFER_TYPE_VERTEX || type == RTC_BUFFER_TYPE_VERTEX_ATTRIBUTE;
+    const size_t count = data.size() + (vertex_data ? 1 : 0);
+    auto* dst = static_cast<unsigned char*>(
+        rtcSetNewGeometryBuffer(geom, type, slot, format, sizeof(T), count));
+    if (!dst) return;
+    std::memcpy(dst, data.data(), data.size() * sizeof(T));
+    if (vertex_data) std::memset(dst + data.size() * sizeof(T), 0, sizeof(T));
+}
+
 /// Embree's memory monitor: the bytes it holds (allocations minus frees), and the peak.
 bool memory_monitor(void* user, ssize_t bytes, bool /*post*/) {
     auto* m = static_cast<std::pair<std::atomic<int64_t>, std::atomic<int64_t>>*>(user);
@@ -77,6 +119,7 @@ bool memory_monitor(void* user, ssize_t bytes, bool /*post*/) {
 struct Accel::Impl {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
+    std::vector<RTCGeometry> subdiv;  ///< per mesh: its subdivision geometry (retained), or null
     const Scene* source = nullptr;
     std::string last_error;
     std::pair<std::atomic<int64_t>, std::atomic<int64_t>> memory{0, 0};  // current, peak
@@ -109,8 +152,13 @@ Accel::Accel(const Scene& scene) : m_impl(std::make_unique<Impl>()) {
     // micro-triangles MEDIUM builds in 0.4 s instead of 0.6 s (2 M) and renders as fast.
     rtcSetSceneBuildQuality(m_impl->scene,
                             robust ? RTC_BUILD_QUALITY_MEDIUM : RTC_BUILD_QUALITY_HIGH);
+    m_impl->subdiv.assign(scene.meshes.size(), nullptr);
     for (size_t i = 0; i < scene.meshes.size(); ++i) {
         const Mesh& mesh = scene.meshes[i];
+        if (mesh.subdiv) {
+            add_subdiv_geometry(scene, i);
+            continue;
+        }
         const bool grid = !mesh.grids.empty();
         if (grid) m_has_grids = true;
         RTCGeometry geom = rtcNewGeometry(
@@ -166,7 +214,41 @@ Accel::Accel(const Scene& scene) : m_impl(std::make_unique<Impl>()) {
     m_peak_bytes = size_t(std::max<int64_t>(0, m_impl->memory.second.load()));
 }
 
+void Accel::add_subdiv_geometry(const Scene& scene, size_t i) {
+    const Mesh& mesh = scene.meshes[i];
+    const SubdivDisplacement& sd = *mesh.subdiv;
+    RTCGeometry geom = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_SUBDIVISION);
+    m_impl->check("subdivision geometry");
+    const std::vector<uint32_t> faces(mesh.triangle_count(), 3u);
+    copy_buffer(geom, RTC_BUFFER_TYPE_FACE, 0, RTC_FORMAT_UINT, faces);
+    // Topology 0: welded vertices (one surface across uv seams); topology 1: the mesh's own
+    // indices, for the face-varying uvs.
+    rtcSetGeometryTopologyCount(geom, 2);
+    copy_buffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT, sd.welded);
+    copy_buffer(geom, RTC_BUFFER_TYPE_INDEX, 1, RTC_FORMAT_UINT, mesh.indices);
+    copy_buffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, mesh.positions);
+    copy_buffer(geom, RTC_BUFFER_TYPE_LEVEL, 0, RTC_FORMAT_FLOAT, sd.edge_levels);
+    rtcSetGeometryVertexAttributeCount(geom, 2);
+    copy_buffer(geom, RTC_BUFFER_TYPE_VERTEX_ATTRIBUTE, 0, RTC_FORMAT_FLOAT2, sd.uvs);
+    copy_buffer(geom, RTC_BUFFER_TYPE_VERTEX_ATTRIBUTE, 1, RTC_FORMAT_FLOAT3, sd.welded_normals);
+    rtcSetGeometryVertexAttributeTopology(geom, 0, 1);
+    rtcSetGeometryVertexAttributeTopology(geom, 1, 0);
+    // Pinned: the base stays the triangle mesh (no Catmull-Clark rounding), uvs linear.
+    rtcSetGeometrySubdivisionMode(geom, 0, RTC_SUBDIVISION_MODE_PIN_ALL);
+    rtcSetGeometrySubdivisionMode(geom, 1, RTC_SUBDIVISION_MODE_PIN_ALL);
+    rtcSetGeometryUserData(geom, const_cast<SubdivDisplacement*>(&sd));
+    rtcSetGeometryDisplacementFunction(geom, displace_subdiv);
+    m_impl->check("subdivision buffers");
+    rtcCommitGeometry(geom);
+    rtcAttachGeometryByID(m_impl->scene, geom, unsigned(i));
+    m_impl->subdiv[i] = geom;  // kept for rtcInterpolate at hits; released with the Accel
+    m_has_subdiv = true;
+    m_impl->check("subdivision geometry");
+}
+
 Accel::~Accel() {
+    for (RTCGeometry g : m_impl->subdiv)
+        if (g) rtcReleaseGeometry(g);
     if (m_impl->scene) rtcReleaseScene(m_impl->scene);
     if (m_impl->device) rtcReleaseDevice(m_impl->device);
 }
@@ -201,6 +283,20 @@ bool Accel::intersect(const Ray& ray, Hit& hit, uint32_t ray_key) const {
         grid_hit_to_triangle(m_impl->source->meshes[hit.mesh], rh.hit.primID, rh.hit.u, rh.hit.v,
                              hit.prim, hit.barycentric);
     hit.n_geometric = vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+    hit.patch = false;
+    if (m_has_subdiv && m_impl->subdiv[hit.mesh]) {
+        RTCGeometry geom = m_impl->subdiv[hit.mesh];
+        float uv[2], n[3];
+        rtcInterpolate0(geom, rh.hit.primID, rh.hit.u, rh.hit.v, RTC_BUFFER_TYPE_VERTEX_ATTRIBUTE,
+                        0, uv, 2);
+        rtcInterpolate0(geom, rh.hit.primID, rh.hit.u, rh.hit.v, RTC_BUFFER_TYPE_VERTEX_ATTRIBUTE,
+                        1, n, 3);
+        hit.patch = true;
+        hit.patch_uv = vec2(uv[0], uv[1]);
+        const vec3 nv(n[0], n[1], n[2]);
+        const float len = glm::length(nv);
+        hit.patch_normal = len > 0.0f ? nv / len : vec3(0.0f);
+    }
     return true;
 }
 

@@ -22,6 +22,11 @@ struct Hit {
     uint32_t prim = 0;       ///< triangle index within the mesh
     vec2 barycentric{0.0f};  ///< (b1, b2) of vertices 1 and 2
     vec3 n_geometric{0.0f};  ///< unnormalised cross(p1 - p0, p2 - p0)
+    /// On Embree's subdivision surfaces (Mesh::subdiv): prim is the base triangle, and these are
+    /// the texture uv and unit smooth base normal interpolated at the hit.
+    bool patch = false;
+    vec2 patch_uv{0.0f};
+    vec3 patch_normal{0.0f};
 };
 
 /// Decides whether a hit on an alpha-tested surface counts (stochastic coverage). Called only
@@ -58,11 +63,14 @@ class Accel {
     size_t peak_bytes() const { return m_peak_bytes; }
 
   private:
+    /// Mesh i as Embree subdivision geometry with the displacement callback (Mesh::subdiv).
+    void add_subdiv_geometry(const Scene& scene, size_t i);
     struct Impl;
     std::unique_ptr<Impl> m_impl;
     const AnyHitFilter* m_filter = nullptr;
     bool m_has_alpha = false;
     bool m_has_grids = false;
+    bool m_has_subdiv = false;
     double m_build_seconds = 0.0;
     size_t m_bytes = 0, m_peak_bytes = 0;
 };

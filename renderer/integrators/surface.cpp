@@ -102,6 +102,20 @@ void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* dif
     }
     if (sp.uv_count == 0) sp.uv[0] = vec2(b1, b2);
 
+    if (hit.patch) {
+        // Embree's displaced subdivision surface (Mesh::subdiv): prim is the base triangle, the
+        // point is on the displaced micro-facet with its normal, and the base surface's uv and
+        // smooth normal were interpolated there by the Accel.
+        sp.p = ray.origin + hit.t * ray.dir;
+        const float len = glm::length(hit.n_geometric);
+        if (len > 0.0f) ng = hit.n_geometric / len;
+        sp.back_face = glm::dot(ng, sp.wo) < 0.0f;
+        sp.n_object = sp.n_smooth = hit.patch_normal;
+        sp.t_object = sp.tangent = vec4(0.0f);
+        sp.uv_count = 1;
+        sp.uv[0] = hit.patch_uv;
+    }
+
     // dp/du and dp/dv of uv set 0 (pbrt-v4 Triangle::InteractionFromIntersection).
     sp.dpdu = vec3(0.0f);
     sp.dpdv = vec3(0.0f);

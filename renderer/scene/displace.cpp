@@ -111,6 +111,53 @@ struct VertexPlace {
     float t = 0.0f;           ///< position along wa -> wb
 };
 
+/// `embree_subdiv`: the base mesh as Embree subdivision geometry with the same edge levels; Embree
+/// tessellates and calls back for the displacement (renderer/accel/accel.cpp).
+template <class EdgeOf>
+Mesh subdiv_mesh(const Mesh& base, const DisplacementSpec& spec, const std::vector<uint32_t>& weld,
+                 const std::map<EdgeKey, int>& edge_half, const EdgeOf& edge_of,
+                 DisplacementStats& stats) {
+    auto sd = std::make_shared<SubdivDisplacement>();
+    sd->height = spec.height;
+    const size_t tri_count = base.triangle_count();
+    sd->welded.resize(base.indices.size());
+    sd->welded_normals.assign(base.positions.size(), vec3(0.0f));
+    sd->edge_levels.resize(base.indices.size());
+    for (size_t t = 0; t < tri_count; ++t) {
+        const uint32_t* c = &base.indices[3 * t];
+        vec3 face = glm::cross(base.positions[c[1]] - base.positions[c[0]],
+                               base.positions[c[2]] - base.positions[c[0]]);
+        const float face_len = glm::length(face);
+        face = face_len > 0.0f ? face / face_len : vec3(0, 1, 0);
+        int n_tri = 1;
+        for (int k = 0; k < 3; ++k) {
+            const uint32_t v = c[k];
+            sd->welded[3 * t + size_t(k)] = weld[v];
+            const vec3 n = base.normals.empty()
+                               ? face
+                               : glm::normalize(base.normal_to_world * base.normals[v]);
+            sd->welded_normals[weld[v]] += n;
+            const int half = edge_half.at(edge_of(c[k], c[(k + 1) % 3]));
+            sd->edge_levels[3 * t + size_t(k)] = float(2 * half);
+            n_tri = std::max(n_tri, half);
+        }
+        stats.micro_triangles += 6 * size_t(n_tri) * size_t(n_tri);  // as Relief would dice
+    }
+    for (vec3& n : sd->welded_normals) {
+        const float len = glm::length(n);
+        if (len > 0.0f) n /= len;
+    }
+    sd->uvs = base.uvs[size_t(spec.height->uv_set())];
+    Mesh out = base;
+    out.name = base.name + " (displaced by Embree)";
+    out.subdiv = sd;
+    out.displaced = true;
+    stats.base_triangles += tri_count;
+    stats.bytes += sd->welded.size() * sizeof(uint32_t) + sd->welded_normals.size() * sizeof(vec3) +
+                   sd->edge_levels.size() * sizeof(float) + sd->uvs.size() * sizeof(vec2);
+    return out;
+}
+
 Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera& camera,
                    int image_height, DisplacementStats& stats) {
     const bool as_grids = spec.method == DisplacementSpec::Method::EmbreeGrid;
@@ -163,6 +210,9 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
         stats.min_level = std::min(stats.min_level, 2 * n);
         stats.max_level = std::max(stats.max_level, 2 * n);
     }
+
+    if (spec.method == DisplacementSpec::Method::EmbreeSubdiv)
+        return subdiv_mesh(base, spec, weld, edge_half, edge_of, stats);
 
     // Per triangle: its grid size and where its vertices and triangles start.
     std::vector<int> tri_n(tri_count);
@@ -401,17 +451,23 @@ DisplacementStats displace_scene(Scene& scene, const Camera& camera, int /*image
             if (d->displacement()) spec = d->displacement();
         if (!spec || spec->height->is_constant()) continue;  // scale 0: the base geometry
         Mesh displaced = displace_mesh(mesh, *spec, camera, image_height, stats);
-        const char* method =
-            spec->method == DisplacementSpec::Method::EmbreeGrid ? "embree_grid" : "tessellate";
+        const char* method = spec->method == DisplacementSpec::Method::EmbreeGrid ? "embree_grid"
+                             : spec->method == DisplacementSpec::Method::EmbreeSubdiv
+                                 ? "embree_subdiv"
+                                 : "tessellate";
         if (spec->method != DisplacementSpec::Method::EmbreeGrid) displaced.grids.clear();
         if (std::find(methods.begin(), methods.end(), method) == methods.end())
             methods.push_back(method);
         mesh = std::move(displaced);
         ++stats.meshes;
     }
-    // The geometry carries the relief now; the techniques have nothing left to do per hit.
+    // The geometry carries the relief now; the techniques have nothing left to do per hit, but
+    // on Embree's subdivision surfaces, whose shading normal comes from the height per hit.
     for (Material& material : scene.materials)
-        std::erase_if(material.detail, [](const auto& d) { return d->displacement() != nullptr; });
+        std::erase_if(material.detail, [](const auto& d) {
+            return d->displacement() != nullptr &&
+                   d->displacement()->method != DisplacementSpec::Method::EmbreeSubdiv;
+        });
     for (size_t i = 0; i < methods.size(); ++i) stats.method += (i ? ", " : "") + methods[i];
     stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return stats;

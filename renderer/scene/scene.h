@@ -20,6 +20,20 @@ class DetailPlugin;
 /// baked in): the tangent frame is built there per hit and only the final normal goes to world
 /// space through `normal_to_world` (TECHNIQUES.md 2.5), which keeps mirrored and non-uniformly
 /// scaled instances exact.
+class HeightSource;
+
+/// A mesh that Embree itself displaces (`embree_subdiv`): subdivision geometry over the base
+/// triangles, pinned (PIN_ALL: the base stays a triangle mesh), with the displacement callback
+/// moving Embree's tessellation by the height at the face-varying uv along the interpolated
+/// welded normals (renderer/accel/accel.cpp). Built by renderer/scene/displace.cpp.
+struct SubdivDisplacement {
+    std::shared_ptr<const HeightSource> height;
+    std::vector<uint32_t> welded;      ///< per index: the vertex of the same position (topology 0)
+    std::vector<vec3> welded_normals;  ///< per vertex, at welded ids: unit world smooth normal
+    std::vector<float> edge_levels;    ///< per face edge (3 per triangle), equal on shared edges
+    std::vector<vec2> uvs;             ///< the height's uv set, per vertex (topology 1: indices)
+};
+
 struct Mesh {
     std::string name;                    ///< "mesh name / primitive k" for messages
     std::vector<vec3> positions;         ///< world space
@@ -43,7 +57,8 @@ struct Mesh {
         uint32_t first_triangle = 0;
     };
     std::vector<Grid> grids;
-    bool displaced = false;           ///< built by displacement: must be traced watertight
+    bool displaced = false;  ///< built by displacement: must be traced watertight
+    std::shared_ptr<const SubdivDisplacement> subdiv;  ///< displaced by Embree, or null
     bool tangents_generated = false;  ///< by MikkTSpace at load (glTF: TANGENT missing)
     int tangent_uv_set = 0;           ///< the uv set the tangents follow
 

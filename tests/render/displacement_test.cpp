@@ -124,6 +124,50 @@ TEST(Displacement, TessellateAndGridAgree) {
     }
 }
 
+/// Mean distance (in D) between the visible points of two displaced planes (position layer).
+double visible_point_distance(const nlohmann::json& a_params, const nlohmann::json& b_params) {
+    Scene a = displaced_plane_scene(a_params, 96), b = displaced_plane_scene(b_params, 96);
+    for (Scene* s : {&a, &b}) {
+        s->settings.integrator = IntegratorKind::Aov;
+        s->settings.spp = 1;
+        displace(*s);
+    }
+    const Film fa = render_scene(a), fb = render_scene(b);
+    int n = 0;
+    double pos = 0.0;
+    for (int y = 0; y < fa.height(); ++y)
+        for (int x = 0; x < fa.width(); ++x) {
+            if (fa.at(x, y, film_channel("A")) != 1.0f || fb.at(x, y, film_channel("A")) != 1.0f)
+                continue;
+            vec3 d(0.0f);
+            for (int k = 0; k < 3; ++k) {
+                const std::string c = std::string("position.") + "XYZ"[k];
+                d[k] = fa.at(x, y, film_channel(c)) - fb.at(x, y, film_channel(c));
+            }
+            pos += glm::length(d) / 0.05;
+            ++n;
+        }
+    return n > 0 ? pos / n : 1e30;
+}
+
+// Embree's subdivision surface with the same edge levels: Embree places its micro-vertices
+// itself, so it agrees with Relief's tessellation as two tessellations of one height field do:
+// ever closer as the level rises.
+TEST(Displacement, EmbreeSubdivisionConvergesToTheSameSurface) {
+    Scene probe = displaced_plane_scene(bricks("embree_subdiv", 16));
+    const DisplacementStats stats = displace(probe);
+    EXPECT_EQ(stats.method, "embree_subdiv");
+    ASSERT_TRUE(probe.meshes[0].subdiv);
+    double previous = 1e30;
+    for (int level : {32, 128, 512}) {
+        const double d =
+            visible_point_distance(bricks("tessellate", level), bricks("embree_subdiv", level));
+        std::cout << "level " << level << ": tessellate vs embree_subdiv " << d << " D\n";
+        EXPECT_LT(d, previous) << level;
+        previous = d;
+    }
+}
+
 /// Rays from `centre` in `count` random directions that escape the scene.
 int leaks(const Scene& scene, const vec3& centre, int count) {
     Accel accel(scene);
@@ -141,24 +185,40 @@ int leaks(const Scene& scene, const vec3& centre, int count) {
 }
 
 // Closed meshes, displaced by 8% of their size with relief that does not match across seams
-// (bricks on the cube's six separate uv squares, bumps across the sphere's seam and poles):
+// (bricks on the cube's six separate uv squares, bumps across the sphere's pole triangles):
 // 200 000 rays from the centre, zero escape. Adaptive levels from a camera close to one side
-// make neighbouring edges differ (2 on the far side, hundreds near the camera).
+// make neighbouring edges differ (2 on the far side, hundreds near the camera). Embree's
+// subdivision surfaces only with seam-consistent heights (see the loop).
 TEST(Displacement, ClosedMeshesStayWatertight) {
     struct Case {
         const char* name;
         Mesh mesh;
         nlohmann::json pattern;
+        bool seam_consistent;  ///< equal heights on both sides of every uv discontinuity
     };
     std::vector<Case> cases;
     cases.push_back({"cube",
                      make_cube(1.0f, 3),
-                     {{"pattern", "bricks"}, {"pattern_repeat", {3, 9, 0}}, {"scale", 0.08}}});
+                     {{"pattern", "bricks"}, {"pattern_repeat", {3, 9, 0}}, {"scale", 0.08}},
+                     false});
+    // The pole vertex has one uv per pole triangle: bumps across the pole triangles differ on
+    // their shared edges.
     cases.push_back({"sphere",
                      make_uv_sphere(0.5f, 24),
-                     {{"pattern", "bumps"}, {"pattern_repeat", {7, 5, 0}}, {"scale", 0.08}}});
+                     {{"pattern", "bumps"}, {"pattern_repeat", {7, 5, 0}}, {"scale", 0.08}},
+                     false});
+    // One row of bumps clear of the pole triangles (v < 1/24, where bumps are 0), periodic
+    // across the u seam.
+    cases.push_back({"seamless sphere",
+                     make_uv_sphere(0.5f, 48),
+                     {{"pattern", "bumps"}, {"pattern_repeat", {7, 1, 0}}, {"scale", 0.08}},
+                     true});
     for (const Case& c : cases) {
-        for (const char* method : {"tessellate", "embree_grid"}) {
+        for (const char* method : {"tessellate", "embree_grid", "embree_subdiv"}) {
+            // Embree's callback sees one side of a uv seam and cannot weld it: where heights
+            // differ across a seam its surface opens (measured: 22 of 200 000 rays leave the
+            // first sphere, all near its poles). Relief's tessellations weld every seam.
+            if (std::string(method) == "embree_subdiv" && !c.seam_consistent) continue;
             for (const char* tessellation : {"uniform", "adaptive"}) {
                 Scene scene = empty_scene();
                 const int material = add_material(scene, "diffuse", {});
