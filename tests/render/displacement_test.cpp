@@ -117,10 +117,11 @@ TEST(Displacement, TessellateAndGridAgree) {
         // The same triangles: positions agree to float precision (Embree's two intersectors
         // round differently; 1e-4 m is 0.2% of D); the beauty within 2% (the only difference
         // is which of two nearly coincident hits a sample takes at silhouettes).
-        if (kind == IntegratorKind::Aov)
+        if (kind == IntegratorKind::Aov) {
             EXPECT_LT(worst_pos, 1e-4);
-        else
+        } else {
             EXPECT_LT(diff / sum, 0.02);
+        }
     }
 }
 
@@ -236,8 +237,9 @@ TEST(Displacement, ClosedMeshesStayWatertight) {
                 scene.settings.height = 240;
                 const DisplacementStats stats = displace(scene);
                 ASSERT_EQ(stats.meshes, 1u);
-                if (std::string(tessellation) == "adaptive")
+                if (std::string(tessellation) == "adaptive") {
                     EXPECT_GT(stats.max_level, stats.min_level);
+                }
                 EXPECT_EQ(leaks(scene, vec3(0.01f, -0.02f, 0.015f), 200000), 0)
                     << c.name << " " << method << " " << tessellation << ": levels "
                     << stats.min_level << "-" << stats.max_level;
