@@ -23,6 +23,7 @@
 
 #include "renderer/integrators/surface.h"
 #include "renderer/scene/detail_mode.h"
+#include "renderer/scene/displace.h"
 #include "renderer/shading/height_pattern.h"
 #include "tests/render/render_fixture.h"
 
@@ -267,7 +268,8 @@ Mesh displaced_plane(const BrickPattern& bricks, int res) {
 //    quarter of normal mapping's difference; measured 1.6, 1.2, 2.3% against 30, 18, 12%
 //    (normal mapping has no occlusion and no self-shadowing in the mortar).
 // The mesh is a piecewise-linear approximation of the height, so part of the residue is its own
-// error at the bevels; both techniques are measured against the same mesh.
+// error at the bevels; both techniques are measured against the same mesh, and so is Relief's
+// own `displacement` mode (uniform level 640), which must agree with it.
 TEST(Parallax, PomImagesAgreeWithADisplacedMesh) {
     BrickPattern bricks;
     bricks.columns = 8;
@@ -292,8 +294,9 @@ TEST(Parallax, PomImagesAgreeWithADisplacedMesh) {
         scene.settings.filter = FilterKind::Box;
     };
     for (float elevation : {60.0f, 30.0f, 10.0f}) {
-        std::vector<std::array<Film, 2>> films;  // [truth, pom, normal][aov, path]
-        for (int m = 0; m < 3; ++m) films.push_back({Film(1, 1), Film(1, 1)});
+        // [truth, pom, normal, Relief's displacement][aov, path]
+        std::vector<std::array<Film, 2>> films;
+        for (int m = 0; m < 4; ++m) films.push_back({Film(1, 1), Film(1, 1)});
         for (int k = 0; k < 2; ++k) {
             const IntegratorKind integrator = k == 0 ? IntegratorKind::Aov : IntegratorKind::Path;
             Scene truth = empty_scene();
@@ -307,9 +310,23 @@ TEST(Parallax, PomImagesAgreeWithADisplacedMesh) {
             films[1][k] = render_scene(pom);
             apply_detail_mode(pom, "normal");
             films[2][k] = render_scene(pom);
+            // The `displacement` mode (level 640: 3.1 mm micro-edges, about the test mesh's
+            // density) must agree with the test's own displaced mesh.
+            Scene uniform = plane_with(nullptr, "diffuse", {{"reflectance", 0.7}});
+            add_detail(uniform, 0, "displacement",
+                       {{"method", "embree_grid"},
+                        {"pattern", "bricks"},
+                        {"pattern_repeat", {8, 24, 0}},
+                        {"scale", kDepth},
+                        {"tessellation", "uniform"},
+                        {"level", 640}});
+            setup(uniform, elevation, integrator);
+            displace_scene(uniform, uniform.cameras[0], uniform.settings.width,
+                           uniform.settings.height);
+            films[3][k] = render_scene(uniform);
         }
         // Interior pixels: covered in all three, truth within 0.9 m of the centre.
-        double pos_err[3] = {0, 0, 0};
+        double pos_err[4] = {0, 0, 0, 0};
         int n = 0;
         const Film& t = films[0][0];
         std::vector<char> interior(size_t(t.width()) * t.height(), 0);
@@ -322,7 +339,7 @@ TEST(Parallax, PomImagesAgreeWithADisplacedMesh) {
                               t.at(x, y, film_channel("position.Z")));
                 if (!ok || std::abs(pt.x) > 0.9f || std::abs(pt.z) > 0.9f) continue;
                 interior[size_t(y) * t.width() + x] = 1;
-                for (int m = 1; m < 3; ++m) {
+                for (int m = 1; m < 4; ++m) {
                     const Film& f = films[m][0];
                     const vec3 p(f.at(x, y, film_channel("position.X")),
                                  f.at(x, y, film_channel("position.Y")),
@@ -333,15 +350,15 @@ TEST(Parallax, PomImagesAgreeWithADisplacedMesh) {
             }
         ASSERT_GT(n, 2000) << elevation;
         // Beauty over 4 x 4 blocks that are entirely interior.
-        double beauty_err[3] = {0, 0, 0}, truth_sum = 0.0;
+        double beauty_err[4] = {0, 0, 0, 0}, truth_sum = 0.0;
         for (int by = 0; by + 4 <= t.height(); by += 4)
             for (int bx = 0; bx + 4 <= t.width(); bx += 4) {
-                double mean[3] = {0, 0, 0};
+                double mean[4] = {0, 0, 0, 0};
                 bool ok = true;
                 for (int y = by; y < by + 4; ++y)
                     for (int x = bx; x < bx + 4; ++x) {
                         ok = ok && interior[size_t(y) * t.width() + x];
-                        for (int m = 0; m < 3; ++m) {
+                        for (int m = 0; m < 4; ++m) {
                             const Film& f = films[m][1];
                             mean[m] += f.at(x, y, film_channel("R")) +
                                        f.at(x, y, film_channel("G")) +
@@ -350,18 +367,24 @@ TEST(Parallax, PomImagesAgreeWithADisplacedMesh) {
                     }
                 if (!ok) continue;
                 truth_sum += mean[0];
-                for (int m = 1; m < 3; ++m) beauty_err[m] += std::abs(mean[m] - mean[0]);
+                for (int m = 1; m < 4; ++m) beauty_err[m] += std::abs(mean[m] - mean[0]);
             }
         ASSERT_GT(truth_sum, 0.0);
         const double pom_pos = pos_err[1] / n, nm_pos = pos_err[2] / n;
         const double pom_img = beauty_err[1] / truth_sum, nm_img = beauty_err[2] / truth_sum;
+        const double disp_pos = pos_err[3] / n, disp_img = beauty_err[3] / truth_sum;
         std::cout << "displaced bricks at " << elevation << " deg: position error pom " << pom_pos
-                  << " D, normal mapping " << nm_pos << " D; beauty error pom " << pom_img
-                  << ", normal mapping " << nm_img << "\n";
+                  << " D, normal mapping " << nm_pos << " D, displacement " << disp_pos
+                  << " D; beauty error pom " << pom_img << ", normal mapping " << nm_img
+                  << ", displacement " << disp_img << "\n";
         EXPECT_LT(pom_pos, 0.1) << elevation;
         EXPECT_LT(pom_pos, nm_pos / 10.0) << elevation;
         EXPECT_LT(pom_img, 0.05) << elevation;
         EXPECT_LT(pom_img, nm_img / 4.0) << elevation;
+        // Relief's displacement and the test's mesh are two tessellations of one height at about
+        // 3 mm (measured 0.004-0.010 D apart) rendered with different noise (1.2-1.6%).
+        EXPECT_LT(disp_pos, 0.02) << elevation;
+        EXPECT_LT(disp_img, 0.03) << elevation;
     }
 }
 
