@@ -379,9 +379,14 @@ void Parallax::apply(ShadingPoint& sp) const {
         const float t0 = m_top / w.z, t1 = m_bottom / w.z;  // shell top (t0 <= 0), bottom
         float t = t1;
         if (!march(uv0, vec3(0.0f), w, t0, t1, steps(cos_theta), true, m_settings.method, t)) {
-            // Only a discarded border lets a ray through the whole shell.
-            sp.discarded = true;
-            return;
+            // The shell's bottom lies on or below the relief wherever there is one, so only a
+            // discarded border lets a ray through the whole shell; otherwise rounding left the
+            // last sample a hair above relief that sits on the bottom (h = 0), and that is the hit.
+            if (m_settings.border == UvBorder::Discard && !inside_unit_square(uv0 + vec2(w) * t1)) {
+                sp.discarded = true;
+                return;
+            }
+            t = t1;
         }
         duv = vec2(w) * t;
     }
@@ -442,9 +447,14 @@ bool Parallax::shell_bounce(ShadingPoint& sp, const vec3& wi, vec3& exit) const 
         return false;
     t_end = std::max(t_end, 0.0f);
     if (!std::isfinite(t_end)) return false;
-    float t;
-    if (t_end > 0.0f && march(sp.shell.uv[0], q0, w, 0.0f, t_end, steps(glm::dot(wi, frame.n)),
-                              false, secondary_method(), t)) {
+    float t = t_end;
+    bool hit = t_end > 0.0f && march(sp.shell.uv[0], q0, w, 0.0f, t_end,
+                                     steps(glm::dot(wi, frame.n)), false, secondary_method(), t);
+    // Downwards the shell's bottom is on or below the relief (see apply), unless discarded there.
+    if (!hit && w.z < 0.0f && t_end > 0.0f)
+        hit = m_settings.border != UvBorder::Discard ||
+              inside_unit_square(sp.shell.uv[0] + vec2(q0 + t_end * w));
+    if (hit) {
         move_to(sp, frame, vec2(q0 + t * w));
         sp.wo = -wi;
         return true;
