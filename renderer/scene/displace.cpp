@@ -469,6 +469,7 @@ DisplacementStats displace_scene(Scene& scene, const Camera& camera, int /*image
                    d->displacement()->method != DisplacementSpec::Method::EmbreeSubdiv;
         });
     for (size_t i = 0; i < methods.size(); ++i) stats.method += (i ? ", " : "") + methods[i];
+    if (stats.min_level == INT32_MAX) stats.min_level = 0;  // meshes without triangles
     stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return stats;
 }
