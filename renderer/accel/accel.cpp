@@ -163,16 +163,25 @@ Accel::Accel(const Scene& scene) : m_impl(std::make_unique<Impl>()) {
         if (grid) m_has_grids = true;
         RTCGeometry geom = rtcNewGeometry(
             m_impl->device, grid ? RTC_GEOMETRY_TYPE_GRID : RTC_GEOMETRY_TYPE_TRIANGLE);
-        // Embree-owned buffers: Embree may read 4 bytes past the last vertex, which a shared
-        // std::vector<vec3> does not allow, so positions and indices are copied once.
-        auto* vertices = static_cast<float*>(
-            rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                    3 * sizeof(float), mesh.positions.size()));
-        m_impl->check("vertex buffer");
-        for (size_t v = 0; v < mesh.positions.size(); ++v) {
-            vertices[3 * v + 0] = mesh.positions[v].x;
-            vertices[3 * v + 1] = mesh.positions[v].y;
-            vertices[3 * v + 2] = mesh.positions[v].z;
+        if (mesh.padded) {
+            // The scene outlives the Accel and its last vertex is padding: Embree reads the
+            // positions in place (the displaced grids' largest array, not copied twice).
+            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                       mesh.positions.data(), 0, sizeof(vec3),
+                                       mesh.positions.size() - 1);
+            m_impl->check("vertex buffer");
+        } else {
+            // Embree-owned buffers: Embree may read 4 bytes past the last vertex, which a shared
+            // std::vector<vec3> does not allow, so positions and indices are copied once.
+            auto* vertices = static_cast<float*>(
+                rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                        3 * sizeof(float), mesh.positions.size()));
+            m_impl->check("vertex buffer");
+            for (size_t v = 0; v < mesh.positions.size(); ++v) {
+                vertices[3 * v + 0] = mesh.positions[v].x;
+                vertices[3 * v + 1] = mesh.positions[v].y;
+                vertices[3 * v + 2] = mesh.positions[v].z;
+            }
         }
         if (grid) {
             // Grids reference the vertex buffer directly (no index buffer, no copies inside

@@ -238,9 +238,17 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
     out.name = base.name + " (displaced)";
     out.material = base.material;
     out.displaced = true;
+    // Grids end with one padding vertex (below): room for it now, so that it costs no copy.
+    const size_t capacity = vertex_count + (as_grids ? 1 : 0);
+    out.positions.reserve(capacity);
+    out.normals.reserve(capacity);
     out.positions.resize(vertex_count);
     out.normals.resize(vertex_count);
-    out.uvs.assign(base.uvs.size(), std::vector<vec2>(vertex_count));
+    out.uvs.resize(base.uvs.size());
+    for (auto& set : out.uvs) {
+        set.reserve(capacity);
+        set.resize(vertex_count);
+    }
     if (!as_grids) out.indices.resize(3 * micro_count);  // grids number their cells instead
     out.grids.resize(3 * tri_count);
     std::vector<vec3> direction(vertex_count);
@@ -411,6 +419,14 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
         out.positions[v] += dir * ((h - m) * D);
     });
 
+    if (as_grids) {
+        // One padding vertex (a copy of the last) so that Embree can share the positions
+        // instead of copying them: it reads 16 bytes at the last vertex (Mesh::padded).
+        out.positions.push_back(out.positions.back());
+        out.normals.push_back(out.normals.back());
+        for (auto& set : out.uvs) set.push_back(set.back());
+        out.padded = true;
+    }
     stats.base_triangles += tri_count;
     stats.micro_triangles += micro_count;
     stats.micro_vertices += vertex_count;

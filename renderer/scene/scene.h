@@ -58,6 +58,7 @@ struct Mesh {
     };
     std::vector<Grid> grids;
     bool displaced = false;  ///< built by displacement: must be traced watertight
+    bool padded = false;     ///< the last vertex only pads the arrays (Embree shares `positions`)
     std::shared_ptr<const SubdivDisplacement> subdiv;  ///< displaced by Embree, or null
     bool tangents_generated = false;  ///< by MikkTSpace at load (glTF: TANGENT missing)
     int tangent_uv_set = 0;           ///< the uv set the tangents follow

@@ -10,6 +10,7 @@
 //    the sphere's poles and seam), uniform and adaptive (levels that differ between neighbours),
 //    both methods: rays from the inside never escape.
 //  - Convergence: the error against a much finer level falls as the level rises.
+#include <algorithm>
 #include <cstring>
 #include <random>
 
@@ -93,7 +94,11 @@ TEST(Displacement, TessellateAndGridAgree) {
     displace(tri);
     displace(grid);
     ASSERT_FALSE(grid.meshes[0].grids.empty());
-    EXPECT_EQ(grid.meshes[0].positions, tri.meshes[0].positions);
+    // The same vertices (the grid mesh ends with one padding copy of its last vertex).
+    ASSERT_TRUE(grid.meshes[0].padded);
+    ASSERT_EQ(grid.meshes[0].positions.size(), tri.meshes[0].positions.size() + 1);
+    EXPECT_TRUE(std::equal(tri.meshes[0].positions.begin(), tri.meshes[0].positions.end(),
+                           grid.meshes[0].positions.begin()));
     for (IntegratorKind kind : {IntegratorKind::Aov, IntegratorKind::Path}) {
         tri.settings.integrator = grid.settings.integrator = kind;
         const Film a = render_scene(tri), b = render_scene(grid);
