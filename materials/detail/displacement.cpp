@@ -89,13 +89,8 @@ void Displacement::apply(ShadingPoint& sp) const {
     // subdivision surface the hit has the base's smooth normal, so take the same normal here:
     // cross(dP/du + D h_u N, dP/dv + D h_v N) with the base triangle's dP/du, dP/dv.
     if (!sp.mesh->subdiv) return;
-    const HeightSample hs = m_height->eval(sp.uv[0]);
-    const float D = m_height->scale();
-    const vec3 n = sp.n_shading;
-    vec3 hn = glm::cross(sp.dpdu + n * (D * hs.dh_du), sp.dpdv + n * (D * hs.dh_dv));
-    if (glm::dot(glm::cross(sp.dpdu, sp.dpdv), n) < 0.0f) hn = -hn;
-    const float len = glm::length(hn);
-    if (len > 0.0f && std::isfinite(len)) sp.n_shading = hn / len;
+    sp.n_shading =
+        relief_normal(sp.dpdu, sp.dpdv, sp.n_shading, m_height->scale(), m_height->eval(sp.uv[0]));
 }
 
 }  // namespace

@@ -337,13 +337,7 @@ void Parallax::move_to(ShadingPoint& sp, const ShellFrame& frame, vec2 duv) cons
         }
     }
 
-    // The relief surface's normal: cross(dP/du + D h_u N, dP/dv + D h_v N), on N's side.
-    const vec3 tu = frame.dpdu + frame.n * (D * hs.dh_du);
-    const vec3 tv = frame.dpdv + frame.n * (D * hs.dh_dv);
-    vec3 nh = glm::cross(tu, tv);
-    if (glm::dot(glm::cross(frame.dpdu, frame.dpdv), frame.n) < 0.0f) nh = -nh;
-    const float len = glm::length(nh);
-    nh = len > 0.0f && std::isfinite(len) ? nh / len : frame.n;
+    const vec3 nh = relief_normal(frame.dpdu, frame.dpdv, frame.n, D, hs);
     sp.n_geometric = nh;
     sp.n_smooth = nh;
     sp.n_shading = m_settings.height_normal ? nh : frame.n;

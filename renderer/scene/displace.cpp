@@ -370,11 +370,7 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
                     out.positions[v] = pos;
                     direction[v] = nv;
                     heights[v] = hs.h;
-                    // The height field's normal (shading), on the side of the smooth normal.
-                    vec3 hn = glm::cross(dpdu + nv * (D * hs.dh_du), dpdv + nv * (D * hs.dh_dv));
-                    if (glm::dot(glm::cross(dpdu, dpdv), nv) < 0.0f) hn = -hn;
-                    const float hn_len = glm::length(hn);
-                    out.normals[v] = hn_len > 0.0f && std::isfinite(hn_len) ? hn / hn_len : nv;
+                    out.normals[v] = relief_normal(dpdu, dpdv, nv, D, hs);  // for shading
                 }
             }
         });

@@ -39,6 +39,18 @@ class HeightImage {
     Wrap m_wrap_s = Wrap::Repeat, m_wrap_t = Wrap::Repeat;
 };
 
+/// The unit normal of the relief surface P + (h - m) D n over the tangent plane spanned by dP/du
+/// and dP/dv around the unit normal n (dn/du ignored): cross(dP/du + D h_u n, dP/dv + D h_v n), on
+/// n's side (mirrored uvs flip the cross product), or n when that is degenerate. The one formula
+/// of parallax, displacement and their tessellations, so that the modes shade alike.
+inline vec3 relief_normal(const vec3& dpdu, const vec3& dpdv, const vec3& n, float depth,
+                          const HeightSample& s) {
+    vec3 r = glm::cross(dpdu + n * (depth * s.dh_du), dpdv + n * (depth * s.dh_dv));
+    if (glm::dot(glm::cross(dpdu, dpdv), n) < 0.0f) r = -r;
+    const float len = glm::length(r);
+    return len > 0.0f && std::isfinite(len) ? r / len : n;
+}
+
 class HeightSource {
   public:
     /// Declares the height parameters (`height`, `height_channel`, `pattern`,
