@@ -54,11 +54,7 @@ class BumpMap final : public DetailPlugin {
     /// Tangents too: `--detail normal` turns this height into a tangent-space normal map.
     int tangent_uv_set() const override { return m_height->uv_set(); }
     std::shared_ptr<const DetailPlugin> as_mode(const std::string& mode) const override {
-        if (mode == "normal") return make_height_normal_detail(m_height, m_strength);
-        if (mode == "parallax") return make_parallax_detail(m_height, "offset_limited");
-        if (mode == "pom") return make_parallax_detail(m_height, "pom");
-        if (mode == "displacement") return make_displacement_detail(m_height);
-        return nullptr;
+        return mode == "bump" ? nullptr : height_as_mode(m_height, mode, m_strength);
     }
 
   private:

@@ -27,11 +27,7 @@ class Displacement final : public DetailPlugin {
     int tangent_uv_set() const override { return m_height->uv_set(); }
     const DisplacementSpec* displacement() const override { return &m_spec; }
     std::shared_ptr<const DetailPlugin> as_mode(const std::string& mode) const override {
-        if (mode == "normal") return make_height_normal_detail(m_height, 1.0f);
-        if (mode == "bump") return make_bump_detail(m_height, 1.0f, m_height->is_image());
-        if (mode == "parallax") return make_parallax_detail(m_height, "offset_limited");
-        if (mode == "pom") return make_parallax_detail(m_height, "pom");
-        return nullptr;
+        return mode == "displacement" ? nullptr : height_as_mode(m_height, mode);
     }
 
   private:

@@ -26,4 +26,19 @@ std::shared_ptr<const DetailPlugin> make_parallax_detail(std::shared_ptr<const H
 std::shared_ptr<const DetailPlugin> make_displacement_detail(
     std::shared_ptr<const HeightSource> height);
 
+/// A height as the technique of another detail mode (`normal`, `bump`, `parallax` as offset
+/// limiting, `pom`, `displacement`), with each technique's defaults; nullptr for other modes.
+/// `strength` scales the slopes of the normal and bump techniques. The as_mode() of every
+/// height-carrying plugin.
+inline std::shared_ptr<const DetailPlugin> height_as_mode(
+    const std::shared_ptr<const HeightSource>& height, const std::string& mode,
+    float strength = 1.0f) {
+    if (mode == "normal") return make_height_normal_detail(height, strength);
+    if (mode == "bump") return make_bump_detail(height, strength, height->is_image());
+    if (mode == "parallax") return make_parallax_detail(height, "offset_limited");
+    if (mode == "pom") return make_parallax_detail(height, "pom");
+    if (mode == "displacement") return make_displacement_detail(height);
+    return nullptr;
+}
+
 }  // namespace relief

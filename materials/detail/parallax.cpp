@@ -218,15 +218,13 @@ Parallax::Parallax(std::shared_ptr<const HeightSource> height, const ParallaxSet
 }
 
 std::shared_ptr<const DetailPlugin> Parallax::as_mode(const std::string& mode) const {
-    if (mode == "normal") return make_height_normal_detail(m_height, 1.0f);
-    if (mode == "bump") return make_bump_detail(m_height, 1.0f, m_height->is_image());
-    if (mode == "displacement") return make_displacement_detail(m_height);
     if (mode == "parallax" || mode == "pom") {
+        // The other parallax mode keeps this plugin's steps, border and shadows.
         ParallaxSettings s = m_settings;
         s.method = mode == "parallax" ? Method::OffsetLimited : Method::Pom;
         return std::make_shared<Parallax>(m_height, s);
     }
-    return nullptr;
+    return height_as_mode(m_height, mode);
 }
 
 float Parallax::surface(vec2 uv) const {
