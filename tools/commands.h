@@ -11,6 +11,7 @@ namespace relief::tools {
 using Runner = std::function<int()>;
 Runner add_render_command(CLI::App& app);
 Runner add_diff_command(CLI::App& app);
+Runner add_compare_command(CLI::App& app);
 Runner add_plugins_command(CLI::App& app);
 Runner add_bench_command(CLI::App& app);
 Runner add_tangents_command(CLI::App& app);

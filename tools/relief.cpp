@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
         if (subs.size() > before) runners[subs.back()] = std::move(run);
     };
     add(relief::tools::add_render_command);
+    add(relief::tools::add_compare_command);
     add(relief::tools::add_diff_command);
     add(relief::tools::add_plugins_command);
     add(relief::tools::add_bench_command);

@@ -75,6 +75,7 @@ Camera make_framing_camera(const Scene& scene, float aspect_ratio) {
     const vec3 eye = centre + dir * distance;
     cam.camera_to_world = glm::inverse(glm::lookAt(eye, centre, vec3(0, 1, 0)));
     cam.znear = std::max(1e-4f, distance - radius) * 0.01f;
+    cam.focus_distance = distance;
     return cam;
 }
 

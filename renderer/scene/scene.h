@@ -104,6 +104,9 @@ struct Camera {
     float yfov = 0.8f;          ///< vertical field of view, radians
     float aspect_ratio = 0.0f;  ///< 0 = use the image's
     float znear = 1e-3f;
+    /// Distance along the view axis to what the camera looks at (a scene file's look_at);
+    /// 0 = unknown. `relief compare` orbits that point.
+    float focus_distance = 0.0f;
 };
 
 enum class LightType { Directional, Point, Spot, Rect, Environment };

@@ -570,7 +570,10 @@ void SceneFileLoader::read_cameras(const json& v) {
                 m_ctx.error(r.path_of("up"), "must not be parallel to the viewing direction");
                 ok = false;
             }
-            if (ok) cam.camera_to_world = glm::inverse(glm::lookAt(eye, target, up));
+            if (ok) {
+                cam.camera_to_world = glm::inverse(glm::lookAt(eye, target, up));
+                cam.focus_distance = glm::length(forward);
+            }
         }
         if (ok && std::find(names.begin(), names.end(), cam.name) != names.end())
             m_ctx.error(r.path_of("name"), "another camera is already named \"" + cam.name + "\"");

@@ -1,0 +1,503 @@
+// renderer/compare/compare.cpp: running the units of a comparison and measuring them.
+#include "renderer/compare/compare.h"
+
+#include <OpenImageIO/imageio.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "renderer/accel/accel.h"
+#include "renderer/compare/flip.h"
+#include "renderer/compare/pictures.h"
+#include "renderer/compare/report.h"
+#include "renderer/compare/ssim.h"
+#include "renderer/film/film.h"
+#include "renderer/film/image_diff.h"
+#include "renderer/integrators/render.h"
+#include "renderer/scene/detail_mode.h"
+#include "renderer/scene/displace.h"
+#include "renderer/scene/load.h"
+#include "renderer/util/atomic_file.h"
+#include "renderer/util/error.h"
+
+namespace relief {
+
+namespace fs = std::filesystem;
+
+const CompareUnit* CompareResult::unit(const std::string& mode, const std::string& camera) const {
+    for (const CompareUnit& u : units)
+        if (u.mode == mode && u.camera.name == camera) return &u;
+    return nullptr;
+}
+
+std::optional<double> CompareResult::value(const std::string& mode, const std::string& camera,
+                                           const std::string& region,
+                                           const std::string& metric) const {
+    for (const MetricRow& r : rows)
+        if (r.mode == mode && r.camera == camera && r.region == region && r.metric == metric)
+            return r.value;
+    return std::nullopt;
+}
+
+bool metric_higher_is_better(const std::string& metric) {
+    return metric == "psnr" || metric == "ssim" || metric == "iou";
+}
+
+namespace {
+
+/// FNV-1a, 64 bits: a fingerprint of what makes a unit's image, to recognise finished units.
+std::string fingerprint(const std::string& text) {
+    uint64_t h = 1469598103934665603ull;
+    for (unsigned char c : text) {
+        h ^= c;
+        h *= 1099511628211ull;
+    }
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)h);
+    return buf;
+}
+
+std::string read_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+/// The string attributes of an EXR header, or empty when it cannot be read.
+std::map<std::string, std::string> read_header(const std::string& path) {
+    std::map<std::string, std::string> out;
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) return out;
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) {
+        (void)OIIO::geterror();
+        return out;
+    }
+    for (const OIIO::ParamValue& p : in->spec().extra_attribs)
+        if (p.type() == OIIO::TypeDesc::STRING) out[p.name().string()] = p.get_string();
+    in->close();
+    return out;
+}
+
+std::string unit_key(const std::string& scene_text, const RenderSettings& s,
+                     const std::string& mode, const SweepCamera& cam) {
+    std::ostringstream k;
+    k << RELIEF_VERSION << '|' << fingerprint(scene_text) << '|' << mode << '|' << s.width << 'x'
+      << s.height << '|' << s.spp << '|' << s.seed << '|' << s.max_depth << '|' << int(s.integrator)
+      << '|' << int(s.filter) << '|' << s.filter_radius << '|' << s.sobol << '|'
+      << int(s.normal_policy) << '|' << cam.camera.yfov;
+    for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) k << ',' << cam.camera.camera_to_world[c][r];
+    return fingerprint(k.str());
+}
+
+/// A file name part that is safe on every file system.
+std::string safe(const std::string& s) {
+    std::string o;
+    for (char c : s) o += (std::isalnum((unsigned char)c) || c == '-' || c == '.') ? c : '_';
+    return o;
+}
+
+struct LoadedRender {
+    int width = 0, height = 0;
+    FloatImage rgb;  ///< linear beauty
+    std::vector<float> coverage;
+    std::vector<vec3> normal;
+};
+
+LoadedRender load_render(const std::string& path) {
+    const ImageData img = read_image(path);
+    LoadedRender r;
+    r.width = img.width;
+    r.height = img.height;
+    const int nc = int(img.channels.size());
+    auto index = [&](const char* name) {
+        const int i = img.channel_index(name);
+        if (i < 0) throw InputError(path + ": has no channel " + name);
+        return i;
+    };
+    const int R = index("R"), G = index("G"), B = index("B"), A = index("A");
+    const int nx = index("normal.X"), ny = index("normal.Y"), nz = index("normal.Z");
+    r.rgb = FloatImage(img.width, img.height, 3);
+    r.coverage.resize(r.rgb.pixels());
+    r.normal.resize(r.rgb.pixels());
+    for (size_t p = 0; p < r.rgb.pixels(); ++p) {
+        const float* px = &img.pixels[p * nc];
+        r.rgb.data[p * 3 + 0] = px[R];
+        r.rgb.data[p * 3 + 1] = px[G];
+        r.rgb.data[p * 3 + 2] = px[B];
+        r.coverage[p] = px[A];
+        r.normal[p] = vec3(px[nx], px[ny], px[nz]);
+    }
+    return r;
+}
+
+/// The metrics of one test render against the reference render of the same camera.
+std::vector<MetricRow> measure(const LoadedRender& ref, const LoadedRender& test, float exposure,
+                               float band_width, const std::string& heatmap_path,
+                               const std::string& silhouette_path) {
+    if (ref.width != test.width || ref.height != test.height)
+        throw InputError(heatmap_path + ": the test and reference renders differ in size");
+    const FloatImage lin_r = display_linear(ref.rgb, exposure),
+                     lin_t = display_linear(test.rgb, exposure);
+    const FloatImage srgb_r = display_srgb(ref.rgb, exposure),
+                     srgb_t = display_srgb(test.rgb, exposure);
+    const FloatImage ssim = ssim_map(srgb_r, srgb_t);
+    const FloatImage flip = flip_ldr(lin_r, lin_t);
+    const FloatImage hdr_flip = flip_hdr(ref.rgb, test.rgb);
+    const SilhouetteAnalysis sil =
+        analyse_silhouettes(ref.coverage, test.coverage, ref.width, ref.height, band_width);
+    write_heatmap(heatmap_path, flip, 1.0f, "FLIP");
+    write_silhouette_picture(silhouette_path, sil);
+
+    std::vector<MetricRow> rows;
+    auto region_rows = [&](const std::string& region, auto&& in_region) {
+        double se = 0.0, rel = 0.0, se_display = 0.0, s_ssim = 0.0, s_flip = 0.0, s_hdr = 0.0,
+               s_angle = 0.0;
+        size_t n = 0, n_angle = 0;
+        for (size_t p = 0; p < ref.rgb.pixels(); ++p) {
+            if (!in_region(p)) continue;
+            ++n;
+            for (int c = 0; c < 3; ++c) {
+                const double r = ref.rgb.data[p * 3 + c], t = test.rgb.data[p * 3 + c];
+                se += (t - r) * (t - r);
+                rel += (t - r) * (t - r) / (r * r + kCompareRelMseEpsilon);
+                const double dr = srgb_r.data[p * 3 + c], dt = srgb_t.data[p * 3 + c];
+                se_display += (dt - dr) * (dt - dr);
+            }
+            s_ssim += ssim.data[p];
+            s_flip += flip.data[p];
+            s_hdr += hdr_flip.data[p];
+            if (ref.coverage[p] > 0.5f && test.coverage[p] > 0.5f) {
+                const float lr = glm::length(ref.normal[p]), lt = glm::length(test.normal[p]);
+                if (lr > 0.0f && lt > 0.0f) {
+                    const float d = std::clamp(glm::dot(ref.normal[p], test.normal[p]) / (lr * lt),
+                                               -1.0f, 1.0f);
+                    s_angle += double(glm::degrees(std::acos(d)));
+                    ++n_angle;
+                }
+            }
+        }
+        rows.push_back({"", "", 0, 0, region, "pixels", double(n)});
+        if (n == 0) return;
+        const double values = 3.0 * double(n);
+        const double rmse_display = std::sqrt(se_display / values);
+        rows.push_back({"", "", 0, 0, region, "rmse", std::sqrt(se / values)});
+        rows.push_back({"", "", 0, 0, region, "relmse", rel / values});
+        rows.push_back({"", "", 0, 0, region, "psnr",
+                        rmse_display > 0.0 ? 20.0 * std::log10(1.0 / rmse_display) : 100.0});
+        rows.push_back({"", "", 0, 0, region, "ssim", s_ssim / double(n)});
+        rows.push_back({"", "", 0, 0, region, "flip", s_flip / double(n)});
+        rows.push_back({"", "", 0, 0, region, "hdr_flip", s_hdr / double(n)});
+        if (n_angle > 0)
+            rows.push_back({"", "", 0, 0, region, "normal_angle", s_angle / double(n_angle)});
+    };
+    region_rows("all", [](size_t) { return true; });
+    region_rows("interior", [&](size_t p) { return sil.interior.v[p] != 0; });
+    region_rows("silhouette", [&](size_t p) { return sil.band.v[p] != 0; });
+    rows.push_back({"", "", 0, 0, "silhouette", "iou", sil.iou});
+    rows.push_back({"", "", 0, 0, "silhouette", "differing_pixels", double(sil.differing_pixels)});
+    rows.push_back({"", "", 0, 0, "silhouette", "max_distance", sil.max_distance});
+    rows.push_back({"", "", 0, 0, "silhouette", "mean_distance", sil.mean_distance});
+    return rows;
+}
+
+/// What the reference's tessellation says about its convergence (DESIGN.md: at least one
+/// micro-triangle per height texel, and no micro-edge over a pixel, over the visible area).
+void convergence_verdict(const DisplacementStats& d, CompareUnit& u) {
+    if (d.meshes == 0) {
+        u.converged = false;
+        u.convergence = "not displaced: the reference mode built no displaced geometry";
+        return;
+    }
+    char buf[256];
+    u.converged = d.unconverged_edges == 0;
+    std::snprintf(buf, sizeof buf,
+                  "%s: %zu of the base edges have micro-edges over 1 px and over 1 height "
+                  "texel; longest micro-edge on screen %.2f px; levels %d-%d",
+                  u.converged ? "converged" : "NOT converged", d.unconverged_edges,
+                  double(d.max_micro_edge_pixels), d.min_level, d.max_level);
+    u.convergence = buf;
+}
+
+void write_text(const std::string& path, const std::string& text) {
+    write_atomically(path, [&](const std::string& tmp) {
+        std::ofstream out(tmp, std::ios::binary);
+        out << text;
+        out.close();
+        if (!out) throw InputError(path + ": cannot write");
+    });
+}
+
+std::string csv_number(double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return buf;
+}
+
+void write_metrics(const CompareResult& r) {
+    const fs::path dir(r.options.out_dir);
+    std::string csv = "mode,camera,elevation,azimuth,region,metric,value\n";
+    for (const MetricRow& m : r.rows)
+        csv += m.mode + "," + m.camera + "," + csv_number(m.elevation) + "," +
+               csv_number(m.azimuth) + "," + m.region + "," + m.metric + "," + csv_number(m.value) +
+               "\n";
+    write_text((dir / "metrics.csv").string(), csv);
+
+    nlohmann::json j;
+    j["schema"] = "relief-compare/1";
+    j["scene"] = r.scene_source;
+    j["reference"] = r.options.reference;
+    j["modes"] = r.modes;
+    j["settings"] = {{"width", r.width},
+                     {"height", r.height},
+                     {"spp", r.spp},
+                     {"seed", r.seed},
+                     {"exposure", r.exposure},
+                     {"band_width_px", r.options.band_width},
+                     {"relmse_epsilon", kCompareRelMseEpsilon},
+                     {"flip_pixels_per_degree", FlipParameters{}.pixels_per_degree}};
+    for (const SweepCamera& c : r.cameras)
+        j["cameras"].push_back(
+            {{"name", c.name}, {"elevation", c.elevation}, {"azimuth", c.azimuth}});
+    for (const CompareUnit& u : r.units) {
+        nlohmann::json ju = {{"mode", u.mode},
+                             {"camera", u.camera.name},
+                             {"exr", u.exr},
+                             {"png", u.png},
+                             {"render_seconds", u.render_seconds},
+                             {"resumed", u.resumed}};
+        if (!u.heatmap.empty()) ju["heatmap"] = u.heatmap;
+        if (!u.silhouette.empty()) ju["silhouettes"] = u.silhouette;
+        if (!u.displacement.empty()) ju["displacement"] = u.displacement;
+        if (!u.convergence.empty()) {
+            ju["converged"] = u.converged;
+            ju["convergence"] = u.convergence;
+        }
+        j["units"].push_back(ju);
+    }
+    j["rows"] = nlohmann::json::array();
+    for (const MetricRow& m : r.rows)
+        j["rows"].push_back({{"mode", m.mode},
+                             {"camera", m.camera},
+                             {"elevation", m.elevation},
+                             {"azimuth", m.azimuth},
+                             {"region", m.region},
+                             {"metric", m.metric},
+                             {"value", m.value}});
+    write_text((dir / "metrics.json").string(), j.dump(1) + "\n");
+}
+
+}  // namespace
+
+CompareResult run_compare(const CompareOptions& o) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto say = [&](const std::string& s) {
+        if (o.log) o.log(s);
+    };
+    CompareResult result;
+    result.options = o;
+
+    // Validate the modes before any work.
+    const std::vector<std::string>& known = detail_modes();
+    auto check_mode = [&](const std::string& m, const char* what) {
+        if (std::find(known.begin(), known.end(), m) == known.end()) {
+            std::string list;
+            for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+            throw InputError(std::string(what) + ": unknown mode \"" + m + "\" (modes: " + list +
+                             ")");
+        }
+    };
+    check_mode(o.reference, "--reference");
+    std::set<std::string> seen;
+    for (const std::string& m : o.modes) {
+        check_mode(m, "--modes");
+        if (m != o.reference && seen.insert(m).second) result.modes.push_back(m);
+    }
+    if (result.modes.empty())
+        throw InputError("--modes: nothing to compare with the reference mode " + o.reference);
+    if (o.elevations.empty() || o.azimuths.empty())
+        throw InputError("--elevations and --azimuths need at least one angle each");
+
+    // The scene once, for its settings and the orbit.
+    Scene base = load_scene(o.scene);
+    result.scene_source = base.source;
+    RenderSettings settings = base.settings;
+    if (o.spp) settings.spp = *o.spp;
+    if (o.width) settings.width = *o.width;
+    if (o.height) settings.height = *o.height;
+    if (o.seed) settings.seed = *o.seed;
+    settings.camera = o.camera;
+    if (settings.spp < 1 || settings.width < 1 || settings.height < 1 || settings.width > 16384 ||
+        settings.height > 16384)
+        throw InputError("--spp and --size must be positive (size at most 16384)");
+    const Camera base_camera = select_camera(base, settings);
+    result.cameras = make_sweep(orbit_of(base_camera, base), o.elevations, o.azimuths);
+    result.width = settings.width;
+    result.height = settings.height;
+    result.spp = settings.spp;
+    result.seed = settings.seed;
+    result.exposure = settings.exposure;
+    const std::string scene_text = read_file(o.scene);
+
+    const fs::path dir(o.out_dir);
+    std::error_code ec;
+    for (const char* sub : {"renders", "heatmaps", "silhouettes"}) {
+        fs::create_directories(dir / sub, ec);
+        if (ec) throw InputError(o.out_dir + ": cannot create the output folder: " + ec.message());
+    }
+
+    // The units: the reference first, then every mode, each over every camera.
+    std::vector<std::string> render_modes{o.reference};
+    render_modes.insert(render_modes.end(), result.modes.begin(), result.modes.end());
+    for (const std::string& mode : render_modes)
+        for (const SweepCamera& cam : result.cameras) {
+            CompareUnit u;
+            u.mode = mode;
+            u.camera = cam;
+            const std::string stem = safe(mode) + "/" + safe(cam.name);
+            u.exr = "renders/" + stem + ".exr";
+            u.png = "renders/" + stem + ".png";
+            if (mode != o.reference) {
+                u.heatmap = "heatmaps/" + safe(mode) + "_" + safe(cam.name) + ".png";
+                u.silhouette = "silhouettes/" + safe(mode) + "_" + safe(cam.name) + ".png";
+            }
+            result.units.push_back(u);
+        }
+
+    const size_t n_units = result.units.size();
+    for (size_t i = 0; i < n_units; ++i) {
+        CompareUnit& u = result.units[i];
+        fs::create_directories(dir / fs::path(u.exr).parent_path(), ec);
+        const std::string exr = (dir / u.exr).string(), png = (dir / u.png).string();
+        const std::string key = unit_key(scene_text, settings, u.mode, u.camera);
+        const auto header = read_header(exr);
+        const auto found = header.find("relief:compare_key");
+        if (found != header.end() && found->second == key && fs::exists(png, ec)) {
+            u.resumed = true;
+            auto get = [&](const char* k) {
+                const auto it = header.find(k);
+                return it == header.end() ? std::string() : it->second;
+            };
+            u.render_seconds = std::atof(get("relief:render_seconds").c_str());
+            u.displacement = get("relief:displacement");
+            u.convergence = get("relief:compare_convergence");
+            u.converged = get("relief:compare_converged") != "no";
+            say("resumed " + u.mode + " " + u.camera.name + " (" + u.exr + ")");
+            if (o.progress) o.progress(double(i + 1) / double(n_units));
+            continue;
+        }
+        Scene scene = load_scene(o.scene);
+        scene.settings = settings;
+        scene.settings.detail = u.mode;
+        scene.settings.camera = u.camera.name;
+        scene.cameras.push_back(u.camera.camera);
+        for (const std::string& note : apply_detail_mode(scene, u.mode))
+            if (i % result.cameras.size() == 0) say("note: " + note);
+        const DisplacementStats d =
+            displace_scene(scene, u.camera.camera, settings.width, settings.height);
+        u.displacement = d.summary();
+        if (u.mode == o.reference) {
+            if (u.mode == "displacement") {
+                convergence_verdict(d, u);
+            } else {
+                u.converged = false;
+                u.convergence =
+                    "not checked: the reference mode " + u.mode + " is not true displacement";
+            }
+        }
+        Accel accel(scene);
+        RenderOptions ro;
+        ro.threads = o.threads;
+        ro.progress = [&](double f) {
+            if (o.progress) o.progress((double(i) + f) / double(n_units));
+        };
+        RenderStats stats;
+        Film film = render(scene, accel, scene.settings, ro, stats);
+        u.render_seconds = stats.seconds;
+        std::map<std::string, std::string> meta{
+            {"relief:scene", scene.source},
+            {"relief:detail", u.mode},
+            {"relief:camera", u.camera.name},
+            {"relief:compare_key", key},
+            {"relief:render_seconds", csv_number(stats.seconds)},
+        };
+        if (!u.displacement.empty()) meta["relief:displacement"] = u.displacement;
+        if (!u.convergence.empty()) {
+            meta["relief:compare_convergence"] = u.convergence;
+            meta["relief:compare_converged"] = u.converged ? "yes" : "no";
+        }
+        // The PNG first: the EXR, with its key, marks the unit complete.
+        write_png_preview(film, png, settings.exposure);
+        write_exr(film, exr, settings.half_float, meta);
+        for (const std::string& e : scene.textures->take_errors())
+            say("warning: texture read failed: " + e);
+        say("rendered " + u.mode + " " + u.camera.name + " in " + csv_number(stats.seconds) + " s" +
+            (u.displacement.empty() ? "" : " (" + u.displacement + ")"));
+    }
+
+    // Metrics: every mode x camera against the reference of that camera, in parallel.
+    std::vector<std::vector<MetricRow>> per_unit(n_units);
+    const size_t n_cams = result.cameras.size();
+    std::vector<LoadedRender> refs(n_cams);
+    std::vector<std::string> errors(n_units);
+    const int threads = o.threads > 0 ? o.threads : tbb::this_task_arena::max_concurrency();
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+        tbb::parallel_for(size_t(0), n_cams, [&](size_t c) {
+            try {
+                refs[c] = load_render((dir / result.units[c].exr).string());
+            } catch (const std::exception& e) {
+                errors[c] = e.what();
+            }
+        });
+    });
+    for (const std::string& e : errors)
+        if (!e.empty()) throw InputError(e);
+    arena.execute([&] {
+        tbb::parallel_for(n_cams, n_units, [&](size_t i) {
+            const CompareUnit& u = result.units[i];
+            try {
+                const LoadedRender test = load_render((dir / u.exr).string());
+                per_unit[i] = measure(refs[i % n_cams], test, settings.exposure, o.band_width,
+                                      (dir / u.heatmap).string(), (dir / u.silhouette).string());
+            } catch (const std::exception& e) {
+                errors[i] = e.what();
+            }
+        });
+    });
+    for (const std::string& e : errors)
+        if (!e.empty()) throw InputError(e);
+    for (size_t i = 0; i < n_cams; ++i) {
+        const CompareUnit& u = result.units[i];
+        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
+                               "render_seconds", u.render_seconds});
+    }
+    for (size_t i = n_cams; i < n_units; ++i) {
+        const CompareUnit& u = result.units[i];
+        for (MetricRow row : per_unit[i]) {
+            row.mode = u.mode;
+            row.camera = u.camera.name;
+            row.elevation = u.camera.elevation;
+            row.azimuth = u.camera.azimuth;
+            result.rows.push_back(row);
+        }
+        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
+                               "render_seconds", u.render_seconds});
+    }
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    write_metrics(result);
+    write_report(result, (dir / "report.html").string());
+    return result;
+}
+
+}  // namespace relief

@@ -1,0 +1,83 @@
+// renderer/compare/compare.h: `relief compare`: one scene rendered in every detail mode over a
+// camera sweep, each render measured against the reference mode inside the object and on its
+// silhouette. The work is split into units (mode x camera) that write their EXR atomically,
+// so an interrupted run resumes where it stopped.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "renderer/compare/sweep.h"
+
+namespace relief {
+
+/// Epsilon of relMSE, as in `relief diff` (image_diff.h).
+inline constexpr double kCompareRelMseEpsilon = 1e-2;
+
+struct CompareOptions {
+    std::string scene;
+    std::string out_dir;
+    std::vector<std::string> modes{"none", "normal", "bump", "parallax", "pom", "displacement"};
+    std::string reference = "displacement";
+    std::vector<float> elevations{90, 60, 30, 15, 5};
+    std::vector<float> azimuths{0};  ///< degrees, offsets from the base camera's azimuth
+    std::string camera;              ///< base camera (its target and distance); "" = first
+    std::optional<int> spp, width, height;
+    std::optional<uint32_t> seed;
+    float band_width = 3.0f;  ///< silhouette band: pixels within this distance of an outline
+    int threads = 0;
+    bool quiet = false;
+    /// Called with (units done + fraction of the current one) / units, and a line per unit.
+    std::function<void(double)> progress;
+    std::function<void(const std::string&)> log;
+};
+
+/// One row of metrics.csv / metrics.json.
+struct MetricRow {
+    std::string mode, camera;
+    float elevation = 0.0f, azimuth = 0.0f;
+    std::string region;  ///< "all", "interior" or "silhouette"
+    std::string metric;
+    double value = 0.0;
+};
+
+/// One rendered image of the comparison.
+struct CompareUnit {
+    std::string mode;
+    SweepCamera camera;
+    std::string exr, png;             ///< relative to the output folder
+    std::string heatmap, silhouette;  ///< "" for the reference mode
+    double render_seconds = 0.0;      ///< as recorded when it was rendered
+    bool resumed = false;             ///< found complete from an earlier run
+    std::string displacement;         ///< DisplacementStats::summary(), if displaced
+    std::string convergence;          ///< reference only: the convergence check's verdict
+    bool converged = true;
+};
+
+struct CompareResult {
+    CompareOptions options;
+    std::string scene_source;
+    int width = 0, height = 0, spp = 0;
+    uint32_t seed = 0;
+    float exposure = 0.0f;
+    std::vector<SweepCamera> cameras;
+    std::vector<std::string> modes;  ///< the compared modes (the reference excluded)
+    std::vector<CompareUnit> units;  ///< reference units first, then modes x cameras
+    std::vector<MetricRow> rows;
+    double seconds = 0.0;
+    const CompareUnit* unit(const std::string& mode, const std::string& camera) const;
+    /// The value of a row, or nullopt.
+    std::optional<double> value(const std::string& mode, const std::string& camera,
+                                const std::string& region, const std::string& metric) const;
+};
+
+/// Runs the comparison and writes everything into options.out_dir: renders/, heatmaps/,
+/// silhouettes/, metrics.csv, metrics.json and report.html. InputError on bad input.
+CompareResult run_compare(const CompareOptions& options);
+
+/// The metrics where larger is better (psnr, ssim, iou); the others are errors.
+bool metric_higher_is_better(const std::string& metric);
+
+}  // namespace relief

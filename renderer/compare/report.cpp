@@ -1,0 +1,444 @@
+// renderer/compare/report.cpp: report.html. Sections: what was compared and the reference's
+// convergence check; a summary table per mode; plots of each metric against elevation (mean
+// over azimuths), interior and silhouette apart; per camera the renders side by side, a
+// slider / flip viewer against the reference, the FLIP heat maps and the silhouette masks;
+// and every metric in a table.
+#include "renderer/compare/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "renderer/compare/compare.h"
+#include "renderer/util/atomic_file.h"
+#include "renderer/util/error.h"
+
+namespace relief {
+
+namespace fs = std::filesystem;
+
+std::string base64_encode(const std::string& bytes) {
+    static const char* kAlphabet =
+        "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    out.reserve((bytes.size() + 2) / 3 * 4);
+    size_t i = 0;
+    for (; i + 2 < bytes.size(); i += 3) {
+        const uint32_t v = uint32_t((unsigned char)bytes[i]) << 16 |
+                           uint32_t((unsigned char)bytes[i + 1]) << 8 |
+                           uint32_t((unsigned char)bytes[i + 2]);
+        for (int k = 3; k >= 0; --k) out += kAlphabet[(v >> (6 * k)) & 63];
+    }
+    const size_t rest = bytes.size() - i;
+    if (rest > 0) {
+        uint32_t v = uint32_t((unsigned char)bytes[i]) << 16;
+        if (rest == 2) v |= uint32_t((unsigned char)bytes[i + 1]) << 8;
+        out += kAlphabet[(v >> 18) & 63];
+        out += kAlphabet[(v >> 12) & 63];
+        out += rest == 2 ? kAlphabet[(v >> 6) & 63] : '=';
+        out += '=';
+    }
+    return out;
+}
+
+namespace {
+
+std::string escape(const std::string& s) {
+    std::string o;
+    for (char c : s) {
+        switch (c) {
+            case '&':
+                o += "&amp;";
+                break;
+            case '<':
+                o += "&lt;";
+                break;
+            case '>':
+                o += "&gt;";
+                break;
+            case '"':
+                o += "&quot;";
+                break;
+            default:
+                o += c;
+        }
+    }
+    return o;
+}
+
+std::string number(double v, int digits = 4) {
+    if (!std::isfinite(v)) return "-";
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    return buf;
+}
+
+std::string data_uri(const fs::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw InputError(file.string() + ": cannot read it for the report");
+    std::ostringstream s;
+    s << in.rdbuf();
+    return "data:image/png;base64," + base64_encode(s.str());
+}
+
+/// A distinct colour per mode for the plots (chosen for this project).
+const char* mode_colour(const std::string& mode) {
+    static const std::map<std::string, const char*> kColours = {
+        {"none", "#7f7f7f"},     {"normal", "#1f77b4"}, {"bump", "#2ca02c"},
+        {"parallax", "#ff7f0e"}, {"pom", "#d62728"},    {"displacement", "#9467bd"},
+    };
+    const auto it = kColours.find(mode);
+    return it == kColours.end() ? "#17becf" : it->second;
+}
+
+/// The mean of a metric over the azimuths of each elevation.
+std::map<float, double> by_elevation(const CompareResult& r, const std::string& mode,
+                                     const std::string& region, const std::string& metric) {
+    std::map<float, std::pair<double, int>> acc;
+    for (const MetricRow& row : r.rows)
+        if (row.mode == mode && row.region == region && row.metric == metric) {
+            acc[row.elevation].first += row.value;
+            acc[row.elevation].second += 1;
+        }
+    std::map<float, double> out;
+    for (const auto& [e, s] : acc) out[e] = s.first / s.second;
+    return out;
+}
+
+double mean_over_cameras(const CompareResult& r, const std::string& mode, const std::string& region,
+                         const std::string& metric) {
+    double s = 0.0;
+    int n = 0;
+    for (const MetricRow& row : r.rows)
+        if (row.mode == mode && row.region == region && row.metric == metric) {
+            s += row.value;
+            ++n;
+        }
+    return n ? s / n : std::nan("");
+}
+
+/// An SVG line plot of one metric against elevation, one line per mode. Elevation runs from
+/// the top view on the left to grazing on the right.
+std::string plot(const CompareResult& r, const std::string& region, const std::string& metric,
+                 const std::string& title, bool log_scale) {
+    const int W = 420, H = 260, L = 58, R = 12, T = 26, B = 42;
+    std::vector<float> elevations;
+    for (const SweepCamera& c : r.cameras)
+        if (std::find(elevations.begin(), elevations.end(), c.elevation) == elevations.end())
+            elevations.push_back(c.elevation);
+    std::sort(elevations.begin(), elevations.end());
+    double lo = 1e300, hi = -1e300;
+    std::map<std::string, std::map<float, double>> series;
+    for (const std::string& m : r.modes) {
+        series[m] = by_elevation(r, m, region, metric);
+        for (const auto& [e, v] : series[m]) {
+            if (!std::isfinite(v) || (log_scale && v <= 0.0)) continue;
+            lo = std::min(lo, v);
+            hi = std::max(hi, v);
+        }
+    }
+    std::ostringstream s;
+    s << "<svg class=\"plot\" viewBox=\"0 0 " << W << " " << H << "\" width=\"" << W
+      << "\" height=\"" << H << "\" role=\"img\"><title>" << escape(title) << "</title>";
+    s << "<text x=\"" << W / 2 << "\" y=\"16\" text-anchor=\"middle\" class=\"pt\">"
+      << escape(title) << "</text>";
+    if (!(hi >= lo)) {
+        s << "<text x=\"" << W / 2 << "\" y=\"" << H / 2
+          << "\" text-anchor=\"middle\">no data</text></svg>";
+        return s.str();
+    }
+    if (log_scale) {
+        lo = std::log10(lo);
+        hi = std::log10(hi);
+    }
+    if (hi - lo < 1e-12) {
+        hi += 0.5;
+        lo -= 0.5;
+    } else {
+        const double pad = 0.06 * (hi - lo);
+        hi += pad;
+        lo -= log_scale ? pad : std::min(pad, std::max(lo, 0.0));
+    }
+    const float e_max = elevations.back(), e_min = elevations.front();
+    auto px = [&](float e) {
+        return e_max > e_min ? L + (W - L - R) * double(e_max - e) / double(e_max - e_min)
+                             : L + (W - L - R) / 2.0;
+    };
+    auto py = [&](double v) {
+        const double t = ((log_scale ? std::log10(v) : v) - lo) / (hi - lo);
+        return T + (H - T - B) * (1.0 - t);
+    };
+    // Axes, ticks and labels.
+    s << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << W - L - R << "\" height=\""
+      << H - T - B << "\" class=\"frame\"/>";
+    for (float e : elevations)
+        s << "<line x1=\"" << px(e) << "\" x2=\"" << px(e) << "\" y1=\"" << H - B << "\" y2=\""
+          << H - B + 4 << "\" class=\"tick\"/><text x=\"" << px(e) << "\" y=\"" << H - B + 16
+          << "\" text-anchor=\"middle\">" << number(e) << "&#176;</text>";
+    s << "<text x=\"" << (L + W - R) / 2 << "\" y=\"" << H - 6
+      << "\" text-anchor=\"middle\">camera elevation (grazing &#8594;)</text>";
+    for (int k = 0; k <= 4; ++k) {
+        const double t = lo + (hi - lo) * k / 4.0, v = log_scale ? std::pow(10.0, t) : t;
+        const double y = T + (H - T - B) * (1.0 - k / 4.0);
+        s << "<line x1=\"" << L << "\" x2=\"" << W - R << "\" y1=\"" << y << "\" y2=\"" << y
+          << "\" class=\"grid\"/><text x=\"" << L - 4 << "\" y=\"" << y + 4
+          << "\" text-anchor=\"end\">" << number(v, 3) << "</text>";
+    }
+    // One polyline per mode, with its points and a legend entry.
+    int legend = 0;
+    for (const std::string& m : r.modes) {
+        std::ostringstream pts;
+        for (const auto& [e, v] : series[m])
+            if (std::isfinite(v) && (!log_scale || v > 0.0)) pts << px(e) << "," << py(v) << " ";
+        if (pts.str().empty()) continue;
+        s << "<polyline fill=\"none\" stroke=\"" << mode_colour(m)
+          << "\" stroke-width=\"2\" points=\"" << pts.str() << "\"><title>" << escape(m)
+          << "</title></polyline>";
+        for (const auto& [e, v] : series[m])
+            if (std::isfinite(v) && (!log_scale || v > 0.0))
+                s << "<circle cx=\"" << px(e) << "\" cy=\"" << py(v) << "\" r=\"3\" fill=\""
+                  << mode_colour(m) << "\"><title>" << escape(m) << " at " << number(e)
+                  << "&#176;: " << number(v) << "</title></circle>";
+        const int lx = L + 8 + (legend % 3) * 110, ly = T + 14 + (legend / 3) * 14;
+        s << "<rect x=\"" << lx << "\" y=\"" << ly - 8 << "\" width=\"10\" height=\"10\" fill=\""
+          << mode_colour(m) << "\"/><text x=\"" << lx + 14 << "\" y=\"" << ly + 1 << "\">"
+          << escape(m) << "</text>";
+        ++legend;
+    }
+    s << "</svg>";
+    return s.str();
+}
+
+const char* kStyle = R"(
+body { font: 14px/1.45 system-ui, sans-serif; margin: 24px; color: #1d1d1f; background: #fafafa; }
+h1 { font-size: 22px; } h2 { font-size: 18px; margin-top: 32px; border-bottom: 1px solid #ccc; }
+table { border-collapse: collapse; margin: 8px 0; }
+td, th { border: 1px solid #d0d0d0; padding: 3px 8px; text-align: right; }
+th { background: #eee; } td.l, th.l { text-align: left; }
+.ok { color: #17692b; } .bad { color: #b00020; font-weight: bold; }
+.row { display: flex; flex-wrap: wrap; gap: 10px; align-items: flex-start; }
+figure { margin: 0; } figcaption { font-size: 12px; text-align: center; max-width: 256px; }
+figure img { display: block; image-rendering: pixelated; }
+svg.plot { background: #fff; border: 1px solid #ddd; font-size: 11px; }
+svg .frame { fill: none; stroke: #888; } svg .grid { stroke: #eee; } svg .tick { stroke: #888; }
+svg .pt { font-size: 13px; font-weight: bold; }
+.viewer { position: relative; display: inline-block; cursor: ew-resize; }
+.viewer img { display: block; image-rendering: pixelated; }
+.viewer img.over { position: absolute; left: 0; top: 0; }
+.viewer .tag { position: absolute; top: 4px; font-size: 12px; background: rgba(0,0,0,.55);
+               color: #fff; padding: 1px 5px; }
+.legend span { display: inline-block; width: 12px; height: 12px; margin: 0 4px 0 12px;
+               vertical-align: middle; }
+)";
+
+// The viewer: a slider (or the mouse) reveals the mode over the reference; "flip" alternates
+// them twice a second. On load the script checks that every image decoded and records the
+// outcome in body[data-status], which the browser test reads.
+const char* kScript = R"(
+function setupViewer(v) {
+  const over = v.querySelector('img.over'), slider = v.parentNode.querySelector('input[type=range]');
+  const select = v.parentNode.querySelector('select'), flip = v.parentNode.querySelector('button');
+  const tag = v.querySelector('.tag.right');
+  v.querySelector('img.base').src = document.getElementById(v.dataset.ref).src;
+  function show(p) { over.style.clipPath = 'inset(0 0 0 ' + p + '%)'; }
+  function pick() {
+    over.src = document.getElementById(select.value).src;
+    tag.textContent = select.options[select.selectedIndex].text;
+  }
+  slider.addEventListener('input', () => show(slider.value));
+  v.addEventListener('mousemove', e => {
+    const r = v.getBoundingClientRect();
+    slider.value = Math.round(100 * (e.clientX - r.left) / r.width); show(slider.value);
+  });
+  select.addEventListener('change', pick);
+  let timer = null;
+  flip.addEventListener('click', () => {
+    if (timer) { clearInterval(timer); timer = null; show(slider.value); flip.textContent = 'flip'; return; }
+    let on = false; flip.textContent = 'stop';
+    timer = setInterval(() => { on = !on; show(on ? 0 : 100); }, 500);
+  });
+  pick(); show(slider.value);
+}
+document.querySelectorAll('.viewer').forEach(setupViewer);
+window.addEventListener('load', () => {
+  const images = Array.from(document.images);
+  const broken = images.filter(i => !i.complete || i.naturalWidth === 0);
+  document.body.dataset.status = broken.length === 0 ? 'ok ' + images.length + ' images'
+                                                     : 'broken ' + broken.length + ' images';
+});
+)";
+
+}  // namespace
+
+void write_report(const CompareResult& r, const std::string& path) {
+    const fs::path dir = fs::path(path).parent_path();
+    std::ostringstream h;
+    h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+      << "<title>Relief comparison: " << escape(fs::path(r.scene_source).filename().string())
+      << "</title><style>" << kStyle << "</style></head><body data-status=\"loading\">\n";
+    h << "<h1>Relief comparison: " << escape(r.scene_source) << "</h1>\n";
+    h << "<p>Modes <b>";
+    for (size_t i = 0; i < r.modes.size(); ++i) h << (i ? ", " : "") << escape(r.modes[i]);
+    h << "</b> against the reference <b>" << escape(r.options.reference) << "</b>, "
+      << r.cameras.size() << " cameras orbiting the scene camera's target; " << r.width << "&#215;"
+      << r.height << " pixels, " << r.spp << " samples per pixel, seed " << r.seed
+      << ", the same for every mode. Made in " << number(r.seconds, 3) << " s.</p>\n";
+    h << "<p>Regions: <i>all</i> pixels; <i>interior</i>: covered in both images and more than "
+      << number(r.options.band_width) << " px from either outline; <i>silhouette</i>: within "
+      << number(r.options.band_width)
+      << " px of either outline (coverage thresholded at 0.5). Metrics: RMSE and relMSE "
+         "(&#949; = "
+      << number(kCompareRelMseEpsilon)
+      << ") on linear radiance; PSNR (peak 1), SSIM and FLIP on the display image (exposure "
+      << number(r.exposure)
+      << " stops, clamped; sRGB for PSNR and SSIM); HDR-FLIP on linear radiance; "
+         "normal_angle: mean angle in degrees between the shading normals where both images "
+         "cover the pixel; silhouette: coverage IoU, pixels whose coverage differs, and the "
+         "largest and mean distance in pixels between the two outlines.</p>\n";
+
+    // The reference check.
+    h << "<h2>Reference</h2><table><tr><th class=\"l\">camera</th><th class=\"l\">check</th>"
+         "<th class=\"l\">geometry</th></tr>\n";
+    bool all_converged = true;
+    for (const CompareUnit& u : r.units) {
+        if (u.mode != r.options.reference) continue;
+        all_converged = all_converged && u.converged;
+        h << "<tr><td class=\"l\">" << escape(u.camera.name) << "</td><td class=\"l "
+          << (u.converged ? "ok" : "bad") << "\">" << escape(u.convergence)
+          << "</td><td class=\"l\">" << escape(u.displacement) << "</td></tr>\n";
+    }
+    h << "</table><p class=\"" << (all_converged ? "ok" : "bad") << "\">"
+      << (all_converged ? "The reference is converged at every camera."
+                        : "The reference is not converged everywhere: its errors count against "
+                          "every mode.")
+      << "</p>\n";
+
+    // Summary per mode.
+    struct Column {
+        const char* region;
+        const char* metric;
+        const char* label;
+    };
+    const Column kColumns[] = {
+        {"interior", "relmse", "interior relMSE"},
+        {"interior", "flip", "interior FLIP"},
+        {"interior", "ssim", "interior SSIM"},
+        {"interior", "normal_angle", "interior normal &#176;"},
+        {"silhouette", "flip", "silhouette FLIP"},
+        {"silhouette", "iou", "coverage IoU"},
+        {"silhouette", "max_distance", "outline distance px"},
+        {"all", "render_seconds", "render s"},
+    };
+    h << "<h2>Summary (mean over cameras)</h2><table><tr><th class=\"l\">mode</th>";
+    for (const Column& c : kColumns) h << "<th>" << c.label << "</th>";
+    h << "</tr>\n";
+    for (const std::string& m : r.modes) {
+        h << "<tr><td class=\"l\"><span style=\"color:" << mode_colour(m) << "\">&#9632;</span> "
+          << escape(m) << "</td>";
+        for (const Column& c : kColumns)
+            h << "<td>" << number(mean_over_cameras(r, m, c.region, c.metric)) << "</td>";
+        h << "</tr>\n";
+    }
+    h << "<tr><td class=\"l\">" << escape(r.options.reference) << " (reference)</td>";
+    for (const Column& c : kColumns) {
+        const double v = mean_over_cameras(r, r.options.reference, c.region, c.metric);
+        h << "<td>" << (std::isfinite(v) ? number(v) : "") << "</td>";
+    }
+    h << "</tr></table>\n";
+
+    // Plots.
+    h << "<h2>Error against camera elevation</h2><div class=\"row\">\n";
+    h << plot(r, "interior", "relmse", "interior relMSE (log)", true)
+      << plot(r, "interior", "flip", "interior FLIP", false)
+      << plot(r, "interior", "normal_angle", "interior normal error (degrees)", false)
+      << plot(r, "silhouette", "flip", "silhouette FLIP", false)
+      << plot(r, "silhouette", "iou", "coverage IoU (1 = same outline)", false)
+      << plot(r, "silhouette", "max_distance", "largest outline distance (px)", false)
+      << "</div>\n";
+
+    // Per camera.
+    h << "<h2>Cameras</h2><p class=\"legend\">Silhouette masks:<span style=\"background:#6e6e6e\">"
+         "</span>covered in both<span style=\"background:#b4b4b4\"></span>covered in both, in "
+         "the band<span style=\"background:#e62828\"></span>only the reference<span "
+         "style=\"background:#28dce6\"></span>only the mode<span style=\"background:#5a500a\">"
+         "</span>band over background. Heat maps: FLIP, 0 (black) to 1 (pale yellow).</p>\n";
+    int id = 0;
+    for (const SweepCamera& cam : r.cameras) {
+        h << "<h3>" << escape(cam.name) << ": elevation " << number(cam.elevation)
+          << "&#176;, azimuth offset " << number(cam.azimuth) << "&#176;</h3>\n";
+        const CompareUnit* ref = r.unit(r.options.reference, cam.name);
+        const std::string ref_id = "img" + std::to_string(id++);
+        std::vector<std::pair<std::string, std::string>> mode_ids;
+        h << "<div class=\"row\"><figure><img id=\"" << ref_id << "\" alt=\"reference\" src=\""
+          << data_uri(dir / ref->png) << "\"><figcaption>" << escape(r.options.reference)
+          << " (reference)</figcaption></figure>\n";
+        for (const std::string& m : r.modes) {
+            const CompareUnit* u = r.unit(m, cam.name);
+            const std::string mid = "img" + std::to_string(id++);
+            mode_ids.emplace_back(m, mid);
+            h << "<figure><img id=\"" << mid << "\" alt=\"" << escape(m) << "\" src=\""
+              << data_uri(dir / u->png) << "\"><figcaption>" << escape(m) << ": FLIP "
+              << number(r.value(m, cam.name, "all", "flip").value_or(NAN), 3)
+              << ", interior relMSE "
+              << number(r.value(m, cam.name, "interior", "relmse").value_or(NAN), 3)
+              << "</figcaption></figure>\n";
+        }
+        h << "</div>\n<div class=\"row\">";
+        // The viewer starts with the last mode before the reference (usually POM).
+        h << "<div><div class=\"viewer\" data-ref=\"" << ref_id
+          << "\"><img class=\"base\" alt=\"reference\"><img class=\"over\" alt=\"mode\"><span "
+             "class=\"tag\" style=\"left:4px\">"
+          << escape(r.options.reference)
+          << "</span><span class=\"tag right\" style=\"right:4px\"></span></div><br>"
+          << "<input type=\"range\" min=\"0\" max=\"100\" value=\"50\" aria-label=\"split\"> "
+          << "<select aria-label=\"mode\">";
+        for (size_t k = 0; k < mode_ids.size(); ++k)
+            h << "<option value=\"" << mode_ids[k].second << "\""
+              << (k + 1 == mode_ids.size() ? " selected" : "") << ">" << escape(mode_ids[k].first)
+              << "</option>";
+        h << "</select> <button type=\"button\">flip</button></div>\n";
+        for (const std::string& m : r.modes) {
+            const CompareUnit* u = r.unit(m, cam.name);
+            h << "<figure><img alt=\"FLIP of " << escape(m) << "\" src=\""
+              << data_uri(dir / u->heatmap) << "\"><figcaption>" << escape(m)
+              << " FLIP</figcaption></figure>";
+        }
+        h << "</div>\n<div class=\"row\">";
+        for (const std::string& m : r.modes) {
+            const CompareUnit* u = r.unit(m, cam.name);
+            h << "<figure><img alt=\"silhouettes of " << escape(m) << "\" src=\""
+              << data_uri(dir / u->silhouette) << "\"><figcaption>" << escape(m) << ": IoU "
+              << number(r.value(m, cam.name, "silhouette", "iou").value_or(NAN), 4) << ", "
+              << number(r.value(m, cam.name, "silhouette", "differing_pixels").value_or(NAN))
+              << " px differ, outline distance "
+              << number(r.value(m, cam.name, "silhouette", "max_distance").value_or(NAN), 3)
+              << " px</figcaption></figure>";
+        }
+        h << "</div>\n";
+    }
+
+    // Everything.
+    h << "<h2>All metrics</h2><details><summary>" << r.rows.size()
+      << " rows (also in metrics.csv and metrics.json)</summary><table><tr><th class=\"l\">mode"
+         "</th><th class=\"l\">camera</th><th>elevation</th><th>azimuth</th><th class=\"l\">"
+         "region</th><th class=\"l\">metric</th><th>value</th></tr>\n";
+    for (const MetricRow& m : r.rows)
+        h << "<tr><td class=\"l\">" << escape(m.mode) << "</td><td class=\"l\">" << escape(m.camera)
+          << "</td><td>" << number(m.elevation) << "</td><td>" << number(m.azimuth)
+          << "</td><td class=\"l\">" << m.region << "</td><td class=\"l\">" << m.metric
+          << "</td><td>" << number(m.value, 6) << "</td></tr>\n";
+    h << "</table></details>\n<script>" << kScript << "</script>\n</body></html>\n";
+
+    const std::string text = h.str();
+    write_atomically(path, [&](const std::string& tmp) {
+        std::ofstream out(tmp, std::ios::binary);
+        out << text;
+        out.close();
+        if (!out) throw InputError(path + ": cannot write the report");
+    });
+}
+
+}  // namespace relief
