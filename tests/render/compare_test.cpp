@@ -1,0 +1,317 @@
+// tests/render/compare_test.cpp: `relief compare` end to end: the sweep's cameras, every output
+// and its schema, resuming, identity, the expected ordering of the techniques, --fail-above,
+// bad input, and the report in a real browser (headless Chromium).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+
+#include "renderer/compare/sweep.h"
+#include "tests/common/run_command.h"
+
+namespace fs = std::filesystem;
+using namespace relief;
+
+namespace {
+
+test::RunResult relief_cmd(const std::string& args) {
+    return test::run_command(std::string(RELIEF_BINARY) + " " + args);
+}
+
+fs::path temp_dir(const std::string& name) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("relief-compare-test-" + std::to_string(getpid())) / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+std::string scene(const std::string& name) {
+    return std::string(RELIEF_SOURCE_DIR) + "/scenes/compare/" + name + ".json";
+}
+
+nlohmann::json read_json(const fs::path& p) {
+    std::ifstream in(p);
+    return nlohmann::json::parse(in);
+}
+
+/// The value of one metric row, NaN when absent.
+double metric(const nlohmann::json& j, const std::string& mode, const std::string& camera,
+              const std::string& region, const std::string& name) {
+    for (const auto& r : j["rows"])
+        if (r["mode"] == mode && r["camera"] == camera && r["region"] == region &&
+            r["metric"] == name)
+            return r["value"].get<double>();
+    return std::nan("");
+}
+
+/// The rows without the render times (which a re-rendered unit changes).
+nlohmann::json image_rows(const nlohmann::json& j) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& r : j["rows"])
+        if (r["metric"] != "render_seconds") out.push_back(r);
+    return out;
+}
+
+int count_lines(const std::string& text, const std::string& needle) {
+    int n = 0;
+    for (size_t p = text.find(needle); p != std::string::npos; p = text.find(needle, p + 1)) ++n;
+    return n;
+}
+
+}  // namespace
+
+TEST(CompareSweep, CamerasOrbitTheTargetAtTheBaseDistance) {
+    Scene s;
+    Camera base;
+    base.camera_to_world = glm::inverse(glm::lookAt(vec3(3, 1, 4), vec3(1, 0, 0), vec3(0, 1, 0)));
+    base.focus_distance = glm::length(vec3(2, 1, 4));
+    const Orbit o = orbit_of(base, s);
+    EXPECT_NEAR(glm::length(o.target - vec3(1, 0, 0)), 0.0f, 1e-5f);
+    EXPECT_NEAR(o.azimuth, glm::degrees(std::atan2(2.0f, 4.0f)), 1e-3f);
+    const std::vector<SweepCamera> cams = make_sweep(o, {90, 45, 5, 0}, {0, 30});
+    ASSERT_EQ(cams.size(), 8u);
+    EXPECT_EQ(cams[0].name, "e90_a0");
+    EXPECT_EQ(cams[5].name, "e5_a30");
+    for (const SweepCamera& c : cams) {
+        const vec3 eye(c.camera.camera_to_world[3]);
+        const vec3 forward = -vec3(c.camera.camera_to_world[2]);
+        EXPECT_NEAR(glm::length(eye - o.target), o.distance, 1e-4f) << c.name;
+        // The image centre looks at the target.
+        EXPECT_NEAR(glm::length(glm::cross(glm::normalize(o.target - eye), forward)), 0.0f, 1e-5f);
+        // Elevation is the angle above the target's horizon.
+        EXPECT_NEAR(glm::degrees(std::asin((eye.y - o.target.y) / o.distance)), c.elevation, 1e-2f);
+        // The azimuth offset turns about +Y from the base camera's azimuth.
+        if (c.elevation < 89.0f) {
+            const float az = glm::degrees(std::atan2(eye.x - o.target.x, eye.z - o.target.z));
+            EXPECT_NEAR(std::remainder(az - o.azimuth - c.azimuth, 360.0f), 0.0f, 1e-2f);
+        }
+        // The image's up stays upright (or, looking down, points away from the viewer).
+        const vec3 up(c.camera.camera_to_world[1]);
+        EXPECT_GE(up.y, -1e-5f) << c.name;
+    }
+    EXPECT_THROW(make_sweep(o, {95}, {0}), std::exception);
+}
+
+TEST(Compare, WritesEveryOutputWithItsSchemaAndResumes) {
+    const fs::path out = temp_dir("outputs");
+    const std::string args = scene("brick_plane") + " -o " + out.string() +
+                             " --modes none,normal,pom --elevations 60,30 --size 64x64 --spp 2";
+    const test::RunResult first = relief_cmd("compare " + args);
+    ASSERT_EQ(first.exit_code, 0) << first.output;
+    EXPECT_EQ(count_lines(first.output, "relief compare: rendered "), 8) << first.output;
+    EXPECT_NE(first.output.find("report: "), std::string::npos);
+    for (const char* f : {"metrics.csv", "metrics.json", "report.html"})
+        EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+    for (const char* mode : {"displacement", "none", "normal", "pom"})
+        for (const char* cam : {"e60_a0", "e30_a0"}) {
+            const fs::path stem = out / "renders" / mode / cam;
+            EXPECT_TRUE(fs::is_regular_file(stem.string() + ".exr")) << stem;
+            EXPECT_TRUE(fs::is_regular_file(stem.string() + ".png")) << stem;
+            if (std::string(mode) == "displacement") continue;
+            const std::string name = std::string(mode) + "_" + cam + ".png";
+            EXPECT_TRUE(fs::is_regular_file(out / "heatmaps" / name)) << name;
+            EXPECT_TRUE(fs::is_regular_file(out / "silhouettes" / name)) << name;
+        }
+
+    // The documented schema: one row per (mode, camera, region, metric), every value finite.
+    const nlohmann::json j = read_json(out / "metrics.json");
+    EXPECT_EQ(j["schema"], "relief-compare/1");
+    EXPECT_EQ(j["reference"], "displacement");
+    EXPECT_EQ(j["settings"]["width"], 64);
+    EXPECT_EQ(j["settings"]["spp"], 2);
+    ASSERT_EQ(j["cameras"].size(), 2u);
+    EXPECT_EQ(j["cameras"][1]["elevation"], 30.0);
+    for (const auto& r : j["rows"]) {
+        for (const char* k :
+             {"mode", "camera", "elevation", "azimuth", "region", "metric", "value"})
+            ASSERT_TRUE(r.contains(k)) << r.dump();
+        ASSERT_TRUE(std::isfinite(r["value"].get<double>())) << r.dump();
+    }
+    for (const char* region : {"all", "interior", "silhouette"})
+        for (const char* m : {"rmse", "relmse", "psnr", "ssim", "flip", "hdr_flip"})
+            EXPECT_FALSE(std::isnan(metric(j, "normal", "e30_a0", region, m))) << region << m;
+    for (const char* m : {"iou", "differing_pixels", "max_distance", "mean_distance"})
+        EXPECT_FALSE(std::isnan(metric(j, "pom", "e60_a0", "silhouette", m))) << m;
+    EXPECT_FALSE(std::isnan(metric(j, "normal", "e60_a0", "interior", "normal_angle")));
+    // The reference reports its convergence check.
+    for (const auto& u : j["units"])
+        if (u["mode"] == "displacement") {
+            EXPECT_TRUE(u.contains("converged"));
+            EXPECT_NE(u["convergence"].get<std::string>().find("converged"), std::string::npos);
+        }
+    // The CSV holds the same rows.
+    std::ifstream csv(out / "metrics.csv");
+    std::string header;
+    std::getline(csv, header);
+    EXPECT_EQ(header, "mode,camera,elevation,azimuth,region,metric,value");
+    size_t lines = 0;
+    for (std::string line; std::getline(csv, line);) ++lines;
+    EXPECT_EQ(lines, j["rows"].size());
+
+    // A second run finds every unit complete and renders nothing; the metrics are the same.
+    const test::RunResult again = relief_cmd("compare " + args);
+    ASSERT_EQ(again.exit_code, 0) << again.output;
+    EXPECT_EQ(count_lines(again.output, "relief compare: rendered "), 0) << again.output;
+    EXPECT_EQ(count_lines(again.output, "relief compare: resumed "), 8) << again.output;
+    EXPECT_EQ(read_json(out / "metrics.json")["rows"], j["rows"]);
+
+    // An interrupted run (a unit's EXR missing) redoes only that unit; a changed setting
+    // redoes everything.
+    fs::remove(out / "renders" / "pom" / "e30_a0.exr");
+    const test::RunResult resumed = relief_cmd("compare " + args);
+    ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+    EXPECT_EQ(count_lines(resumed.output, "relief compare: rendered "), 1) << resumed.output;
+    EXPECT_NE(resumed.output.find("rendered pom e30_a0"), std::string::npos);
+    EXPECT_EQ(image_rows(read_json(out / "metrics.json")), image_rows(j));
+    const test::RunResult changed = relief_cmd("compare " + args + " --seed 7");
+    ASSERT_EQ(changed.exit_code, 0) << changed.output;
+    EXPECT_EQ(count_lines(changed.output, "relief compare: rendered "), 8) << changed.output;
+}
+
+TEST(Compare, IdenticalTechniquesMeasureZero) {
+    // With zero relief every technique draws the base surface: the renders agree, and every
+    // metric says so (FLIP 0 and SSIM 1 only for bit-identical images; allow float noise).
+    const fs::path out = temp_dir("identity");
+    std::ifstream in(scene("brick_plane"));
+    nlohmann::json s = nlohmann::json::parse(in);
+    s["materials"]["bricks"]["detail"][0]["scale"] = 0.0;
+    const fs::path file = out / "flat.json";
+    std::ofstream(file) << s.dump(1);
+    const test::RunResult r =
+        relief_cmd("compare " + file.string() + " -o " + (out / "c").string() +
+                   " --reference none --modes normal,bump,parallax,pom --elevations 45,20 "
+                   "--size 64x64 --spp 2 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const nlohmann::json j = read_json(out / "c" / "metrics.json");
+    for (const char* mode : {"normal", "bump", "parallax", "pom"})
+        for (const char* cam : {"e45_a0", "e20_a0"}) {
+            EXPECT_LT(metric(j, mode, cam, "all", "rmse"), 1e-4) << mode << cam;
+            EXPECT_LT(metric(j, mode, cam, "all", "flip"), 1e-3) << mode << cam;
+            EXPECT_GT(metric(j, mode, cam, "all", "ssim"), 0.9999) << mode << cam;
+            EXPECT_LT(metric(j, mode, cam, "interior", "normal_angle"), 0.01) << mode << cam;
+            EXPECT_EQ(metric(j, mode, cam, "silhouette", "iou"), 1.0) << mode << cam;
+            EXPECT_EQ(metric(j, mode, cam, "silhouette", "differing_pixels"), 0.0);
+            EXPECT_EQ(metric(j, mode, cam, "silhouette", "max_distance"), 0.0);
+        }
+}
+
+TEST(Compare, TechniquesRankAsTheirGeometrySays) {
+    // The brick plane against true displacement: inside the object POM follows the relief and
+    // normal mapping only shades it, and no detail at all is worst; the margins are large
+    // (factors, not percents) so 8 spp of noise cannot reorder them. On the outline every
+    // technique but displacement keeps the base plane's silhouette.
+    const fs::path out = temp_dir("ranking");
+    const test::RunResult r =
+        relief_cmd("compare " + scene("brick_plane") + " -o " + out.string() +
+                   " --modes none,normal,pom --elevations 60,20 --size 96x96 --spp 8 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const nlohmann::json j = read_json(out / "metrics.json");
+    for (const char* cam : {"e60_a0", "e20_a0"}) {
+        const double none = metric(j, "none", cam, "interior", "relmse"),
+                     normal = metric(j, "normal", cam, "interior", "relmse"),
+                     pom = metric(j, "pom", cam, "interior", "relmse");
+        EXPECT_LT(2.0 * pom, normal) << cam;
+        EXPECT_LT(normal, none) << cam;
+        EXPECT_LT(metric(j, "pom", cam, "interior", "normal_angle"),
+                  0.5 * metric(j, "normal", cam, "interior", "normal_angle"))
+            << cam;
+        EXPECT_LT(metric(j, "pom", cam, "silhouette", "iou"), 1.0) << cam;
+    }
+    // The outline error grows towards grazing: at 20 degrees the 3 cm relief spans more pixels
+    // of the far edge than at 60.
+    EXPECT_GE(metric(j, "normal", "e20_a0", "silhouette", "differing_pixels"),
+              metric(j, "normal", "e60_a0", "silhouette", "differing_pixels"));
+}
+
+TEST(Compare, FailAboveAndBelowSetTheExitCode) {
+    const fs::path out = temp_dir("thresholds");
+    const std::string base = "compare " + scene("brick_plane") + " -o " + out.string() +
+                             " --modes normal --elevations 30 --size 48x48 --spp 2 -q ";
+    const test::RunResult fail = relief_cmd(base + "--fail-above flip@interior=0.0001");
+    EXPECT_EQ(fail.exit_code, 1) << fail.output;
+    EXPECT_NE(fail.output.find("FAIL: normal e30_a0 flip@interior"), std::string::npos)
+        << fail.output;
+    EXPECT_EQ(relief_cmd(base + "--fail-above flip=1.01").exit_code, 0);
+    EXPECT_EQ(relief_cmd(base + "--fail-below ssim=0.999").exit_code, 1);
+    EXPECT_EQ(relief_cmd(base + "--fail-below iou@silhouette=0").exit_code, 0);
+}
+
+TEST(Compare, BadInputExitsTwoWithOneMessage) {
+    const fs::path out = temp_dir("bad");
+    const std::string plane = scene("brick_plane") + " -o " + out.string() + " ";
+    struct Case {
+        std::string args, message;
+    };
+    const Case cases[] = {
+        {plane + "--modes normal,wobble", "unknown mode \"wobble\""},
+        {plane + "--reference nope", "--reference: unknown mode"},
+        {plane + "--size 64", "--size 64: expected WxH"},
+        {plane + "--elevations 100", "outside [-90, 90]"},
+        {plane + "--fail-above flip", "expected metric=value"},
+        {plane + "--fail-above speed=3", "unknown metric \"speed\""},
+        {plane + "--fail-above flip@edge=3", "unknown region \"edge\""},
+        {plane + "--modes displacement", "nothing to compare"},
+        {"/nonexistent/scene.json -o " + out.string(), "/nonexistent/scene.json"},
+    };
+    for (const Case& c : cases) {
+        const test::RunResult r = relief_cmd("compare " + c.args);
+        EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
+        EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
+        EXPECT_EQ(count_lines(r.output, "error"), 1) << r.output;
+    }
+}
+
+TEST(CompareReport, LoadsInHeadlessChromiumWithoutErrors) {
+    // The report is opened from the file system in Debian's Chromium: no console message
+    // (errors, failed loads), every image decoded (the page's own check, read back from the
+    // DOM), and a screenshot saved for people to look at.
+    const char* candidates[] = {"/usr/bin/chromium", "/usr/bin/chromium-browser"};
+    std::string chromium;
+    for (const char* c : candidates)
+        if (fs::exists(c)) chromium = c;
+    if (chromium.empty())
+        GTEST_SKIP() << "Chromium is not installed (scripts/install-deps.sh installs it)";
+    const fs::path out = temp_dir("report");
+    const test::RunResult r =
+        relief_cmd("compare " + scene("golf_ball") + " -o " + out.string() +
+                   " --modes normal,pom --elevations 60,5 --size 64x64 --spp 2 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const std::string url = "file://" + fs::absolute(out / "report.html").string();
+    const std::string flags =
+        " --headless --no-sandbox --disable-gpu --hide-scrollbars "
+        "--no-first-run --user-data-dir=" +
+        (out / "chromium-profile").string();
+    const test::RunResult dom = test::run_command("timeout 120 " + chromium + flags +
+                                                  " --enable-logging=stderr --v=0 --dump-dom '" +
+                                                  url + "' 2>" + (out / "console.txt").string());
+    ASSERT_EQ(dom.exit_code, 0) << dom.output;
+    // 2 cameras x (reference + 2 modes) renders, + per mode a heat map, a silhouette mask,
+    // and per camera the viewer's two images.
+    const int expected = 2 * 3 + 2 * 2 * 2 + 2 * 2;
+    EXPECT_NE(dom.output.find("data-status=\"ok " + std::to_string(expected) + " images\""),
+              std::string::npos)
+        << dom.output.substr(0, 400);
+    std::ifstream console(out / "console.txt");
+    std::stringstream log;
+    log << console.rdbuf();
+    for (std::string line; std::getline(log, line);)
+        EXPECT_EQ(line.find(":CONSOLE"), std::string::npos) << line;
+
+    const fs::path shot = fs::path(RELIEF_BINARY).parent_path().parent_path() / "Testing" /
+                          "compare-report-screenshot.png";
+    fs::create_directories(shot.parent_path());
+    fs::remove(shot);
+    const test::RunResult s = test::run_command(
+        "timeout 120 " + chromium + flags +
+        " --window-size=1280,2000 --screenshot=" + shot.string() + " '" + url + "' 2>/dev/null");
+    ASSERT_EQ(s.exit_code, 0) << s.output;
+    ASSERT_TRUE(fs::exists(shot));
+    EXPECT_GT(fs::file_size(shot), 20000u) << "the screenshot looks empty";
+}
