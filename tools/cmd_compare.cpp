@@ -151,6 +151,8 @@ Runner add_compare_command(CLI::App& app) {
                 if (u.mode == c.reference && !u.converged)
                     std::fprintf(stderr, "relief compare: warning: reference %s: %s\n",
                                  u.camera.name.c_str(), u.convergence.c_str());
+            if (r.reference_check.done)
+                std::printf("reference: %s\n", r.reference_check.summary().c_str());
             std::printf("report: %s\n",
                         (std::filesystem::path(c.out_dir) / "report.html").string().c_str());
         }

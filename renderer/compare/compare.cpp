@@ -47,6 +47,17 @@ std::optional<double> CompareResult::value(const std::string& mode, const std::s
     return std::nullopt;
 }
 
+std::string ReferenceCheck::summary() const {
+    if (!done) return "not measured";
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "%s at %s: micro-edges of ~2 px instead of ~1 change the image by relMSE "
+                  "%.3g, another seed by %.3g (Monte Carlo noise); %zu pixels change coverage",
+                  converged ? "converged" : "NOT converged", camera.c_str(), coarse_relmse,
+                  seed_relmse, coarse_differing_pixels);
+    return buf;
+}
+
 bool metric_higher_is_better(const std::string& metric) {
     return metric == "psnr" || metric == "ssim" || metric == "iou";
 }
@@ -269,6 +280,13 @@ void write_metrics(const CompareResult& r) {
     for (const SweepCamera& c : r.cameras)
         j["cameras"].push_back(
             {{"name", c.name}, {"elevation", c.elevation}, {"azimuth", c.azimuth}});
+    if (r.reference_check.done) {
+        const ReferenceCheck& c = r.reference_check;
+        j["reference_check"] = {
+            {"camera", c.camera},           {"coarse_relmse", c.coarse_relmse},
+            {"seed_relmse", c.seed_relmse}, {"coarse_differing_pixels", c.coarse_differing_pixels},
+            {"converged", c.converged},     {"summary", c.summary()}};
+    }
     for (const CompareUnit& u : r.units) {
         nlohmann::json ju = {{"mode", u.mode},
                              {"camera", u.camera.name},
@@ -375,11 +393,32 @@ CompareResult run_compare(const CompareOptions& o) {
         }
 
     const size_t n_units = result.units.size();
-    for (size_t i = 0; i < n_units; ++i) {
-        CompareUnit& u = result.units[i];
+    // The reference check renders two more images of the reference at the most grazing
+    // camera: one tessellated for half the resolution (micro-edges of about 2 px) and one
+    // with another seed. Converged means that coarsening the tessellation changes the image
+    // less than Monte Carlo noise does.
+    const bool check_reference = o.reference == "displacement";
+    size_t check_cam = 0;
+    for (size_t c = 0; c < result.cameras.size(); ++c)
+        if (std::abs(result.cameras[c].elevation) < std::abs(result.cameras[check_cam].elevation))
+            check_cam = c;
+    std::vector<CompareUnit> checks;
+    if (check_reference)
+        for (const char* variant : {"coarse", "reseed"}) {
+            CompareUnit u = result.units[check_cam];
+            u.exr =
+                "renders/" + safe(o.reference) + "/" + safe(u.camera.name) + "_" + variant + ".exr";
+            u.png = u.exr.substr(0, u.exr.size() - 4) + ".png";
+            u.convergence.clear();
+            checks.push_back(u);
+        }
+    const size_t n_work = n_units + checks.size();
+    auto render_unit = [&](CompareUnit& u, size_t index, const std::string& variant) {
         fs::create_directories(dir / fs::path(u.exr).parent_path(), ec);
         const std::string exr = (dir / u.exr).string(), png = (dir / u.png).string();
-        const std::string key = unit_key(scene_text, settings, u.mode, u.camera);
+        RenderSettings unit_settings = settings;
+        if (variant == "reseed") unit_settings.seed = settings.seed + 1;
+        const std::string key = unit_key(scene_text, unit_settings, u.mode + variant, u.camera);
         const auto header = read_header(exr);
         const auto found = header.find("relief:compare_key");
         if (found != header.end() && found->second == key && fs::exists(png, ec)) {
@@ -392,21 +431,24 @@ CompareResult run_compare(const CompareOptions& o) {
             u.displacement = get("relief:displacement");
             u.convergence = get("relief:compare_convergence");
             u.converged = get("relief:compare_converged") != "no";
-            say("resumed " + u.mode + " " + u.camera.name + " (" + u.exr + ")");
-            if (o.progress) o.progress(double(i + 1) / double(n_units));
-            continue;
+            say("resumed " + u.mode + " " + u.camera.name + variant + " (" + u.exr + ")");
+            if (o.progress) o.progress(double(index + 1) / double(n_work));
+            return;
         }
         Scene scene = load_scene(o.scene);
-        scene.settings = settings;
+        scene.settings = unit_settings;
         scene.settings.detail = u.mode;
         scene.settings.camera = u.camera.name;
         scene.cameras.push_back(u.camera.camera);
         for (const std::string& note : apply_detail_mode(scene, u.mode))
-            if (i % result.cameras.size() == 0) say("note: " + note);
+            if (index % result.cameras.size() == 0 && variant.empty()) say("note: " + note);
+        // Tessellating for half the image size doubles the micro-edges' length on screen.
+        const int tess = variant == "coarse" ? 2 : 1;
         const DisplacementStats d =
-            displace_scene(scene, u.camera.camera, settings.width, settings.height);
+            displace_scene(scene, u.camera.camera, std::max(1, settings.width / tess),
+                           std::max(1, settings.height / tess));
         u.displacement = d.summary();
-        if (u.mode == o.reference) {
+        if (u.mode == o.reference && variant.empty()) {
             if (u.mode == "displacement") {
                 convergence_verdict(d, u);
             } else {
@@ -419,7 +461,7 @@ CompareResult run_compare(const CompareOptions& o) {
         RenderOptions ro;
         ro.threads = o.threads;
         ro.progress = [&](double f) {
-            if (o.progress) o.progress((double(i) + f) / double(n_units));
+            if (o.progress) o.progress((double(index) + f) / double(n_work));
         };
         RenderStats stats;
         Film film = render(scene, accel, scene.settings, ro, stats);
@@ -431,6 +473,7 @@ CompareResult run_compare(const CompareOptions& o) {
             {"relief:compare_key", key},
             {"relief:render_seconds", csv_number(stats.seconds)},
         };
+        if (!variant.empty()) meta["relief:compare_variant"] = variant;
         if (!u.displacement.empty()) meta["relief:displacement"] = u.displacement;
         if (!u.convergence.empty()) {
             meta["relief:compare_convergence"] = u.convergence;
@@ -441,9 +484,13 @@ CompareResult run_compare(const CompareOptions& o) {
         write_exr(film, exr, settings.half_float, meta);
         for (const std::string& e : scene.textures->take_errors())
             say("warning: texture read failed: " + e);
-        say("rendered " + u.mode + " " + u.camera.name + " in " + csv_number(stats.seconds) + " s" +
+        say("rendered " + u.mode + " " + u.camera.name + (variant.empty() ? "" : " " + variant) +
+            " in " + csv_number(stats.seconds) + " s" +
             (u.displacement.empty() ? "" : " (" + u.displacement + ")"));
-    }
+    };
+    for (size_t i = 0; i < n_units; ++i) render_unit(result.units[i], i, "");
+    for (size_t k = 0; k < checks.size(); ++k)
+        render_unit(checks[k], n_units + k, k == 0 ? "coarse" : "reseed");
 
     // Metrics: every mode x camera against the reference of that camera, in parallel.
     std::vector<std::vector<MetricRow>> per_unit(n_units);
@@ -463,6 +510,35 @@ CompareResult run_compare(const CompareOptions& o) {
     });
     for (const std::string& e : errors)
         if (!e.empty()) throw InputError(e);
+    if (checks.size() == 2) {
+        const LoadedRender coarse = load_render((dir / checks[0].exr).string());
+        const LoadedRender reseed = load_render((dir / checks[1].exr).string());
+        const LoadedRender& fine = refs[check_cam];
+        auto relmse = [&](const LoadedRender& a) {
+            double s = 0.0;
+            for (size_t k = 0; k < fine.rgb.data.size(); ++k) {
+                const double r = fine.rgb.data[k], t = a.rgb.data[k];
+                s += (t - r) * (t - r) / (r * r + kCompareRelMseEpsilon);
+            }
+            return s / double(fine.rgb.data.size());
+        };
+        ReferenceCheck& c = result.reference_check;
+        c.done = true;
+        c.camera = result.cameras[check_cam].name;
+        c.coarse_relmse = relmse(coarse);
+        c.seed_relmse = relmse(reseed);
+        for (size_t k = 0; k < fine.coverage.size(); ++k)
+            c.coarse_differing_pixels += (fine.coverage[k] > 0.5f) != (coarse.coverage[k] > 0.5f);
+        c.converged = c.coarse_relmse <= c.seed_relmse;
+        const SweepCamera& cam = result.cameras[check_cam];
+        for (const auto& [name, v] :
+             {std::pair<const char*, double>{"coarse_relmse", c.coarse_relmse},
+              {"seed_relmse", c.seed_relmse},
+              {"coarse_differing_pixels", double(c.coarse_differing_pixels)}})
+            result.rows.push_back(
+                {o.reference, cam.name, cam.elevation, cam.azimuth, "all", name, v});
+        say("reference check: " + c.summary());
+    }
     arena.execute([&] {
         tbb::parallel_for(n_cams, n_units, [&](size_t i) {
             const CompareUnit& u = result.units[i];

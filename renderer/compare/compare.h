@@ -56,6 +56,19 @@ struct CompareUnit {
     bool converged = true;
 };
 
+/// The measured convergence of the reference at its most grazing camera: the same render
+/// tessellated for half the resolution (micro-edges of ~2 px instead of ~1) and with another
+/// seed. Converged when coarsening changes the image less than the seed does.
+struct ReferenceCheck {
+    bool done = false;
+    std::string camera;
+    double coarse_relmse = 0.0;          ///< fine against coarse tessellation, same seed
+    double seed_relmse = 0.0;            ///< fine against fine, another seed (Monte Carlo noise)
+    size_t coarse_differing_pixels = 0;  ///< coverage differences, fine against coarse
+    bool converged = false;
+    std::string summary() const;
+};
+
 struct CompareResult {
     CompareOptions options;
     std::string scene_source;
@@ -66,6 +79,7 @@ struct CompareResult {
     std::vector<std::string> modes;  ///< the compared modes (the reference excluded)
     std::vector<CompareUnit> units;  ///< reference units first, then modes x cameras
     std::vector<MetricRow> rows;
+    ReferenceCheck reference_check;
     double seconds = 0.0;
     const CompareUnit* unit(const std::string& mode, const std::string& camera) const;
     /// The value of a row, or nullopt.

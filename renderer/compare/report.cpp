@@ -124,7 +124,9 @@ double mean_over_cameras(const CompareResult& r, const std::string& mode, const 
 /// the top view on the left to grazing on the right.
 std::string plot(const CompareResult& r, const std::string& region, const std::string& metric,
                  const std::string& title, bool log_scale) {
-    const int W = 420, H = 260, L = 58, R = 12, T = 26, B = 42;
+    // The legend sits in rows of three between the title and the frame.
+    const int legend_rows = (int(r.modes.size()) + 2) / 3;
+    const int W = 420, L = 58, R = 12, T = 24 + 14 * legend_rows, B = 42, H = T + 200 + B;
     std::vector<float> elevations;
     for (const SweepCamera& c : r.cameras)
         if (std::find(elevations.begin(), elevations.end(), c.elevation) == elevations.end())
@@ -202,7 +204,7 @@ std::string plot(const CompareResult& r, const std::string& region, const std::s
                 s << "<circle cx=\"" << px(e) << "\" cy=\"" << py(v) << "\" r=\"3\" fill=\""
                   << mode_colour(m) << "\"><title>" << escape(m) << " at " << number(e)
                   << "&#176;: " << number(v) << "</title></circle>";
-        const int lx = L + 8 + (legend % 3) * 110, ly = T + 14 + (legend / 3) * 14;
+        const int lx = L + (legend % 3) * 110, ly = 34 + (legend / 3) * 14;
         s << "<rect x=\"" << lx << "\" y=\"" << ly - 8 << "\" width=\"10\" height=\"10\" fill=\""
           << mode_colour(m) << "\"/><text x=\"" << lx + 14 << "\" y=\"" << ly + 1 << "\">"
           << escape(m) << "</text>";
@@ -310,7 +312,14 @@ void write_report(const CompareResult& r, const std::string& path) {
           << (u.converged ? "ok" : "bad") << "\">" << escape(u.convergence)
           << "</td><td class=\"l\">" << escape(u.displacement) << "</td></tr>\n";
     }
-    h << "</table><p class=\"" << (all_converged ? "ok" : "bad") << "\">"
+    h << "</table>\n";
+    const ReferenceCheck& check = r.reference_check;
+    if (check.done) {
+        all_converged = all_converged && check.converged;
+        h << "<p>Measured: <span class=\"" << (check.converged ? "ok" : "bad") << "\">"
+          << escape(check.summary()) << "</span>.</p>\n";
+    }
+    h << "<p class=\"" << (all_converged ? "ok" : "bad") << "\">"
       << (all_converged ? "The reference is converged at every camera."
                         : "The reference is not converged everywhere: its errors count against "
                           "every mode.")
@@ -367,8 +376,9 @@ void write_report(const CompareResult& r, const std::string& path) {
          "</span>band over background. Heat maps: FLIP, 0 (black) to 1 (pale yellow).</p>\n";
     int id = 0;
     for (const SweepCamera& cam : r.cameras) {
-        h << "<h3>" << escape(cam.name) << ": elevation " << number(cam.elevation)
-          << "&#176;, azimuth offset " << number(cam.azimuth) << "&#176;</h3>\n";
+        h << "<h3 id=\"" << escape(cam.name) << "\">" << escape(cam.name) << ": elevation "
+          << number(cam.elevation) << "&#176;, azimuth offset " << number(cam.azimuth)
+          << "&#176;</h3>\n";
         const CompareUnit* ref = r.unit(r.options.reference, cam.name);
         const std::string ref_id = "img" + std::to_string(id++);
         std::vector<std::pair<std::string, std::string>> mode_ids;

@@ -105,7 +105,8 @@ TEST(Compare, WritesEveryOutputWithItsSchemaAndResumes) {
                              " --modes none,normal,pom --elevations 60,30 --size 64x64 --spp 2";
     const test::RunResult first = relief_cmd("compare " + args);
     ASSERT_EQ(first.exit_code, 0) << first.output;
-    EXPECT_EQ(count_lines(first.output, "relief compare: rendered "), 8) << first.output;
+    // 4 modes x 2 cameras, and the reference check's coarse and reseeded renders.
+    EXPECT_EQ(count_lines(first.output, "relief compare: rendered "), 10) << first.output;
     EXPECT_NE(first.output.find("report: "), std::string::npos);
     for (const char* f : {"metrics.csv", "metrics.json", "report.html"})
         EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
@@ -140,7 +141,14 @@ TEST(Compare, WritesEveryOutputWithItsSchemaAndResumes) {
     for (const char* m : {"iou", "differing_pixels", "max_distance", "mean_distance"})
         EXPECT_FALSE(std::isnan(metric(j, "pom", "e60_a0", "silhouette", m))) << m;
     EXPECT_FALSE(std::isnan(metric(j, "normal", "e60_a0", "interior", "normal_angle")));
-    // The reference reports its convergence check.
+    // The reference reports its convergence checks: the tessellation's own, per camera, and
+    // the measured one (coarser tessellation against another seed's noise).
+    ASSERT_TRUE(j.contains("reference_check"));
+    EXPECT_EQ(j["reference_check"]["camera"], "e30_a0");
+    EXPECT_GT(j["reference_check"]["seed_relmse"].get<double>(), 0.0);
+    EXPECT_EQ(j["reference_check"]["converged"].get<bool>(),
+              j["reference_check"]["coarse_relmse"].get<double>() <=
+                  j["reference_check"]["seed_relmse"].get<double>());
     for (const auto& u : j["units"])
         if (u["mode"] == "displacement") {
             EXPECT_TRUE(u.contains("converged"));
@@ -159,7 +167,7 @@ TEST(Compare, WritesEveryOutputWithItsSchemaAndResumes) {
     const test::RunResult again = relief_cmd("compare " + args);
     ASSERT_EQ(again.exit_code, 0) << again.output;
     EXPECT_EQ(count_lines(again.output, "relief compare: rendered "), 0) << again.output;
-    EXPECT_EQ(count_lines(again.output, "relief compare: resumed "), 8) << again.output;
+    EXPECT_EQ(count_lines(again.output, "relief compare: resumed "), 10) << again.output;
     EXPECT_EQ(read_json(out / "metrics.json")["rows"], j["rows"]);
 
     // An interrupted run (a unit's EXR missing) redoes only that unit; a changed setting
@@ -172,7 +180,7 @@ TEST(Compare, WritesEveryOutputWithItsSchemaAndResumes) {
     EXPECT_EQ(image_rows(read_json(out / "metrics.json")), image_rows(j));
     const test::RunResult changed = relief_cmd("compare " + args + " --seed 7");
     ASSERT_EQ(changed.exit_code, 0) << changed.output;
-    EXPECT_EQ(count_lines(changed.output, "relief compare: rendered "), 8) << changed.output;
+    EXPECT_EQ(count_lines(changed.output, "relief compare: rendered "), 10) << changed.output;
 }
 
 TEST(Compare, IdenticalTechniquesMeasureZero) {
