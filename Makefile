@@ -1,11 +1,13 @@
 # The two commands for a fresh machine:
-#   make demo   installs what is missing, builds Release, renders the built-in demo scene
+#   make demo   installs what is missing, builds Release, renders the built-in demo scene and
+#               compares the detail techniques on a brick plane (report.html)
 #   make test   installs what is missing, builds, runs every test
 # Other targets: build, sanitize (address+undefined build running the tests), bench, format.
 
 BUILD ?= build
 JOBS ?= $(shell nproc)
 DEMO_OUT ?= out/demo.exr
+DEMO_COMPARE ?= out/demo-compare
 
 .PHONY: deps configure build demo test sanitize bench format clean
 
@@ -22,6 +24,9 @@ demo: build
 	@mkdir -p $(dir $(DEMO_OUT))
 	$(BUILD)/tools/relief render scenes/demo.json -o $(DEMO_OUT)
 	@echo "demo images: $(DEMO_OUT) (layered EXR) and $(DEMO_OUT:.exr=.png) (preview)"
+	$(BUILD)/tools/relief compare scenes/compare/brick_plane.json -o $(DEMO_COMPARE) \
+	  --modes none,normal,parallax,pom --elevations 60,30,5
+	@echo "demo comparison: $(DEMO_COMPARE)/report.html (open it in a browser)"
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j 2

@@ -176,22 +176,22 @@ FeatureMaps features(const FloatImage& rgb, float ppd) {
         rgb_to_xyz(c, xyz);
         y.data[p] = xyz[1] / kWhite[1];
     }
+    // The derivative-of-Gaussian filters are separable: the derivative along one axis times
+    // a Gaussian along the other. Normalising the 1D parts (the derivative's positive and
+    // negative weights to +1 and -1, the Gaussian to 1) normalises the 2D kernel the same way.
     const float sigma = 0.5f * kGw * ppd;
-    const int r = int(std::ceil(3.0f * sigma)), n = 2 * r + 1;
-    std::vector<float> ex(size_t(n) * n), ey(ex.size()), px(ex.size()), py(ex.size());
-    for (int j = -r; j <= r; ++j)
-        for (int i = -r; i <= r; ++i) {
-            const float g = std::exp(-(float(i * i) + float(j * j)) / (2.0f * sigma * sigma));
-            const size_t a = size_t(j + r) * n + size_t(i + r),
-                         b = size_t(i + r) * n + size_t(j + r);
-            ex[a] = -float(i) * g;  // d/dx of the Gaussian (up to a constant)
-            ey[b] = -float(i) * g;  // its transpose, d/dy
-            px[a] = (float(i * i) / (sigma * sigma) - 1.0f) * g;  // d2/dx2
-            py[b] = (float(i * i) / (sigma * sigma) - 1.0f) * g;
-        }
-    for (auto* k : {&ex, &ey, &px, &py}) normalise_signed(*k);
-    const FloatImage gx = convolve_2d(y, 0, ex, r), gy = convolve_2d(y, 0, ey, r);
-    const FloatImage hx = convolve_2d(y, 0, px, r), hy = convolve_2d(y, 0, py, r);
+    const int r = int(std::ceil(3.0f * sigma));
+    std::vector<float> d1(size_t(2 * r + 1)), d2(d1.size());
+    for (int i = -r; i <= r; ++i) {
+        const float g = std::exp(-float(i * i) / (2.0f * sigma * sigma));
+        d1[size_t(i + r)] = -float(i) * g;                                // d/dx
+        d2[size_t(i + r)] = (float(i * i) / (sigma * sigma) - 1.0f) * g;  // d2/dx2
+    }
+    normalise_signed(d1);
+    normalise_signed(d2);
+    const std::vector<float> g = gaussian_kernel(sigma, r);
+    const FloatImage gx = convolve_xy(y, d1, g), gy = convolve_xy(y, g, d1);
+    const FloatImage hx = convolve_xy(y, d2, g), hy = convolve_xy(y, g, d2);
     FeatureMaps m{FloatImage(w, h, 1), FloatImage(w, h, 1)};
     for (size_t p = 0; p < y.pixels(); ++p) {
         m.edge.data[p] = std::hypot(gx.data[p], gy.data[p]);

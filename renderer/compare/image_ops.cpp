@@ -6,44 +6,32 @@
 
 namespace relief {
 
-FloatImage convolve_separable(const FloatImage& image, const std::vector<float>& kernel) {
-    const int r = int(kernel.size()) / 2, w = image.width, h = image.height, nc = image.channels;
+FloatImage convolve_xy(const FloatImage& image, const std::vector<float>& kx,
+                       const std::vector<float>& ky) {
+    const int rx = int(kx.size()) / 2, ry = int(ky.size()) / 2;
+    const int w = image.width, h = image.height, nc = image.channels;
     FloatImage tmp(w, h, nc), out(w, h, nc);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
             for (int c = 0; c < nc; ++c) {
                 float s = 0.0f;
-                for (int k = -r; k <= r; ++k)
-                    s += kernel[size_t(k + r)] * image.at(std::clamp(x + k, 0, w - 1), y, c);
+                for (int k = -rx; k <= rx; ++k)
+                    s += kx[size_t(k + rx)] * image.at(std::clamp(x + k, 0, w - 1), y, c);
                 tmp.at(x, y, c) = s;
             }
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
             for (int c = 0; c < nc; ++c) {
                 float s = 0.0f;
-                for (int k = -r; k <= r; ++k)
-                    s += kernel[size_t(k + r)] * tmp.at(x, std::clamp(y + k, 0, h - 1), c);
+                for (int k = -ry; k <= ry; ++k)
+                    s += ky[size_t(k + ry)] * tmp.at(x, std::clamp(y + k, 0, h - 1), c);
                 out.at(x, y, c) = s;
             }
     return out;
 }
 
-FloatImage convolve_2d(const FloatImage& image, int channel, const std::vector<float>& kernel,
-                       int radius) {
-    const int w = image.width, h = image.height, n = 2 * radius + 1;
-    FloatImage out(w, h, 1);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            float s = 0.0f;
-            for (int j = -radius; j <= radius; ++j) {
-                const int yy = std::clamp(y + j, 0, h - 1);
-                const float* row = &kernel[size_t(j + radius) * n];
-                for (int i = -radius; i <= radius; ++i)
-                    s += row[i + radius] * image.at(std::clamp(x + i, 0, w - 1), yy, channel);
-            }
-            out.at(x, y) = s;
-        }
-    return out;
+FloatImage convolve_separable(const FloatImage& image, const std::vector<float>& kernel) {
+    return convolve_xy(image, kernel, kernel);
 }
 
 std::vector<float> gaussian_kernel(float sigma, int radius) {

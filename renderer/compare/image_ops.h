@@ -24,9 +24,10 @@ struct FloatImage {
 /// clamp-to-edge borders.
 FloatImage convolve_separable(const FloatImage& image, const std::vector<float>& kernel);
 
-/// Convolves one channel with a dense (2r+1) x (2r+1) kernel (row-major), clamp-to-edge.
-FloatImage convolve_2d(const FloatImage& image, int channel, const std::vector<float>& kernel,
-                       int radius);
+/// Convolves every channel with kx along x and then ky along y (odd lengths, centred),
+/// clamp-to-edge: the separable kernel kx(i) ky(j).
+FloatImage convolve_xy(const FloatImage& image, const std::vector<float>& kx,
+                       const std::vector<float>& ky);
 
 /// A normalised 1D Gaussian of standard deviation `sigma` with 2 * radius + 1 taps.
 std::vector<float> gaussian_kernel(float sigma, int radius);

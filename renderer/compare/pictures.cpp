@@ -78,7 +78,7 @@ void write_heatmap(const std::string& path, const FloatImage& error, float scale
     std::snprintf(hi, sizeof hi, "%g", double(scale_max));
     std::snprintf(mid, sizeof mid, "%g", double(scale_max) / 2.0);
     using Align = OIIO::ImageBufAlgo::TextAlignX;
-    label(copy, x0, h + 28, "0", Align::Left);
+    label(copy, x0 + 2, h + 28, "0", Align::Left);
     label(copy, (x0 + x1) / 2, h + 28, mid, Align::Center);
     label(copy, x1, h + 28, hi, Align::Right);
     if (w >= 200) label(copy, x0 + (x1 - x0) / 4, h + 28, title, Align::Center);

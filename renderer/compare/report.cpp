@@ -223,12 +223,13 @@ th { background: #eee; } td.l, th.l { text-align: left; }
 .ok { color: #17692b; } .bad { color: #b00020; font-weight: bold; }
 .row { display: flex; flex-wrap: wrap; gap: 10px; align-items: flex-start; }
 figure { margin: 0; } figcaption { font-size: 12px; text-align: center; max-width: 256px; }
-figure img { display: block; image-rendering: pixelated; }
+figure img { display: block; image-rendering: pixelated; width: 100%; height: auto; }
+.cams { display: grid; gap: 10px; align-items: start; margin-bottom: 10px; }
 svg.plot { background: #fff; border: 1px solid #ddd; font-size: 11px; }
 svg .frame { fill: none; stroke: #888; } svg .grid { stroke: #eee; } svg .tick { stroke: #888; }
 svg .pt { font-size: 13px; font-weight: bold; }
-.viewer { position: relative; display: inline-block; cursor: ew-resize; }
-.viewer img { display: block; image-rendering: pixelated; }
+.viewer { position: relative; display: block; cursor: ew-resize; }
+.viewer img { display: block; image-rendering: pixelated; width: 100%; height: auto; }
 .viewer img.over { position: absolute; left: 0; top: 0; }
 .viewer .tag { position: absolute; top: 4px; font-size: 12px; background: rgba(0,0,0,.55);
                color: #fff; padding: 1px 5px; }
@@ -310,7 +311,8 @@ void write_report(const CompareResult& r, const std::string& path) {
         all_converged = all_converged && u.converged;
         h << "<tr><td class=\"l\">" << escape(u.camera.name) << "</td><td class=\"l "
           << (u.converged ? "ok" : "bad") << "\">" << escape(u.convergence)
-          << "</td><td class=\"l\">" << escape(u.displacement) << "</td></tr>\n";
+          << "</td><td class=\"l\">" << escape(u.displacement.substr(0, u.displacement.find(';')))
+          << "</td></tr>\n";
     }
     h << "</table>\n";
     const ReferenceCheck& check = r.reference_check;
@@ -382,7 +384,13 @@ void write_report(const CompareResult& r, const std::string& path) {
         const CompareUnit* ref = r.unit(r.options.reference, cam.name);
         const std::string ref_id = "img" + std::to_string(id++);
         std::vector<std::pair<std::string, std::string>> mode_ids;
-        h << "<div class=\"row\"><figure><img id=\"" << ref_id << "\" alt=\"reference\" src=\""
+        // One column per image (the reference and every mode), each at most the image's width.
+        char grid[160];
+        std::snprintf(grid, sizeof grid,
+                      "<div class=\"cams\" style=\"grid-template-columns: repeat(%zu, "
+                      "minmax(0, %dpx))\">",
+                      r.modes.size() + 1, r.width);
+        h << grid << "<figure><img id=\"" << ref_id << "\" alt=\"reference\" src=\""
           << data_uri(dir / ref->png) << "\"><figcaption>" << escape(r.options.reference)
           << " (reference)</figcaption></figure>\n";
         for (const std::string& m : r.modes) {
@@ -396,7 +404,7 @@ void write_report(const CompareResult& r, const std::string& path) {
               << number(r.value(m, cam.name, "interior", "relmse").value_or(NAN), 3)
               << "</figcaption></figure>\n";
         }
-        h << "</div>\n<div class=\"row\">";
+        h << "</div>\n" << grid;
         // The viewer starts with the last mode before the reference (usually POM).
         h << "<div><div class=\"viewer\" data-ref=\"" << ref_id
           << "\"><img class=\"base\" alt=\"reference\"><img class=\"over\" alt=\"mode\"><span "
@@ -416,7 +424,7 @@ void write_report(const CompareResult& r, const std::string& path) {
               << data_uri(dir / u->heatmap) << "\"><figcaption>" << escape(m)
               << " FLIP</figcaption></figure>";
         }
-        h << "</div>\n<div class=\"row\">";
+        h << "</div>\n" << grid << "<div></div>";
         for (const std::string& m : r.modes) {
             const CompareUnit* u = r.unit(m, cam.name);
             h << "<figure><img alt=\"silhouettes of " << escape(m) << "\" src=\""

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <glm/gtc/matrix_transform.hpp>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
@@ -181,6 +182,28 @@ TEST(Compare, WritesEveryOutputWithItsSchemaAndResumes) {
     const test::RunResult changed = relief_cmd("compare " + args + " --seed 7");
     ASSERT_EQ(changed.exit_code, 0) << changed.output;
     EXPECT_EQ(count_lines(changed.output, "relief compare: rendered "), 10) << changed.output;
+}
+
+TEST(Compare, AKilledRunResumesToTheSameResult) {
+    // A run killed (SIGKILL, no chance to clean up) part-way and then rerun gives exactly the
+    // metrics of an uninterrupted run: finished units are kept, a half-written file is never
+    // taken for a finished one (temporary file + rename), and the rest is rendered.
+    const fs::path whole = temp_dir("whole"), killed = temp_dir("killed");
+    const std::string args = " --modes normal,pom --elevations 45,10 --size 96x96 --spp 4 -q";
+    ASSERT_EQ(
+        relief_cmd("compare " + scene("brick_cube") + " -o " + whole.string() + args).exit_code, 0);
+    const test::RunResult cut =
+        test::run_command("timeout -s KILL 1 " + std::string(RELIEF_BINARY) + " compare " +
+                          scene("brick_cube") + " -o " + killed.string() + args);
+    const test::RunResult rest = relief_cmd("compare " + scene("brick_cube") + " -o " +
+                                            killed.string() + args.substr(0, args.size() - 3));
+    ASSERT_EQ(rest.exit_code, 0) << rest.output;
+    const int resumed = count_lines(rest.output, "relief compare: resumed "),
+              rendered = count_lines(rest.output, "relief compare: rendered ");
+    EXPECT_EQ(resumed + rendered, 8) << rest.output;  // 3 modes x 2 cameras + 2 checks
+    if (cut.exit_code == 0) std::cerr << "note: the first run finished before the kill\n";
+    EXPECT_EQ(image_rows(read_json(killed / "metrics.json")),
+              image_rows(read_json(whole / "metrics.json")));
 }
 
 TEST(Compare, IdenticalTechniquesMeasureZero) {

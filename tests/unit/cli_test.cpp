@@ -40,7 +40,7 @@ std::vector<fs::path> bad_files() {
 }
 
 TEST(Cli, HelpOnEverySubcommand) {
-    for (const char* sub : {"render", "diff", "plugins", "bench", "tangents", "lint",
+    for (const char* sub : {"render", "compare", "diff", "plugins", "bench", "tangents", "lint",
                             "height2normal", "normal2height"}) {
         const RunResult r = run(std::string(sub) + " --help");
         EXPECT_EQ(r.exit_code, 0) << sub << ": " << r.output;
