@@ -413,6 +413,17 @@ CompareResult run_compare(const CompareOptions& o) {
             checks.push_back(u);
         }
     const size_t n_work = n_units + checks.size();
+    Scene mode_scene;
+    std::string mode_scene_mode;
+    // A reference without displaced geometry would make every number meaningless.
+    auto require_displaced = [&](const CompareUnit& u) {
+        if (u.mode == "displacement" && u.convergence.rfind("not displaced", 0) == 0)
+            throw InputError(o.scene +
+                             ": --reference displacement: no material has a height "
+                             "source to displace (see the notes above), so the reference would "
+                             "be the base mesh; give the materials a height (bump_map, parallax "
+                             "or displacement) or choose another --reference");
+    };
     auto render_unit = [&](CompareUnit& u, size_t index, const std::string& variant) {
         fs::create_directories(dir / fs::path(u.exr).parent_path(), ec);
         const std::string exr = (dir / u.exr).string(), png = (dir / u.png).string();
@@ -435,13 +446,19 @@ CompareResult run_compare(const CompareOptions& o) {
             if (o.progress) o.progress(double(index + 1) / double(n_work));
             return;
         }
-        Scene scene = load_scene(o.scene);
+        // The scene is loaded once (textures, tangents) and its detail converted once per
+        // mode; each unit renders a copy (plugins are shared, immutable).
+        if (mode_scene_mode != u.mode) {
+            mode_scene = base;
+            for (const std::string& note : apply_detail_mode(mode_scene, u.mode))
+                say("note: " + u.mode + ": " + note);
+            mode_scene_mode = u.mode;
+        }
+        Scene scene = mode_scene;
         scene.settings = unit_settings;
         scene.settings.detail = u.mode;
         scene.settings.camera = u.camera.name;
         scene.cameras.push_back(u.camera.camera);
-        for (const std::string& note : apply_detail_mode(scene, u.mode))
-            if (index % result.cameras.size() == 0 && variant.empty()) say("note: " + note);
         // Tessellating for half the image size doubles the micro-edges' length on screen.
         const int tess = variant == "coarse" ? 2 : 1;
         const DisplacementStats d =
@@ -488,7 +505,10 @@ CompareResult run_compare(const CompareOptions& o) {
             " in " + csv_number(stats.seconds) + " s" +
             (u.displacement.empty() ? "" : " (" + u.displacement + ")"));
     };
-    for (size_t i = 0; i < n_units; ++i) render_unit(result.units[i], i, "");
+    for (size_t i = 0; i < n_units; ++i) {
+        render_unit(result.units[i], i, "");
+        if (result.units[i].mode == o.reference) require_displaced(result.units[i]);
+    }
     for (size_t k = 0; k < checks.size(); ++k)
         render_unit(checks[k], n_units + k, k == 0 ? "coarse" : "reseed");
 

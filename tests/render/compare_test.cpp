@@ -261,6 +261,22 @@ TEST(Compare, TechniquesRankAsTheirGeometrySays) {
               metric(j, "normal", "e60_a0", "silhouette", "differing_pixels"));
 }
 
+TEST(Compare, AReferenceWithoutReliefIsAnError) {
+    // Without a height source "displacement" draws the base mesh; measuring against it would
+    // be meaningless, so compare stops with exit 2 and says why.
+    const fs::path out = temp_dir("no-relief");
+    std::ifstream in(scene("brick_plane"));
+    nlohmann::json s = nlohmann::json::parse(in);
+    s["materials"]["bricks"].erase("detail");
+    const fs::path file = out / "plain.json";
+    std::ofstream(file) << s.dump(1);
+    const test::RunResult r =
+        relief_cmd("compare " + file.string() + " -o " + (out / "c").string() +
+                   " --modes normal --elevations 30 --size 32x32 --spp 1");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("no material has a height source"), std::string::npos) << r.output;
+}
+
 TEST(Compare, FailAboveAndBelowSetTheExitCode) {
     const fs::path out = temp_dir("thresholds");
     const std::string base = "compare " + scene("brick_plane") + " -o " + out.string() +
