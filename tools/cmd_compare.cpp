@@ -94,6 +94,10 @@ Runner add_compare_command(CLI::App& app) {
     cmd->add_option("--band", co.band_width,
                     "Silhouette band half-width in pixels (pixels this close to an outline)")
         ->check(CLI::Range(0.5f, 100.0f));
+    cmd->add_option("--reference-oversample", co.reference_oversample,
+                    "Tessellate the reference for K times the image resolution (micro-edges "
+                    "of about 1/K px, down to the height's texels)")
+        ->check(CLI::Range(1.0f, 16.0f));
     cmd->add_option("--threads", co.threads, "Worker threads (0 = all cores)")
         ->check(CLI::Range(0, 1024));
     cmd->add_option("--fail-above", o->fail_above,
@@ -147,6 +151,11 @@ Runner add_compare_command(CLI::App& app) {
                             mean("silhouette", "flip"), mean("silhouette", "iou"),
                             mean("silhouette", "max_distance"));
             }
+            if (r.reference_check.done && !r.reference_check.converged)
+                std::fprintf(stderr,
+                             "relief compare: warning: the reference is not converged; try "
+                             "--reference-oversample %g\n",
+                             double(2.0f * c.reference_oversample));
             for (const CompareUnit& u : r.units)
                 if (u.mode == c.reference && !u.converged)
                     std::fprintf(stderr, "relief compare: warning: reference %s: %s\n",

@@ -51,7 +51,7 @@ std::string ReferenceCheck::summary() const {
     if (!done) return "not measured";
     char buf[320];
     std::snprintf(buf, sizeof buf,
-                  "%s at %s: micro-edges of ~2 px instead of ~1 change the image by relMSE "
+                  "%s at %s: half as many micro-edges per pixel change the image by relMSE "
                   "%.3g, another seed by %.3g (Monte Carlo noise); %zu pixels change coverage",
                   converged ? "converged" : "NOT converged", camera.c_str(), coarse_relmse,
                   seed_relmse, coarse_differing_pixels);
@@ -343,6 +343,8 @@ CompareResult run_compare(const CompareOptions& o) {
     }
     if (result.modes.empty())
         throw InputError("--modes: nothing to compare with the reference mode " + o.reference);
+    if (!(o.reference_oversample >= 1.0f && o.reference_oversample <= 16.0f))
+        throw InputError("--reference-oversample must be in [1, 16]");
     if (o.elevations.empty() || o.azimuths.empty())
         throw InputError("--elevations and --azimuths need at least one angle each");
 
@@ -429,7 +431,11 @@ CompareResult run_compare(const CompareOptions& o) {
         const std::string exr = (dir / u.exr).string(), png = (dir / u.png).string();
         RenderSettings unit_settings = settings;
         if (variant == "reseed") unit_settings.seed = settings.seed + 1;
-        const std::string key = unit_key(scene_text, unit_settings, u.mode + variant, u.camera);
+        const std::string key =
+            unit_key(scene_text, unit_settings,
+                     u.mode + variant +
+                         (u.mode == o.reference ? "@" + csv_number(o.reference_oversample) : ""),
+                     u.camera);
         const auto header = read_header(exr);
         const auto found = header.find("relief:compare_key");
         if (found != header.end() && found->second == key && fs::exists(png, ec)) {
@@ -459,11 +465,14 @@ CompareResult run_compare(const CompareOptions& o) {
         scene.settings.detail = u.mode;
         scene.settings.camera = u.camera.name;
         scene.cameras.push_back(u.camera.camera);
-        // Tessellating for half the image size doubles the micro-edges' length on screen.
-        const int tess = variant == "coarse" ? 2 : 1;
-        const DisplacementStats d =
-            displace_scene(scene, u.camera.camera, std::max(1, settings.width / tess),
-                           std::max(1, settings.height / tess));
+        // Tessellating for a K times larger image makes the micro-edges 1/K px on screen; the
+        // check's coarse variant halves K.
+        const float tess = u.mode != o.reference ? 1.0f
+                           : variant == "coarse" ? 0.5f * o.reference_oversample
+                                                 : o.reference_oversample;
+        const DisplacementStats d = displace_scene(
+            scene, u.camera.camera, std::max(1, int(std::lround(settings.width * tess))),
+            std::max(1, int(std::lround(settings.height * tess))));
         u.displacement = d.summary();
         if (u.mode == o.reference && variant.empty()) {
             if (u.mode == "displacement") {

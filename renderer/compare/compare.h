@@ -27,6 +27,9 @@ struct CompareOptions {
     std::optional<int> spp, width, height;
     std::optional<uint32_t> seed;
     float band_width = 3.0f;  ///< silhouette band: pixels within this distance of an outline
+    /// The reference is tessellated for this many times the image's resolution (micro-edges
+    /// of about 1/K px, down to the height's texels); its check compares against K/2.
+    float reference_oversample = 2.0f;
     int threads = 0;
     bool quiet = false;
     /// Called with (units done + fraction of the current one) / units, and a line per unit.
