@@ -61,3 +61,11 @@ find_package(benchmark CONFIG REQUIRED)
 add_executable(relief_micro_bench bench/micro_bench.cpp)
 target_link_libraries(relief_micro_bench PRIVATE relief_core relief_materials relief_test_support
                       relief_warnings benchmark::benchmark embree)
+
+# A comparison as a Slurm job array on a throw-away cluster (scripts/slurm), against the same
+# comparison in one process. Skipped (exit 77) only where Slurm is not installed.
+add_test(NAME slurm_compare
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cluster/slurm_compare_test.sh ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:relief>)
+set_tests_properties(slurm_compare PROPERTIES LABELS cluster SKIP_RETURN_CODE 77 TIMEOUT 300
+                     RUN_SERIAL TRUE)

@@ -65,7 +65,7 @@ Threshold parse_threshold(const std::string& text, bool above) {
 Runner add_compare_command(CLI::App& app) {
     struct Options {
         CompareOptions compare;
-        std::string size;
+        std::string size, shard;
         std::vector<std::string> fail_above, fail_below;
     };
     auto o = std::make_shared<Options>();
@@ -105,6 +105,12 @@ Runner add_compare_command(CLI::App& app) {
     cmd->add_option("--fail-below", o->fail_below,
                     "metric[@region]=value: exit 1 if any mode's value is below it (psnr, ssim, "
                     "iou)");
+    cmd->add_option("--shard", o->shard,
+                    "I/N: render only every N-th unit starting at I (a job array task), no "
+                    "metrics or report");
+    cmd->add_flag("--merge-only", co.merge_only,
+                  "Render nothing: measure and report units that shards rendered (exit 2 if "
+                  "any is missing)");
     cmd->add_flag("-q,--quiet", co.quiet, "No progress or summary");
     return [o]() {
         CompareOptions c = o->compare;
@@ -116,6 +122,15 @@ Runner add_compare_command(CLI::App& app) {
                 throw InputError("--size " + o->size + ": expected WxH, e.g. 256x256");
             c.width = w;
             c.height = h;
+        }
+        if (!o->shard.empty()) {
+            int i = -1, n = 0;
+            char extra = 0;
+            if (std::sscanf(o->shard.c_str(), "%d/%d%c", &i, &n, &extra) != 2 || n < 1 || i < 0 ||
+                i >= n)
+                throw InputError("--shard " + o->shard + ": expected I/N with 0 <= I < N");
+            c.shard_index = i;
+            c.shard_count = n;
         }
         std::vector<Threshold> thresholds;
         for (const std::string& t : o->fail_above) thresholds.push_back(parse_threshold(t, true));
@@ -131,6 +146,12 @@ Runner add_compare_command(CLI::App& app) {
         };
         const CompareResult r = run_compare(c);
         progress.finish();
+        if (!r.measured) {
+            if (!c.quiet)
+                std::printf("shard %d/%d: rendered %zu, found %zu complete\n", c.shard_index,
+                            c.shard_count, r.rendered, r.resumed);
+            return 0;
+        }
 
         if (!c.quiet) {
             std::printf("%-14s %12s %12s %12s %10s %10s\n", "mode", "int. relMSE", "int. FLIP",

@@ -426,7 +426,13 @@ CompareResult run_compare(const CompareOptions& o) {
                              "be the base mesh; give the materials a height (bump_map, parallax "
                              "or displacement) or choose another --reference");
     };
+    const bool sharded = o.shard_count > 1;
+    if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
+        throw InputError("--shard: expected I/N with 0 <= I < N");
+    if (sharded && o.merge_only) throw InputError("--shard and --merge-only exclude each other");
+    std::vector<std::string> missing;
     auto render_unit = [&](CompareUnit& u, size_t index, const std::string& variant) {
+        if (sharded && int(index % size_t(o.shard_count)) != o.shard_index) return;
         fs::create_directories(dir / fs::path(u.exr).parent_path(), ec);
         const std::string exr = (dir / u.exr).string(), png = (dir / u.png).string();
         RenderSettings unit_settings = settings;
@@ -449,9 +455,15 @@ CompareResult run_compare(const CompareOptions& o) {
             u.convergence = get("relief:compare_convergence");
             u.converged = get("relief:compare_converged") != "no";
             say("resumed " + u.mode + " " + u.camera.name + variant + " (" + u.exr + ")");
+            ++result.resumed;
             if (o.progress) o.progress(double(index + 1) / double(n_work));
             return;
         }
+        if (o.merge_only) {
+            missing.push_back(u.exr);
+            return;
+        }
+        ++result.rendered;
         // The scene is loaded once (textures, tangents) and its detail converted once per
         // mode; each unit renders a copy (plugins are shared, immutable).
         if (mode_scene_mode != u.mode) {
@@ -520,6 +532,15 @@ CompareResult run_compare(const CompareOptions& o) {
     }
     for (size_t k = 0; k < checks.size(); ++k)
         render_unit(checks[k], n_units + k, k == 0 ? "coarse" : "reseed");
+    if (!missing.empty())
+        throw InputError(o.out_dir + ": --merge-only: " + std::to_string(missing.size()) + " of " +
+                         std::to_string(n_work) + " units are not rendered (first: " +
+                         missing.front() + "); run the missing shards, or drop --merge-only");
+    if (sharded) {
+        result.seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return result;
+    }
 
     // Metrics: every mode x camera against the reference of that camera, in parallel.
     std::vector<std::vector<MetricRow>> per_unit(n_units);
@@ -602,6 +623,7 @@ CompareResult run_compare(const CompareOptions& o) {
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     write_metrics(result);
     write_report(result, (dir / "report.html").string());
+    result.measured = true;
     return result;
 }
 

@@ -32,6 +32,11 @@ struct CompareOptions {
     float reference_oversample = 2.0f;
     int threads = 0;
     bool quiet = false;
+    /// Render only the work items w with w % shard_count == shard_index (units in order, then
+    /// the reference check's two renders), and stop: no metrics, no report. For job arrays.
+    int shard_index = 0, shard_count = 1;
+    /// Render nothing: every unit must be complete (from shards); then metrics and report.
+    bool merge_only = false;
     /// Called with (units done + fraction of the current one) / units, and a line per unit.
     std::function<void(double)> progress;
     std::function<void(const std::string&)> log;
@@ -83,6 +88,8 @@ struct CompareResult {
     std::vector<CompareUnit> units;  ///< reference units first, then modes x cameras
     std::vector<MetricRow> rows;
     ReferenceCheck reference_check;
+    size_t rendered = 0, resumed = 0;  ///< work items rendered now, found complete
+    bool measured = false;             ///< metrics and report written (not a shard)
     double seconds = 0.0;
     const CompareUnit* unit(const std::string& mode, const std::string& camera) const;
     /// The value of a row, or nullopt.

@@ -206,6 +206,38 @@ TEST(Compare, AKilledRunResumesToTheSameResult) {
               image_rows(read_json(whole / "metrics.json")));
 }
 
+TEST(Compare, ShardsAndAMergeGiveTheSingleRunsMetrics) {
+    // Two shards render disjoint halves of the work (8 items: 3 modes x 2 cameras and the two
+    // check renders), a merge renders nothing and measures; the result is the single run's.
+    const fs::path single = temp_dir("single"), sharded = temp_dir("sharded");
+    const std::string args = " --modes normal,pom --elevations 45,10 --size 64x64 --spp 2";
+    ASSERT_EQ(
+        relief_cmd("compare " + scene("brick_plane") + " -o " + single.string() + args + " -q")
+            .exit_code,
+        0);
+    const std::string base = "compare " + scene("brick_plane") + " -o " + sharded.string() + args;
+    const test::RunResult early = relief_cmd(base + " --merge-only");
+    EXPECT_EQ(early.exit_code, 2) << early.output;
+    EXPECT_NE(early.output.find("8 of 8 units are not rendered"), std::string::npos)
+        << early.output;
+    const test::RunResult s0 = relief_cmd(base + " --shard 0/2");
+    ASSERT_EQ(s0.exit_code, 0) << s0.output;
+    EXPECT_NE(s0.output.find("shard 0/2: rendered 4, found 0 complete"), std::string::npos)
+        << s0.output;
+    EXPECT_FALSE(fs::exists(sharded / "metrics.json"));
+    EXPECT_EQ(relief_cmd(base + " --merge-only").exit_code, 2);
+    const test::RunResult s1 = relief_cmd(base + " --shard 1/2");
+    ASSERT_EQ(s1.exit_code, 0) << s1.output;
+    EXPECT_NE(s1.output.find("shard 1/2: rendered 4"), std::string::npos) << s1.output;
+    const test::RunResult merged = relief_cmd(base + " --merge-only");
+    ASSERT_EQ(merged.exit_code, 0) << merged.output;
+    EXPECT_EQ(count_lines(merged.output, "relief compare: rendered "), 0);
+    EXPECT_EQ(image_rows(read_json(sharded / "metrics.json")),
+              image_rows(read_json(single / "metrics.json")));
+    for (const char* bad : {" --shard 2/2", " --shard 1", " --shard 0/2 --merge-only"})
+        EXPECT_EQ(relief_cmd(base + bad).exit_code, 2) << bad;
+}
+
 TEST(Compare, IdenticalTechniquesMeasureZero) {
     // With zero relief every technique draws the base surface: the renders agree, and every
     // metric says so (FLIP 0 and SSIM 1 only for bit-identical images; allow float noise).

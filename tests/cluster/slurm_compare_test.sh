@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# A comparison run as a Slurm job array on a throw-away two-node cluster on this machine gives
+# exactly the metrics of the same comparison run in one process: the units are independent
+# and the merge is the same code. Exit 77 (ctest: skipped) only when Slurm is not installed.
+#   tests/cluster/slurm_compare_test.sh SOURCE_DIR RELIEF_BINARY
+set -euo pipefail
+src=$1
+relief=$2
+for tool in mungekey munged slurmctld slurmd sbatch sinfo; do
+  if ! command -v "$tool" >/dev/null 2>&1; then
+    echo "SKIP: $tool not found (scripts/install-deps.sh installs slurmctld slurmd slurm-client munge)"
+    exit 77
+  fi
+done
+if [ "$(id -u)" -ne 0 ]; then
+  echo "SKIP: the throw-away cluster runs its daemons as root"
+  exit 77
+fi
+
+run=$(mktemp -d /tmp/relief-slurm-test.XXXXXX)
+chmod 0755 "$run"
+cleanup() {
+  "$src/scripts/slurm/local-cluster.sh" stop "$run/cluster" || true
+  rm -rf "$run"
+}
+trap cleanup EXIT
+
+"$src/scripts/slurm/local-cluster.sh" start "$run/cluster" 2
+export SLURM_CONF="$run/cluster/slurm.conf"
+
+scene="$src/scenes/compare/brick_plane.json"
+opts=(--modes normal,pom --elevations 45,10 --size 64x64 --spp 2)
+"$src/scripts/slurm/compare.sh" --tasks 3 --relief "$relief" "$scene" "$run/slurm" "${opts[@]}" \
+  > "$run/slurm.out" 2>&1 || { cat "$run/slurm.out"; exit 1; }
+"$relief" compare "$scene" -o "$run/local" "${opts[@]}" -q
+
+# Every task ran on the cluster and rendered its share: 3 renders x 2 cameras + 2 checks = 8.
+logs=$(ls "$run"/slurm/slurm-*.log | wc -l)
+if [ "$logs" -ne 3 ]; then
+  echo "FAIL: expected 3 task logs, found $logs"
+  exit 1
+fi
+rendered=$(cat "$run"/slurm/slurm-*.log | grep -o 'rendered [0-9]*' | awk '{s += $2} END {print s}')
+if [ "$rendered" -ne 8 ]; then
+  echo "FAIL: the tasks rendered $rendered units, expected 8"
+  cat "$run"/slurm/slurm-*.log
+  exit 1
+fi
+grep -q "report: " "$run/slurm.out" || { echo "FAIL: the merge wrote no report"; cat "$run/slurm.out"; exit 1; }
+
+python3 - "$run/slurm/metrics.json" "$run/local/metrics.json" <<'PY'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+rows = lambda j: [r for r in j["rows"] if r["metric"] != "render_seconds"]
+if rows(a) != rows(b):
+    diff = [(x, y) for x, y in zip(rows(a), rows(b)) if x != y][:5]
+    sys.exit("FAIL: the cluster's metrics differ from the in-process run: %s" % diff)
+print("OK: %d metric rows identical; %s" % (len(rows(a)), a["reference_check"]["summary"]))
+PY
