@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 
@@ -118,6 +119,108 @@ double mean_over_cameras(const CompareResult& r, const std::string& mode, const 
             ++n;
         }
     return n ? s / n : std::nan("");
+}
+
+/// Sentences computed from the metrics: where each technique breaks. Elevations are means
+/// over azimuths; "grazing" is the lowest elevation of the sweep.
+std::vector<std::string> findings(const CompareResult& r) {
+    std::vector<std::string> out;
+    std::vector<float> elevations;
+    for (const SweepCamera& c : r.cameras)
+        if (std::find(elevations.begin(), elevations.end(), c.elevation) == elevations.end())
+            elevations.push_back(c.elevation);
+    std::sort(elevations.begin(), elevations.end(), std::greater<float>());
+    if (elevations.empty() || r.modes.empty()) return out;
+    const float top = elevations.front(), low = elevations.back();
+    auto at = [&](const std::string& mode, const char* region, const char* metric, float e) {
+        const auto m = by_elevation(r, mode, region, metric);
+        const auto it = m.find(e);
+        return it == m.end() ? std::nan("") : it->second;
+    };
+    auto deg = [](float e) { return number(e) + "&#176;"; };
+    // The best mode inside the object at each end of the sweep.
+    for (float e : {top, low}) {
+        std::string best;
+        double best_v = 1e300;
+        for (const std::string& m : r.modes) {
+            const double v = at(m, "interior", "flip", e);
+            if (std::isfinite(v) && v < best_v) best_v = v, best = m;
+        }
+        if (best.empty()) continue;
+        std::string line = "At " + deg(e) + " the interior is closest to the reference with <b>" +
+                           escape(best) + "</b> (FLIP " + number(best_v, 3) + ")";
+        std::vector<std::string> others;
+        for (const std::string& m : r.modes) {
+            const double v = at(m, "interior", "flip", e);
+            if (m != best && std::isfinite(v) && best_v > 0.0)
+                others.push_back(escape(m) + " " + number(v / best_v, 2) + "&#215;");
+        }
+        if (!others.empty()) {
+            line += "; the others' FLIP is";
+            for (size_t i = 0; i < others.size(); ++i) line += (i ? ", " : " ") + others[i];
+            line += " of it";
+        }
+        out.push_back(line + ".");
+        if (top == low) break;
+    }
+    // Where two modes change places (interior relMSE), between neighbouring elevations.
+    const double noise = r.reference_check.done ? r.reference_check.seed_relmse : 0.0;
+    for (size_t a = 0; a < r.modes.size(); ++a)
+        for (size_t b = a + 1; b < r.modes.size(); ++b)
+            for (size_t k = 0; k + 1 < elevations.size(); ++k) {
+                const float e0 = elevations[k], e1 = elevations[k + 1];
+                const double d0 = at(r.modes[a], "interior", "relmse", e0) -
+                                  at(r.modes[b], "interior", "relmse", e0);
+                const double d1 = at(r.modes[a], "interior", "relmse", e1) -
+                                  at(r.modes[b], "interior", "relmse", e1);
+                if (!(std::isfinite(d0) && std::isfinite(d1)) || d0 * d1 >= 0.0) continue;
+                // Only differences that matter: over 10% of the larger error and over the
+                // Monte Carlo noise the reference check measured, at both elevations.
+                auto clear = [&](double d, float e) {
+                    const double big = std::max(at(r.modes[a], "interior", "relmse", e),
+                                                at(r.modes[b], "interior", "relmse", e));
+                    return std::abs(d) > std::max(0.1 * big, noise);
+                };
+                if (!clear(d0, e0) || !clear(d1, e1)) continue;
+                const std::string& better_high = d0 < 0.0 ? r.modes[a] : r.modes[b];
+                const std::string& better_low = d0 < 0.0 ? r.modes[b] : r.modes[a];
+                out.push_back("<b>" + escape(better_high) + "</b> beats " + escape(better_low) +
+                              " inside the object at " + deg(e0) + " and above, but not at " +
+                              deg(e1) + " and below (interior relMSE).");
+            }
+    // Each mode's interior error from the top of the sweep to grazing.
+    for (const std::string& m : r.modes) {
+        const double f0 = at(m, "interior", "flip", top), f1 = at(m, "interior", "flip", low);
+        const double n0 = at(m, "interior", "normal_angle", top),
+                     n1 = at(m, "interior", "normal_angle", low);
+        if (!(std::isfinite(f0) && std::isfinite(f1)) || top == low) continue;
+        std::string line = escape(m) + ": interior FLIP " + number(f0, 3) + " at " + deg(top) +
+                           ", " + number(f1, 3) + " at " + deg(low);
+        if (std::isfinite(n0) && std::isfinite(n1))
+            line += "; normal error " + number(n0, 3) + "&#176; to " + number(n1, 3) + "&#176;";
+        out.push_back(line + ".");
+    }
+    // The outline; modes that share one (those that keep the base mesh) share a sentence.
+    std::vector<std::pair<std::string, std::string>> outlines;  // numbers, modes
+    for (const std::string& m : r.modes) {
+        const double i0 = at(m, "silhouette", "iou", top), i1 = at(m, "silhouette", "iou", low);
+        const double p1 = at(m, "silhouette", "differing_pixels", low);
+        const double d1 = at(m, "silhouette", "max_distance", low);
+        if (!(std::isfinite(i0) && std::isfinite(i1))) continue;
+        const std::string numbers = "coverage IoU " + number(i0, 4) + " at " + deg(top) +
+                                    (top == low ? "" : ", " + number(i1, 4) + " at " + deg(low)) +
+                                    " (" + number(p1) + " pixels differ, up to " + number(d1, 3) +
+                                    " px from the reference's outline)";
+        auto it = std::find_if(outlines.begin(), outlines.end(),
+                               [&](const auto& o) { return o.first == numbers; });
+        if (it == outlines.end())
+            outlines.emplace_back(numbers, escape(m));
+        else
+            it->second += ", " + escape(m);
+    }
+    for (const auto& [numbers, modes] : outlines)
+        out.push_back("Outline of " + modes + ": " + numbers + ".");
+    return out;
 }
 
 /// An SVG line plot of one metric against elevation, one line per mode. Elevation runs from
@@ -343,6 +446,9 @@ void write_report(const CompareResult& r, const std::string& path) {
         {"silhouette", "max_distance", "outline distance px"},
         {"all", "render_seconds", "render s"},
     };
+    h << "<h2>Findings</h2><ul>\n";
+    for (const std::string& f : findings(r)) h << "<li>" << f << "</li>\n";
+    h << "</ul>\n";
     h << "<h2>Summary (mean over cameras)</h2><table><tr><th class=\"l\">mode</th>";
     for (const Column& c : kColumns) h << "<th>" << c.label << "</th>";
     h << "</tr>\n";

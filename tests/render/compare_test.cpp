@@ -287,6 +287,13 @@ TEST(Compare, TechniquesRankAsTheirGeometrySays) {
             << cam;
         EXPECT_LT(metric(j, "pom", cam, "silhouette", "iou"), 1.0) << cam;
     }
+    // The report's findings say the same in words.
+    std::ifstream html(out / "report.html");
+    std::stringstream report;
+    report << html.rdbuf();
+    EXPECT_NE(report.str().find("At 60&#176; the interior is closest to the reference with "
+                                "<b>pom</b>"),
+              std::string::npos);
     // The outline error grows towards grazing: at 20 degrees the 3 cm relief spans more pixels
     // of the far edge than at 60.
     EXPECT_GE(metric(j, "normal", "e20_a0", "silhouette", "differing_pixels"),
