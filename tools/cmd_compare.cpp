@@ -2,6 +2,7 @@
 // measured against the reference mode; metrics, pictures and report.html.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -158,14 +159,8 @@ Runner add_compare_command(CLI::App& app) {
                         "sil. FLIP", "IoU", "outline px");
             for (const std::string& m : r.modes) {
                 auto mean = [&](const char* region, const char* metric) {
-                    double s = 0;
-                    int n = 0;
-                    for (const MetricRow& row : r.rows)
-                        if (row.mode == m && row.region == region && row.metric == metric) {
-                            s += row.value;
-                            ++n;
-                        }
-                    return n ? s / n : 0.0;
+                    const double v = r.mean(m, region, metric);
+                    return std::isnan(v) ? 0.0 : v;
                 };
                 std::printf("%-14s %12.5g %12.4f %12.4f %10.4f %10.2f\n", m.c_str(),
                             mean("interior", "relmse"), mean("interior", "flip"),

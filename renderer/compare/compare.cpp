@@ -38,6 +38,18 @@ const CompareUnit* CompareResult::unit(const std::string& mode, const std::strin
     return nullptr;
 }
 
+double CompareResult::mean(const std::string& mode, const std::string& region,
+                           const std::string& metric) const {
+    double s = 0.0;
+    int n = 0;
+    for (const MetricRow& r : rows)
+        if (r.mode == mode && r.region == region && r.metric == metric) {
+            s += r.value;
+            ++n;
+        }
+    return n ? s / n : std::nan("");
+}
+
 std::optional<double> CompareResult::value(const std::string& mode, const std::string& camera,
                                            const std::string& region,
                                            const std::string& metric) const {

@@ -92,6 +92,9 @@ struct CompareResult {
     bool measured = false;             ///< metrics and report written (not a shard)
     double seconds = 0.0;
     const CompareUnit* unit(const std::string& mode, const std::string& camera) const;
+    /// The mean of a metric over every camera of a mode (NaN when there is no such row).
+    double mean(const std::string& mode, const std::string& region,
+                const std::string& metric) const;
     /// The value of a row, or nullopt.
     std::optional<double> value(const std::string& mode, const std::string& camera,
                                 const std::string& region, const std::string& metric) const;

@@ -69,6 +69,13 @@ void ycxcz_to_xyz(const float* c, float* xyz) {
     xyz[2] = (y - c[2] / 200.0f) * kWhite[2];
 }
 
+/// XYZ of pixel p of a linear RGB image, its values clamped to [0, 1] first.
+void clamped_xyz(const FloatImage& rgb, size_t p, float* xyz) {
+    float c[3];
+    for (int k = 0; k < 3; ++k) c[k] = std::clamp(rgb.data[p * 3 + k], 0.0f, 1.0f);
+    rgb_to_xyz(c, xyz);
+}
+
 float lab_f(float t) {
     constexpr float d = 6.0f / 29.0f;
     return t > d * d * d ? std::cbrt(t) : t / (3.0f * d * d) + 4.0f / 29.0f;
@@ -105,9 +112,8 @@ FloatImage filtered_hunt_lab(const FloatImage& rgb, float ppd) {
     const int w = rgb.width, h = rgb.height;
     FloatImage opp(w, h, 3);
     for (size_t p = 0; p < rgb.pixels(); ++p) {
-        float c[3], xyz[3];
-        for (int k = 0; k < 3; ++k) c[k] = std::clamp(rgb.data[p * 3 + k], 0.0f, 1.0f);
-        rgb_to_xyz(c, xyz);
+        float xyz[3];
+        clamped_xyz(rgb, p, xyz);
         xyz_to_ycxcz(xyz, &opp.data[p * 3]);
     }
     // The kernel radius covers three standard deviations of the widest Gaussian
@@ -171,9 +177,8 @@ FeatureMaps features(const FloatImage& rgb, float ppd) {
     // Achromatic channel normalised to [0, 1]: (Yy + 16) / 116 = Y / Y_white.
     FloatImage y(w, h, 1);
     for (size_t p = 0; p < rgb.pixels(); ++p) {
-        float c[3], xyz[3];
-        for (int k = 0; k < 3; ++k) c[k] = std::clamp(rgb.data[p * 3 + k], 0.0f, 1.0f);
-        rgb_to_xyz(c, xyz);
+        float xyz[3];
+        clamped_xyz(rgb, p, xyz);
         y.data[p] = xyz[1] / kWhite[1];
     }
     // The derivative-of-Gaussian filters are separable: the derivative along one axis times

@@ -109,18 +109,6 @@ std::map<float, double> by_elevation(const CompareResult& r, const std::string& 
     return out;
 }
 
-double mean_over_cameras(const CompareResult& r, const std::string& mode, const std::string& region,
-                         const std::string& metric) {
-    double s = 0.0;
-    int n = 0;
-    for (const MetricRow& row : r.rows)
-        if (row.mode == mode && row.region == region && row.metric == metric) {
-            s += row.value;
-            ++n;
-        }
-    return n ? s / n : std::nan("");
-}
-
 /// Sentences computed from the metrics: where each technique breaks. Elevations are means
 /// over azimuths; "grazing" is the lowest elevation of the sweep.
 std::vector<std::string> findings(const CompareResult& r) {
@@ -456,12 +444,12 @@ void write_report(const CompareResult& r, const std::string& path) {
         h << "<tr><td class=\"l\"><span style=\"color:" << mode_colour(m) << "\">&#9632;</span> "
           << escape(m) << "</td>";
         for (const Column& c : kColumns)
-            h << "<td>" << number(mean_over_cameras(r, m, c.region, c.metric)) << "</td>";
+            h << "<td>" << number(r.mean(m, c.region, c.metric)) << "</td>";
         h << "</tr>\n";
     }
     h << "<tr><td class=\"l\">" << escape(r.options.reference) << " (reference)</td>";
     for (const Column& c : kColumns) {
-        const double v = mean_over_cameras(r, r.options.reference, c.region, c.metric);
+        const double v = r.mean(r.options.reference, c.region, c.metric);
         h << "<td>" << (std::isfinite(v) ? number(v) : "") << "</td>";
     }
     h << "</tr></table>\n";
