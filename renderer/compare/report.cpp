@@ -379,7 +379,8 @@ void write_report(const CompareResult& r, const std::string& path) {
     h << "</b> against the reference <b>" << escape(r.options.reference) << "</b>, "
       << r.cameras.size() << " cameras orbiting the scene camera's target; " << r.width << "&#215;"
       << r.height << " pixels, " << r.spp << " samples per pixel, seed " << r.seed
-      << ", the same for every mode. Made in " << number(r.seconds, 3) << " s.</p>\n";
+      << ", the same for every mode. Made in " << number(r.seconds, 3) << " s (" << r.rendered
+      << " renders made now, " << r.resumed << " kept from an earlier run).</p>\n";
     h << "<p>Regions: <i>all</i> pixels; <i>interior</i>: covered in both images and more than "
       << number(r.options.band_width) << " px from either outline; <i>silhouette</i>: within "
       << number(r.options.band_width)
