@@ -369,9 +369,14 @@ CompareResult run_compare(const CompareOptions& o) {
     if (o.height) settings.height = *o.height;
     if (o.seed) settings.seed = *o.seed;
     settings.camera = o.camera;
-    if (settings.spp < 1 || settings.width < 1 || settings.height < 1 || settings.width > 16384 ||
-        settings.height > 16384)
-        throw InputError("--spp and --size must be positive (size at most 16384)");
+    // As `relief render`: the film keeps its channels in float; refuse what cannot fit.
+    constexpr long long kMaxPixels = 8192LL * 8192LL;
+    if (settings.spp < 1 || settings.width < 1 || settings.height < 1 ||
+        (long long)settings.width * settings.height > kMaxPixels)
+        throw InputError(o.scene + ": --spp must be positive and the image between 1 and " +
+                         std::to_string(kMaxPixels) + " pixels (got " +
+                         std::to_string(settings.width) + "x" + std::to_string(settings.height) +
+                         ")");
     const Camera base_camera = select_camera(base, settings);
     result.cameras = make_sweep(orbit_of(base_camera, base), o.elevations, o.azimuths);
     result.width = settings.width;
