@@ -51,6 +51,10 @@ std::vector<SweepCamera> make_sweep(const Orbit& orbit, const std::vector<float>
                 std::abs(e) > 89.0f ? -horizontal * (e > 0 ? 1.0f : -1.0f) : vec3(0.0f, 1.0f, 0.0f);
             SweepCamera c;
             c.name = sweep_camera_name(e, a);
+            for (const SweepCamera& other : out)
+                if (other.name == c.name)
+                    throw InputError("--elevations / --azimuths: the camera " + c.name +
+                                     " appears twice");
             c.elevation = e;
             c.azimuth = a;
             c.camera.name = c.name;

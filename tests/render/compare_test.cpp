@@ -340,6 +340,7 @@ TEST(Compare, BadInputExitsTwoWithOneMessage) {
         {plane + "--reference nope", "--reference: unknown mode"},
         {plane + "--size 64", "--size 64: expected WxH"},
         {plane + "--size 16000x16000", "pixels (got 16000x16000)"},
+        {plane + "--elevations 30,30", "the camera e30_a0 appears twice"},
         {plane + "--elevations 100", "outside [-90, 90]"},
         {plane + "--fail-above flip", "expected metric=value"},
         {plane + "--fail-above speed=3", "unknown metric \"speed\""},
