@@ -41,13 +41,15 @@ Threshold parse_threshold(const std::string& text, bool above) {
     static const char* kMetrics[] = {"rmse",         "relmse",        "psnr",
                                      "ssim",         "flip",          "hdr_flip",
                                      "normal_angle", "iou",           "differing_pixels",
-                                     "max_distance", "mean_distance", "render_seconds"};
+                                     "max_distance", "mean_distance", "render_seconds",
+                                     "build_seconds"};
     bool known = false;
     for (const char* m : kMetrics) known = known || t.metric == m;
     if (!known)
-        throw InputError(std::string(option) + " " + text + ": unknown metric \"" + t.metric +
-                         "\" (rmse, relmse, psnr, ssim, flip, hdr_flip, normal_angle, iou, "
-                         "differing_pixels, max_distance, mean_distance, render_seconds)");
+        throw InputError(
+            std::string(option) + " " + text + ": unknown metric \"" + t.metric +
+            "\" (rmse, relmse, psnr, ssim, flip, hdr_flip, normal_angle, iou, "
+            "differing_pixels, max_distance, mean_distance, render_seconds, build_seconds)");
     if (t.region != "all" && t.region != "interior" && t.region != "silhouette")
         throw InputError(std::string(option) + " " + text + ": unknown region \"" + t.region +
                          "\" (all, interior, silhouette)");

@@ -305,6 +305,7 @@ void write_metrics(const CompareResult& r) {
                              {"exr", u.exr},
                              {"png", u.png},
                              {"render_seconds", u.render_seconds},
+                             {"build_seconds", u.build_seconds},
                              {"resumed", u.resumed}};
         if (!u.heatmap.empty()) ju["heatmap"] = u.heatmap;
         if (!u.silhouette.empty()) ju["silhouettes"] = u.silhouette;
@@ -468,6 +469,7 @@ CompareResult run_compare(const CompareOptions& o) {
                 return it == header.end() ? std::string() : it->second;
             };
             u.render_seconds = std::atof(get("relief:render_seconds").c_str());
+            u.build_seconds = std::atof(get("relief:build_seconds").c_str());
             u.displacement = get("relief:displacement");
             u.convergence = get("relief:compare_convergence");
             u.converged = get("relief:compare_converged") != "no";
@@ -520,13 +522,16 @@ CompareResult run_compare(const CompareOptions& o) {
         };
         RenderStats stats;
         Film film = render(scene, accel, scene.settings, ro, stats);
-        u.render_seconds = stats.seconds;
+        // As the EXR header records them, so that a resumed run reports the same numbers.
+        u.render_seconds = std::atof(csv_number(stats.seconds).c_str());
+        u.build_seconds = std::atof(csv_number(d.seconds + stats.build_seconds).c_str());
         std::map<std::string, std::string> meta{
             {"relief:scene", scene.source},
             {"relief:detail", u.mode},
             {"relief:camera", u.camera.name},
             {"relief:compare_key", key},
-            {"relief:render_seconds", csv_number(stats.seconds)},
+            {"relief:render_seconds", csv_number(u.render_seconds)},
+            {"relief:build_seconds", csv_number(u.build_seconds)},
         };
         if (!variant.empty()) meta["relief:compare_variant"] = variant;
         if (!u.displacement.empty()) meta["relief:displacement"] = u.displacement;
@@ -624,6 +629,8 @@ CompareResult run_compare(const CompareOptions& o) {
         const CompareUnit& u = result.units[i];
         result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
                                "render_seconds", u.render_seconds});
+        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
+                               "build_seconds", u.build_seconds});
     }
     for (size_t i = n_cams; i < n_units; ++i) {
         const CompareUnit& u = result.units[i];
@@ -636,6 +643,8 @@ CompareResult run_compare(const CompareOptions& o) {
         }
         result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
                                "render_seconds", u.render_seconds});
+        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
+                               "build_seconds", u.build_seconds});
     }
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     write_metrics(result);

@@ -58,6 +58,7 @@ struct CompareUnit {
     std::string exr, png;             ///< relative to the output folder
     std::string heatmap, silhouette;  ///< "" for the reference mode
     double render_seconds = 0.0;      ///< as recorded when it was rendered
+    double build_seconds = 0.0;       ///< its geometry: tessellation and BVH build
     bool resumed = false;             ///< found complete from an earlier run
     std::string displacement;         ///< DisplacementStats::summary(), if displaced
     std::string convergence;          ///< reference only: the convergence check's verdict

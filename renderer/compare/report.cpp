@@ -305,6 +305,76 @@ std::string plot(const CompareResult& r, const std::string& region, const std::s
     return s.str();
 }
 
+/// An SVG scatter of each mode's mean render time against its mean error (all cameras), with
+/// the reference's render time as a vertical line: what each technique costs for what it buys.
+std::string cost_plot(const CompareResult& r, const std::string& region, const std::string& metric,
+                      const std::string& title) {
+    const int W = 420, H = 280, L = 58, R = 16, T = 26, B = 42;
+    struct Point {
+        std::string mode;
+        double cost, error;
+    };
+    std::vector<Point> pts;
+    double c_hi = 0.0, e_hi = 0.0;
+    for (const std::string& m : r.modes) {
+        const double c = r.mean(m, "all", "render_seconds") + r.mean(m, "all", "build_seconds"),
+                     e = r.mean(m, region, metric);
+        if (!std::isfinite(c) || !std::isfinite(e)) continue;
+        pts.push_back({m, c, e});
+        c_hi = std::max(c_hi, c);
+        e_hi = std::max(e_hi, e);
+    }
+    const double ref_cost = r.mean(r.options.reference, "all", "render_seconds") +
+                            r.mean(r.options.reference, "all", "build_seconds");
+    if (std::isfinite(ref_cost)) c_hi = std::max(c_hi, ref_cost);
+    std::ostringstream s;
+    s << "<svg class=\"plot\" viewBox=\"0 0 " << W << " " << H << "\" width=\"" << W
+      << "\" height=\"" << H << "\" role=\"img\"><title>" << escape(title) << "</title>"
+      << "<text x=\"" << W / 2 << "\" y=\"16\" text-anchor=\"middle\" class=\"pt\">"
+      << escape(title) << "</text>";
+    if (pts.empty() || !(c_hi > 0.0) || !(e_hi > 0.0)) return s.str() + "</svg>";
+    c_hi *= 1.1;
+    e_hi *= 1.1;
+    auto px = [&](double c) { return L + (W - L - R) * c / c_hi; };
+    auto py = [&](double e) { return T + (H - T - B) * (1.0 - e / e_hi); };
+    s << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << W - L - R << "\" height=\""
+      << H - T - B << "\" class=\"frame\"/>";
+    for (int k = 0; k <= 4; ++k) {
+        const double c = c_hi * k / 4.0, e = e_hi * k / 4.0;
+        s << "<text x=\"" << px(c) << "\" y=\"" << H - B + 16 << "\" text-anchor=\"middle\">"
+          << number(c, 3) << "</text><line x1=\"" << L << "\" x2=\"" << W - R << "\" y1=\"" << py(e)
+          << "\" y2=\"" << py(e) << "\" class=\"grid\"/><text x=\"" << L - 4 << "\" y=\""
+          << py(e) + 4 << "\" text-anchor=\"end\">" << number(e, 3) << "</text>";
+    }
+    s << "<text x=\"" << (L + W - R) / 2 << "\" y=\"" << H - 6
+      << "\" text-anchor=\"middle\">mean seconds per image: geometry + render</text>";
+    if (std::isfinite(ref_cost))
+        s << "<line x1=\"" << px(ref_cost) << "\" x2=\"" << px(ref_cost) << "\" y1=\"" << T
+          << "\" y2=\"" << H - B << "\" stroke=\"" << mode_colour(r.options.reference)
+          << "\" stroke-dasharray=\"4 3\"/><text x=\"" << px(ref_cost) - 4 << "\" y=\"" << T + 12
+          << "\" text-anchor=\"end\">" << escape(r.options.reference) << "</text>";
+    // Modes drawn within 3 px of each other (e.g. normal and bump on procedural heights) share
+    // one point and one label.
+    std::vector<Point> merged;
+    for (const Point& p : pts) {
+        auto it = std::find_if(merged.begin(), merged.end(), [&](const Point& q) {
+            return std::abs(px(q.cost) - px(p.cost)) < 3.0 &&
+                   std::abs(py(q.error) - py(p.error)) < 3.0;
+        });
+        if (it == merged.end())
+            merged.push_back(p);
+        else
+            it->mode += ", " + p.mode;
+    }
+    for (const Point& p : merged)
+        s << "<circle cx=\"" << px(p.cost) << "\" cy=\"" << py(p.error) << "\" r=\"5\" fill=\""
+          << mode_colour(p.mode.substr(0, p.mode.find(','))) << "\"><title>" << escape(p.mode)
+          << ": " << number(p.cost, 3) << " s, " << number(p.error, 4)
+          << "</title></circle><text x=\"" << px(p.cost) + 7 << "\" y=\"" << py(p.error) + 4
+          << "\">" << escape(p.mode) << "</text>";
+    return s.str() + "</svg>";
+}
+
 const char* kStyle = R"(
 body { font: 14px/1.45 system-ui, sans-serif; margin: 24px; color: #1d1d1f; background: #fafafa; }
 h1 { font-size: 22px; } h2 { font-size: 18px; margin-top: 32px; border-bottom: 1px solid #ccc; }
@@ -464,6 +534,11 @@ void write_report(const CompareResult& r, const std::string& path) {
       << plot(r, "silhouette", "iou", "coverage IoU (1 = same outline)", false)
       << plot(r, "silhouette", "max_distance", "largest outline distance (px)", false)
       << "</div>\n";
+    h << "<h2>Cost against error</h2><p>Mean over cameras of the time per image: geometry "
+         "(tessellation and BVH build) plus rendering; the dashed line is the reference's.</p>"
+         "<div class=\"row\">\n"
+      << cost_plot(r, "interior", "flip", "interior FLIP against time per image")
+      << cost_plot(r, "silhouette", "flip", "silhouette FLIP against time per image") << "</div>\n";
 
     // Per camera.
     h << "<h2>Cameras</h2><p class=\"legend\">Silhouette masks:<span style=\"background:#6e6e6e\">"

@@ -51,7 +51,7 @@ grep -q "report: " "$run/slurm.out" || { echo "FAIL: the merge wrote no report";
 python3 - "$run/slurm/metrics.json" "$run/local/metrics.json" <<'PY'
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])
-rows = lambda j: [r for r in j["rows"] if r["metric"] != "render_seconds"]
+rows = lambda j: [r for r in j["rows"] if r["metric"] not in ("render_seconds", "build_seconds")]
 if rows(a) != rows(b):
     diff = [(x, y) for x, y in zip(rows(a), rows(b)) if x != y][:5]
     sys.exit("FAIL: the cluster's metrics differ from the in-process run: %s" % diff)

@@ -52,11 +52,11 @@ double metric(const nlohmann::json& j, const std::string& mode, const std::strin
     return std::nan("");
 }
 
-/// The rows without the render times (which a re-rendered unit changes).
+/// The rows without the timings (which a re-rendered unit changes).
 nlohmann::json image_rows(const nlohmann::json& j) {
     nlohmann::json out = nlohmann::json::array();
     for (const auto& r : j["rows"])
-        if (r["metric"] != "render_seconds") out.push_back(r);
+        if (r["metric"] != "render_seconds" && r["metric"] != "build_seconds") out.push_back(r);
     return out;
 }
 
