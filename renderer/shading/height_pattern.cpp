@@ -116,13 +116,45 @@ DimplePattern::DimplePattern(int count_, float radius_) : count(count_), radius(
 }
 
 float DimplePattern::eval(const vec3& d, vec3& gradient) const {
-    // The nearest centre is the one with the largest cosine.
+    // The nearest centre is the one with the largest cosine. The lattice's heights (y) fall
+    // evenly with the index, and a centre c can only beat the best so far if
+    // |c.y - d.y| <= |c - d| <= the best chord sqrt(2 - 2 cos): so the search starts at the
+    // index of d's height and walks both ways until that bound stops it. It visits a band of
+    // about a tenth of the centres instead of all of them, and finds the same centre as a
+    // full scan (ties go to the lower index).
     float best = -2.0f;
-    const vec3* nearest = nullptr;
-    for (const vec3& c : m_centres) {
-        const float cos_angle = glm::dot(c, d);
-        if (cos_angle > best) best = cos_angle, nearest = &c;
+    int best_index = -1;
+    const int n = int(m_centres.size());
+    if (n > 0) {
+        const float fi = (1.0f - d.y) * 0.5f * float(n) - 0.5f;
+        const int start = std::clamp(int(std::lround(fi)), 0, n - 1);
+        auto visit = [&](int i) {
+            const float cos_angle = glm::dot(m_centres[size_t(i)], d);
+            if (cos_angle > best || (cos_angle == best && i < best_index))
+                best = cos_angle, best_index = i;
+        };
+        auto bound = [&] {
+            return std::sqrt(std::max(0.0f, 2.0f - 2.0f * best)) * 1.0001f + 1e-6f;
+        };
+        visit(start);
+        for (int lo = start - 1, hi = start + 1; lo >= 0 || hi < n;) {
+            bool any = false;
+            if (lo >= 0 && std::abs(m_centres[size_t(lo)].y - d.y) <= bound()) {
+                visit(lo--);
+                any = true;
+            } else {
+                lo = -1;
+            }
+            if (hi < n && std::abs(m_centres[size_t(hi)].y - d.y) <= bound()) {
+                visit(hi++);
+                any = true;
+            } else {
+                hi = n;
+            }
+            if (!any) break;
+        }
     }
+    const vec3* nearest = best_index >= 0 ? &m_centres[size_t(best_index)] : nullptr;
     gradient = vec3(0.0f);
     if (!nearest) return 1.0f;
     const float angle = std::acos(std::clamp(best, -1.0f, 1.0f));

@@ -58,6 +58,8 @@ struct DimplePattern {
     DimplePattern() = default;
     DimplePattern(int count, float radius);
     float eval(const vec3& d, vec3& gradient) const;
+    /// The dimple centres (unit vectors, heights y falling with the index).
+    const std::vector<vec3>& centres() const { return m_centres; }
 
   private:
     std::vector<vec3> m_centres;

@@ -429,3 +429,40 @@ TEST(HeightToNormal, AmbientCgBricksMatchTheShippedGlMap) {
 
 }  // namespace
 }  // namespace relief
+
+TEST(DimplePattern, BandSearchFindsTheNearestCentreOfAFullScan) {
+    // eval() searches a band of the Fibonacci lattice; a full scan over every centre must
+    // give bit-identical heights and gradients, at random directions, at the poles and on the
+    // centres themselves, for several lattice sizes.
+    std::mt19937 rng(17);
+    std::normal_distribution<float> g(0.0f, 1.0f);
+    for (int count : {1, 2, 7, 320, 2000}) {
+        const relief::DimplePattern pattern(count, 0.2f);
+        std::vector<relief::vec3> dirs{{0, 1, 0}, {0, -1, 0}, {1, 0, 0}};
+        for (const relief::vec3& c : pattern.centres()) dirs.push_back(c);
+        for (int i = 0; i < 3000; ++i) {
+            const relief::vec3 v(g(rng), g(rng), g(rng));
+            if (glm::length(v) > 1e-3f) dirs.push_back(glm::normalize(v));
+        }
+        for (const relief::vec3& d : dirs) {
+            float best = -2.0f;
+            const relief::vec3* nearest = nullptr;
+            for (const relief::vec3& c : pattern.centres())
+                if (glm::dot(c, d) > best) best = glm::dot(c, d), nearest = &c;
+            relief::vec3 grad;
+            const float h = pattern.eval(d, grad);
+            // The full scan's answer, with eval()'s formula.
+            const float angle = std::acos(std::clamp(best, -1.0f, 1.0f));
+            float want = 1.0f;
+            relief::vec3 want_grad(0.0f);
+            if (angle < 0.2f) {
+                const float t = angle / 0.2f;
+                want = t * t;
+                if (std::sin(angle) > 1e-6f)
+                    want_grad = (d * best - *nearest) / std::sin(angle) * (2.0f * t / 0.2f);
+            }
+            ASSERT_EQ(h, want) << count << " at " << d.x << "," << d.y << "," << d.z;
+            ASSERT_EQ(grad, want_grad) << count;
+        }
+    }
+}
