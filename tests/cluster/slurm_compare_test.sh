@@ -17,7 +17,7 @@ if [ "$(id -u)" -ne 0 ]; then
   exit 77
 fi
 
-run=$(mktemp -d /tmp/relief-slurm-test.XXXXXX)
+run=$(mktemp -d -t relief-slurm-test.XXXXXX)
 chmod 0755 "$run"
 cleanup() {
   "$src/scripts/slurm/local-cluster.sh" stop "$run/cluster" || true
