@@ -80,14 +80,17 @@ Runner add_compare_command(CLI::App& app) {
     cmd->add_option("scene", co.scene, "Scene file (.json) or glTF")->required();
     cmd->add_option("-o,--output", co.out_dir, "Output folder (created; a rerun resumes)")
         ->required();
-    cmd->add_option("--modes", co.modes, "Modes to compare")->delimiter(',');
-    cmd->add_option("--reference", co.reference, "The mode the others are measured against");
+    cmd->add_option("--modes", co.modes, "Modes to compare")->delimiter(',')->capture_default_str();
+    cmd->add_option("--reference", co.reference, "The mode the others are measured against")
+        ->capture_default_str();
     cmd->add_option("--elevations", co.elevations,
                     "Camera elevations in degrees above the target's horizon (90 = top view)")
-        ->delimiter(',');
+        ->delimiter(',')
+        ->capture_default_str();
     cmd->add_option("--azimuths", co.azimuths,
                     "Azimuth offsets in degrees from the scene camera's azimuth")
-        ->delimiter(',');
+        ->delimiter(',')
+        ->capture_default_str();
     cmd->add_option("--camera", co.camera,
                     "Scene camera whose target and distance the sweep orbits (default: first)");
     cmd->add_option("--spp", co.spp, "Samples per pixel (default: the scene's)")
@@ -96,11 +99,13 @@ Runner add_compare_command(CLI::App& app) {
     cmd->add_option("--seed", co.seed, "Random seed, the same for every mode");
     cmd->add_option("--band", co.band_width,
                     "Silhouette band half-width in pixels (pixels this close to an outline)")
-        ->check(CLI::Range(0.5f, 100.0f));
+        ->check(CLI::Range(0.5f, 100.0f))
+        ->capture_default_str();
     cmd->add_option("--reference-oversample", co.reference_oversample,
                     "Tessellate the reference for K times the image resolution (micro-edges "
                     "of about 1/K px, down to the height's texels)")
-        ->check(CLI::Range(1.0f, 16.0f));
+        ->check(CLI::Range(1.0f, 16.0f))
+        ->capture_default_str();
     cmd->add_option("--threads", co.threads, "Worker threads (0 = all cores)")
         ->check(CLI::Range(0, 1024));
     cmd->add_option("--fail-above", o->fail_above,
