@@ -3,7 +3,6 @@
 // TANGENT added (docs/tangents-and-lint.md).
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include "renderer/scene/tangent_report.h"
 #include "renderer/util/atomic_file.h"
@@ -82,13 +81,7 @@ Runner add_tangents_command(CLI::App& app) {
         else
             print_report(o->model, report);
         if (!o->dump.empty()) {
-            const std::string text = tangent_dump_json(doc).dump() + "\n";
-            write_atomically(o->dump, [&](const std::string& tmp) {
-                std::ofstream out(tmp, std::ios::binary);
-                out << text;
-                out.close();
-                if (!out) throw InputError(Location{o->dump, ""}, "cannot write the file");
-            });
+            write_text_atomically(o->dump, tangent_dump_json(doc).dump() + "\n");
             if (!o->quiet) std::fprintf(stderr, "wrote %s\n", o->dump.c_str());
         }
         if (!o->write.empty()) {

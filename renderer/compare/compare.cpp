@@ -252,15 +252,6 @@ void convergence_verdict(const DisplacementStats& d, CompareUnit& u) {
     u.convergence = buf;
 }
 
-void write_text(const std::string& path, const std::string& text) {
-    write_atomically(path, [&](const std::string& tmp) {
-        std::ofstream out(tmp, std::ios::binary);
-        out << text;
-        out.close();
-        if (!out) throw InputError(path + ": cannot write");
-    });
-}
-
 std::string csv_number(double v) {
     char buf[40];
     std::snprintf(buf, sizeof buf, "%.9g", v);
@@ -274,7 +265,7 @@ void write_metrics(const CompareResult& r) {
         csv += m.mode + "," + m.camera + "," + csv_number(m.elevation) + "," +
                csv_number(m.azimuth) + "," + m.region + "," + m.metric + "," + csv_number(m.value) +
                "\n";
-    write_text((dir / "metrics.csv").string(), csv);
+    write_text_atomically((dir / "metrics.csv").string(), csv);
 
     nlohmann::json j;
     j["schema"] = "relief-compare/1";
@@ -325,7 +316,7 @@ void write_metrics(const CompareResult& r) {
                              {"region", m.region},
                              {"metric", m.metric},
                              {"value", m.value}});
-    write_text((dir / "metrics.json").string(), j.dump(1) + "\n");
+    write_text_atomically((dir / "metrics.json").string(), j.dump(1) + "\n");
 }
 
 }  // namespace

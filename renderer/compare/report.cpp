@@ -620,13 +620,7 @@ void write_report(const CompareResult& r, const std::string& path) {
           << "</td><td>" << number(m.value, 6) << "</td></tr>\n";
     h << "</table></details>\n<script>" << kScript << "</script>\n</body></html>\n";
 
-    const std::string text = h.str();
-    write_atomically(path, [&](const std::string& tmp) {
-        std::ofstream out(tmp, std::ios::binary);
-        out << text;
-        out.close();
-        if (!out) throw InputError(path + ": cannot write the report");
-    });
+    write_text_atomically(path, h.str());
 }
 
 }  // namespace relief

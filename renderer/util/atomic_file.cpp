@@ -4,7 +4,10 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
+
+#include "renderer/util/error.h"
 
 namespace relief {
 
@@ -16,8 +19,13 @@ void write_atomically(const std::string& path,
     const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) throw std::runtime_error(path + ": folder does not exist");
-    const fs::path tmp = dir / ("." + target.stem().string() + ".tmp" + std::to_string(getpid()) +
-                                target.extension().string());
+    // Appended piece by piece: GCC 12 misreads "." + std::string as an overlapping copy.
+    std::string name = ".";
+    name += target.stem().string();
+    name += ".tmp";
+    name += std::to_string(getpid());
+    name += target.extension().string();
+    const fs::path tmp = dir / name;
     try {
         write(tmp.string());
         fs::rename(tmp, target);
@@ -25,6 +33,15 @@ void write_atomically(const std::string& path,
         fs::remove(tmp, ec);
         throw;
     }
+}
+
+void write_text_atomically(const std::string& path, const std::string& text) {
+    write_atomically(path, [&](const std::string& tmp) {
+        std::ofstream out(tmp, std::ios::binary);
+        out << text;
+        out.close();
+        if (!out) throw InputError(Location{path, ""}, "cannot write the file");
+    });
 }
 
 }  // namespace relief

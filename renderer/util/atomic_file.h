@@ -13,4 +13,7 @@ namespace relief {
 void write_atomically(const std::string& path,
                       const std::function<void(const std::string&)>& write);
 
+/// Writes `text` to `path` through write_atomically; InputError naming the file on failure.
+void write_text_atomically(const std::string& path, const std::string& text);
+
 }  // namespace relief
