@@ -56,14 +56,25 @@ class MaterialAlphaFilter final : public AnyHitFilter {
 /// Offset of a sample within its pixel, importance-sampled from the pixel filter so that every
 /// sample has weight 1 (pbrt-v4 "filter importance sampling"). Box: uniform in the pixel.
 /// Gaussian: radially truncated at `radius` pixels, sigma = radius / 3.
-vec2 filter_offset(FilterKind kind, float radius, const vec2& u) {
-    if (kind == FilterKind::Box) return u;
-    const float sigma = radius / 3.0f;
-    const float c = 1.0f - std::exp(-radius * radius / (2.0f * sigma * sigma));
-    const float rho = std::sqrt(-2.0f * sigma * sigma * std::log(1.0f - u.x * c));
-    const float phi = 2.0f * kPi * u.y;
-    return vec2(0.5f) + rho * vec2(std::cos(phi), std::sin(phi));
-}
+class PixelFilter {
+  public:
+    PixelFilter(FilterKind kind, float radius)
+        : m_box(kind == FilterKind::Box),
+          m_two_sigma2(2.0f * sqr(radius / 3.0f)),
+          m_truncation(1.0f - std::exp(-radius * radius / m_two_sigma2)) {}
+    vec2 offset(const vec2& u) const {
+        if (m_box) return u;
+        const float rho = std::sqrt(-m_two_sigma2 * std::log(1.0f - u.x * m_truncation));
+        float s, c;
+        sincos_turns(u.y, s, c);
+        return vec2(0.5f) + rho * vec2(c, s);
+    }
+
+  private:
+    bool m_box;
+    float m_two_sigma2;  ///< 2 sigma^2
+    float m_truncation;  ///< the Gaussian's mass within the radius
+};
 
 }  // namespace
 
@@ -109,6 +120,7 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
     std::atomic<int> tiles_done{0};
     std::mutex report_mutex;
     int bad_x = -1, bad_y = -1;
+    const PixelFilter filter(settings.filter, settings.filter_radius);
     const SamplerKind sampler_kind = settings.sobol ? SamplerKind::Sobol : SamplerKind::Independent;
 
     const auto start = std::chrono::steady_clock::now();
@@ -125,8 +137,7 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
                 for (int s = 0; s < settings.spp; ++s) {
                     PixelSampler sampler(sampler_kind, settings.seed, uint32_t(x), uint32_t(y),
                                          uint32_t(s), uint32_t(settings.spp));
-                    const vec2 offset =
-                        filter_offset(settings.filter, settings.filter_radius, sampler.get_2d());
+                    const vec2 offset = filter.offset(sampler.get_2d());
                     const CameraRay cr = pinhole.generate(float(x) + offset.x, float(y) + offset.y);
                     SampleRecord rec;
                     switch (settings.integrator) {

@@ -42,6 +42,37 @@ inline float linear_to_srgb(float v) {
     return v <= 0.0031308f ? v * 12.92f : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
 }
 
+/// sin and cos of x for |x| <= pi/4: Taylor polynomials to x^7 and x^8, whose truncation error
+/// there is below 3.2e-7 and 2.5e-8 (float's own rounding is 6e-8). The sample warps call this
+/// instead of libm's sincosf, which costs several times more and handles every argument.
+inline void sincos_small(float x, float& s, float& c) {
+    const float x2 = x * x;
+    s = x * (1.0f + x2 * (-1.0f / 6.0f + x2 * (1.0f / 120.0f + x2 * (-1.0f / 5040.0f))));
+    c = 1.0f + x2 * (-0.5f + x2 * (1.0f / 24.0f + x2 * (-1.0f / 720.0f + x2 * (1.0f / 40320.0f))));
+}
+
+/// sin and cos of 2 pi t for any finite t ("turns"): reduced to a quarter turn around the
+/// nearest multiple of pi/2, then sincos_small. Absolute error below 4e-7.
+inline void sincos_turns(float t, float& s, float& c) {
+    const float q = std::nearbyint(4.0f * t);  // the nearest quarter turn
+    float sq, cq;
+    sincos_small((4.0f * t - q) * (0.5f * kPi), sq, cq);
+    switch (int64_t(q) & 3) {
+        case 0:
+            s = sq, c = cq;
+            break;
+        case 1:
+            s = cq, c = -sq;
+            break;
+        case 2:
+            s = -sq, c = -cq;
+            break;
+        default:
+            s = -cq, c = sq;
+            break;
+    }
+}
+
 /// Power heuristic with beta = 2 (Veach 1997, section 9.2.4).
 inline float power_heuristic(float pdf_a, float pdf_b) {
     const float a = pdf_a * pdf_a, b = pdf_b * pdf_b;

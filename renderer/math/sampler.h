@@ -44,6 +44,13 @@ inline uint32_t sobol_dim2(uint32_t index) {
     return r;
 }
 
+/// reverse_bits(sobol_dim2(index)): the direction numbers reversed (v_j = v_{j-1} ^ v_{j-1} << 1).
+inline uint32_t sobol_dim2_reversed(uint32_t index) {
+    uint32_t v = 1U, r = 0;
+    for (; index; index >>= 1, v ^= v << 1) r ^= v & (0U - (index & 1U));
+    return r;
+}
+
 /// Nested uniform scrambling of a reversed-bit value (Laine-Karras permutation).
 inline uint32_t laine_karras_permutation(uint32_t x, uint32_t seed) {
     x += seed;
@@ -52,9 +59,6 @@ inline uint32_t laine_karras_permutation(uint32_t x, uint32_t seed) {
     x ^= x * 0xc7afe638U;
     x ^= x * 0x8d22f6e6U;
     return x;
-}
-inline uint32_t nested_uniform_scramble(uint32_t x, uint32_t seed) {
-    return reverse_bits(laine_karras_permutation(reverse_bits(x), seed));
 }
 
 enum class SamplerKind { Sobol, Independent };
@@ -84,27 +88,30 @@ class PixelSampler {
             return vec2(u32_to_unit_float(h), u32_to_unit_float(hash_u32(h ^ 0xa511e9b3U)));
         }
         const uint32_t pair_seed = hash_u32(m_key ^ (d * 0x9e3779b9U + 0x632be5abU));
-        // Shuffle the index per dimension pair so that pairs are decorrelated (padding). The
-        // scramble's low k bits are a permutation of the index's low k bits, so keeping only
-        // them maps the pixel's 2^k samples onto one aligned block of the sequence: each pair
-        // is then a (0, k, 2)-net, and the Sobol' loop below runs over k bits only.
-        const uint32_t shuffled = nested_uniform_scramble(m_index, pair_seed) & m_index_mask;
+        // Shuffle the index per dimension pair so that pairs are decorrelated (padding). Bit i
+        // of a Laine-Karras permutation depends only on bits 0..i of its input, so its low k
+        // bits are a permutation of the index's low k bits: the pixel's 2^k samples map onto
+        // one aligned block of the sequence, each pair is then a (0, k, 2)-net, and the Sobol'
+        // loop below runs over k bits only.
+        const uint32_t shuffled = laine_karras_permutation(m_index, pair_seed) & m_index_mask;
         const uint32_t seed_x = hash_u32(pair_seed ^ 0x5bd1e995U);
         const uint32_t seed_y = seed_x * 0x2c1b3c6dU + 0x297a2d39U;
-        // van der Corput is reverse_bits(shuffled); scrambling it reverses the bits back, so
-        // the permutation applies to `shuffled` directly.
+        // Both coordinates are made and Owen-scrambled in reversed bit order (there the
+        // permutation is a nested uniform scramble) and reversed once at the end: van der
+        // Corput reversed is the index itself, Sobol' dimension 2 reversed has reversed
+        // direction numbers.
         const uint32_t x = reverse_bits(laine_karras_permutation(shuffled, seed_x));
-        const uint32_t y = nested_uniform_scramble(sobol_dim2(shuffled), seed_y);
+        const uint32_t y =
+            reverse_bits(laine_karras_permutation(sobol_dim2_reversed(shuffled), seed_y));
         return vec2(u32_to_unit_float(x), u32_to_unit_float(y));
     }
 
     uint32_t key() const { return m_sample_key; }
 
   private:
+    /// 2^k - 1 for the smallest 2^k >= count (0 for one sample).
     static uint32_t index_mask(uint32_t count) {
-        uint32_t mask = 0;
-        while (mask < count - 1 && mask != 0xFFFFFFFFU) mask = (mask << 1) | 1U;
-        return count <= 1 ? 0U : mask;
+        return count <= 1 ? 0U : 0xFFFFFFFFU >> __builtin_clz(count - 1);
     }
 
     SamplerKind m_kind;

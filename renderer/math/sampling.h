@@ -9,15 +9,15 @@ namespace relief {
 inline vec2 sample_concentric_disk(const vec2& u) {
     const vec2 o = 2.0f * u - vec2(1.0f);
     if (o.x == 0.0f && o.y == 0.0f) return vec2(0.0f);
-    float r, theta;
+    // theta = pi/4 (o.y / o.x), or pi/2 - pi/4 (o.x / o.y) whose cos and sin are the sin and
+    // cos of pi/4 (o.x / o.y): either way one angle within +-pi/4.
+    float s, c;
     if (std::abs(o.x) > std::abs(o.y)) {
-        r = o.x;
-        theta = (kPi / 4.0f) * (o.y / o.x);
-    } else {
-        r = o.y;
-        theta = (kPi / 2.0f) - (kPi / 4.0f) * (o.x / o.y);
+        sincos_small((kPi / 4.0f) * (o.y / o.x), s, c);
+        return o.x * vec2(c, s);
     }
-    return r * vec2(std::cos(theta), std::sin(theta));
+    sincos_small((kPi / 4.0f) * (o.x / o.y), s, c);
+    return o.y * vec2(s, c);
 }
 
 /// Cosine-weighted hemisphere around +z; pdf = cos(theta) / pi.
@@ -31,16 +31,18 @@ inline float cosine_hemisphere_pdf(float cos_theta) { return std::max(cos_theta,
 inline vec3 sample_uniform_sphere(const vec2& u) {
     const float z = 1.0f - 2.0f * u.x;
     const float r = safe_sqrt(1.0f - z * z);
-    const float phi = 2.0f * kPi * u.y;
-    return vec3(r * std::cos(phi), r * std::sin(phi), z);
+    float s, c;
+    sincos_turns(u.y, s, c);
+    return vec3(r * c, r * s, z);
 }
 
 /// Uniform direction in the cone around +z with cos(half angle) = cos_max; pdf below.
 inline vec3 sample_uniform_cone(const vec2& u, float cos_max) {
     const float cos_theta = (1.0f - u.x) + u.x * cos_max;
     const float sin_theta = safe_sqrt(1.0f - cos_theta * cos_theta);
-    const float phi = 2.0f * kPi * u.y;
-    return vec3(sin_theta * std::cos(phi), sin_theta * std::sin(phi), cos_theta);
+    float s, c;
+    sincos_turns(u.y, s, c);
+    return vec3(sin_theta * c, sin_theta * s, cos_theta);
 }
 inline float uniform_cone_pdf(float cos_max) { return 1.0f / (2.0f * kPi * (1.0f - cos_max)); }
 

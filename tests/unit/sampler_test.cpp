@@ -36,6 +36,20 @@ TEST(Sampler, EveryDimensionPairIsA0k2Net) {
     }
 }
 
+// The reversed-order Sobol' dimension 2 the sampler scrambles is the bit reversal of the
+// normal one, whose values in index order are 0, 1/2, 3/4, 1/4, 5/8, 1/8, 3/8, 7/8 (Sobol' 1967).
+TEST(Sampler, ReversedSobolDimensionTwoMatchesTheNormalOne) {
+    EXPECT_EQ(sobol_dim2(1), 0x80000000U);
+    EXPECT_EQ(sobol_dim2(2), 0xC0000000U);
+    EXPECT_EQ(sobol_dim2(3), 0x40000000U);
+    EXPECT_EQ(sobol_dim2(4), 0xA0000000U);
+    EXPECT_EQ(sobol_dim2(5), 0x20000000U);
+    EXPECT_EQ(sobol_dim2(6), 0x60000000U);
+    EXPECT_EQ(sobol_dim2(7), 0xE0000000U);
+    for (uint32_t i = 0; i < 70000; i += 7)
+        ASSERT_EQ(sobol_dim2_reversed(i), reverse_bits(sobol_dim2(i))) << i;
+}
+
 // The independent sampler is only uniform: at 64 samples some 8 x 8 cell is hit twice.
 TEST(Sampler, IndependentSamplerIsNotStratified) {
     std::set<uint32_t> cells;
