@@ -103,7 +103,7 @@ Runner add_compare_command(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--reference-oversample", co.reference_oversample,
                     "Tessellate the reference for K times the image resolution (micro-edges "
-                    "of about 1/K px, down to the height's texels)")
+                    "of about 1/K px, and at least one per visible height texel)")
         ->check(CLI::Range(1.0f, 16.0f))
         ->capture_default_str();
     cmd->add_option("--threads", co.threads, "Worker threads (0 = all cores)")

@@ -50,8 +50,8 @@ PluginInfo Displacement::info() {
                   "`tessellate` (Relief's tessellation as Embree triangles), `embree_grid` (the "
                   "same micro-triangles as Embree grid primitives: the memory-compact form) or "
                   "`embree_subdiv` (Embree subdivision geometry, pinned to the base triangles, "
-                  "with the same edge levels and a displacement callback; uv seams whose "
-                  "heights differ open cracks, since the callback sees one side).",
+                  "with the same edge levels and a displacement callback that gives base edges "
+                  "and corners one height shared by every side of a uv seam).",
                   {"tessellate", "embree_grid", "embree_subdiv"});
     declare_param(info, "tessellation", ParamType::Enum, "adaptive", 0, 0,
                   "`adaptive` (each base edge gets micro-edges of about `edge_length` pixels in "

@@ -67,7 +67,8 @@ void alpha_filter(const RTCFilterFunctionNArguments* args) {
 
 /// Embree's displacement callback for Mesh::subdiv: each point of Embree's tessellation (patch
 /// coordinates of a base triangle) moves by (h - m) D along the interpolated welded normal, h
-/// read at the interpolated face-varying uv. rtcInterpolate reads the undisplaced base surface.
+/// read at the interpolated face-varying uv, or shared across a uv seam on base edges and
+/// corners (SubdivDisplacement::height_at). rtcInterpolate reads the undisplaced base surface.
 void displace_subdiv(const RTCDisplacementFunctionNArguments* args) {
     const auto* sd = static_cast<const SubdivDisplacement*>(args->geometryUserPtr);
     const HeightSource& height = *sd->height;
@@ -81,7 +82,8 @@ void displace_subdiv(const RTCDisplacementFunctionNArguments* args) {
         vec3 dir(n[0], n[1], n[2]);
         const float len = glm::length(dir);
         dir = len > 0.0f ? dir / len : vec3(args->Ng_x[i], args->Ng_y[i], args->Ng_z[i]);
-        const float d = (height.height(vec2(uv[0], uv[1])) - m) * D;
+        const vec3 p(args->P_x[i], args->P_y[i], args->P_z[i]);
+        const float d = (sd->height_at(args->primID, p, vec2(uv[0], uv[1])) - m) * D;
         args->P_x[i] += dir.x * d;
         args->P_y[i] += dir.y * d;
         args->P_z[i] += dir.z * d;

@@ -111,13 +111,18 @@ std::map<std::string, std::string> read_header(const std::string& path) {
     return out;
 }
 
+/// What a unit renders changes between builds of one version too (a new sampler, a new
+/// reference tessellation): bump this then, so that resumed runs redo their units instead of
+/// mixing images of two renderers. 2: Sobol' in reversed bit order, texel-resolving references.
+constexpr int kRenderRevision = 2;
+
 std::string unit_key(const std::string& scene_text, const RenderSettings& s,
                      const std::string& mode, const SweepCamera& cam) {
     std::ostringstream k;
-    k << RELIEF_VERSION << '|' << fingerprint(scene_text) << '|' << mode << '|' << s.width << 'x'
-      << s.height << '|' << s.spp << '|' << s.seed << '|' << s.max_depth << '|' << int(s.integrator)
-      << '|' << int(s.filter) << '|' << s.filter_radius << '|' << s.sobol << '|'
-      << int(s.normal_policy) << '|' << cam.camera.yfov;
+    k << RELIEF_VERSION << '.' << kRenderRevision << '|' << fingerprint(scene_text) << '|' << mode
+      << '|' << s.width << 'x' << s.height << '|' << s.spp << '|' << s.seed << '|' << s.max_depth
+      << '|' << int(s.integrator) << '|' << int(s.filter) << '|' << s.filter_radius << '|'
+      << s.sobol << '|' << int(s.normal_policy) << '|' << cam.camera.yfov;
     for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 4; ++r) k << ',' << cam.camera.camera_to_world[c][r];
     return fingerprint(k.str());
@@ -235,21 +240,18 @@ std::vector<MetricRow> measure(const LoadedRender& ref, const LoadedRender& test
 }
 
 /// What the reference's tessellation says about its convergence (DESIGN.md: at least one
-/// micro-triangle per height texel, and no micro-edge over a pixel, over the visible area).
+/// micro-triangle per height texel over the visible area; 1 px where the height is procedural).
 void convergence_verdict(const DisplacementStats& d, CompareUnit& u) {
     if (d.meshes == 0) {
         u.converged = false;
         u.convergence = "not displaced: the reference mode built no displaced geometry";
         return;
     }
-    char buf[256];
+    char buf[96];
     u.converged = d.unconverged_edges == 0;
-    std::snprintf(buf, sizeof buf,
-                  "%s: %zu of the base edges have micro-edges over 1 px and over 1 height "
-                  "texel; longest micro-edge on screen %.2f px; levels %d-%d",
-                  u.converged ? "converged" : "NOT converged", d.unconverged_edges,
+    std::snprintf(buf, sizeof buf, "; longest micro-edge on screen %.2f px; levels %d-%d",
                   double(d.max_micro_edge_pixels), d.min_level, d.max_level);
-    u.convergence = buf;
+    u.convergence = d.convergence() + buf;
 }
 
 std::string csv_number(double v) {
@@ -487,14 +489,17 @@ CompareResult run_compare(const CompareOptions& o) {
         scene.settings.detail = u.mode;
         scene.settings.camera = u.camera.name;
         scene.cameras.push_back(u.camera.camera);
-        // Tessellating for a K times larger image makes the micro-edges 1/K px on screen; the
-        // check's coarse variant halves K.
-        const float tess = u.mode != o.reference ? 1.0f
+        // Tessellating for a K times larger image makes the micro-edges 1/K px on screen, and
+        // the reference also dices every visible height texel (DESIGN.md's converged); the
+        // check's coarse variant halves both.
+        const bool reference = u.mode == o.reference;
+        const float tess = !reference            ? 1.0f
                            : variant == "coarse" ? 0.5f * o.reference_oversample
                                                  : o.reference_oversample;
+        const float texel_density = !reference ? 0.0f : variant == "coarse" ? 0.5f : 1.0f;
         const DisplacementStats d = displace_scene(
             scene, u.camera.camera, std::max(1, int(std::lround(settings.width * tess))),
-            std::max(1, int(std::lround(settings.height * tess))));
+            std::max(1, int(std::lround(settings.height * tess))), texel_density);
         u.displacement = d.summary();
         if (u.mode == o.reference && variant.empty()) {
             if (u.mode == "displacement") {

@@ -65,11 +65,18 @@ EdgeSize edge_size(const HeightSource& height, const vec3& a, const vec3& b, vec
     return s;
 }
 
-/// Adaptive level of one base edge: micro-edges of `edge_pixels` on screen, no finer than one
-/// per height texel, at least 2 and at most max_level (2 behind the camera).
-int adaptive_level(const DisplacementSpec& spec, const EdgeSize& size) {
+/// Adaptive level of one base edge: micro-edges of `edge_pixels` on screen, at least 2 and at
+/// most max_level (2 behind the camera). An image height adds a texel rule: with texel_density
+/// 0 (renders) no finer than one micro-edge per texel; with texel_density d > 0 (comparison
+/// references) also at least d micro-edges per texel where the edge is in front of the camera.
+int adaptive_level(const DisplacementSpec& spec, const EdgeSize& size, float texel_density) {
     float level = size.pixels / spec.edge_pixels;
-    if (size.texels > 0.0f) level = std::min(level, size.texels);
+    if (size.texels > 0.0f) {
+        if (texel_density <= 0.0f)
+            level = std::min(level, size.texels);
+        else if (size.pixels > 0.0f)
+            level = std::max(level, size.texels * texel_density);
+    }
     if (!std::isfinite(level)) level = float(spec.max_level);
     return std::clamp(int(std::ceil(level)), 2, std::max(2, spec.max_level));
 }
@@ -148,18 +155,76 @@ Mesh subdiv_mesh(const Mesh& base, const DisplacementSpec& spec, const std::vect
         if (len > 0.0f) n /= len;
     }
     sd->uvs = base.uvs[size_t(spec.height->uv_set())];
+
+    // Seams: the sides of every welded edge (in triangle order, so that every side sums the
+    // same heights in the same order) and the mean height of every welded corner.
+    std::map<EdgeKey, std::vector<SubdivDisplacement::EdgeSide>> sides;
+    std::vector<double> corner_sum(base.positions.size(), 0.0);
+    std::vector<uint32_t> corner_n(base.positions.size(), 0);
+    sd->corners.resize(3 * tri_count);
+    sd->on_edge_tolerance.resize(tri_count);
+    for (size_t t = 0; t < tri_count; ++t) {
+        const uint32_t* c = &base.indices[3 * t];
+        float extent = 0.0f, min_altitude = kInfinity;
+        for (int k = 0; k < 3; ++k) {
+            const vec3& p = base.positions[c[k]];
+            sd->corners[3 * t + size_t(k)] = p;
+            extent = std::max({extent, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+            const vec3& a = base.positions[c[(k + 1) % 3]];
+            const vec3& b = base.positions[c[(k + 2) % 3]];
+            const float len = glm::length(b - a);
+            if (len > 0.0f)
+                min_altitude = std::min(min_altitude, glm::length(glm::cross(b - a, p - a)) / len);
+            const EdgeKey key = edge_of(c[k], c[(k + 1) % 3]);
+            const bool forward = weld[c[k]] == key.a;
+            const vec2 &uv0 = sd->uvs[c[k]], &uv1 = sd->uvs[c[(k + 1) % 3]];
+            sides[key].push_back(forward ? SubdivDisplacement::EdgeSide{uv0, uv1}
+                                         : SubdivDisplacement::EdgeSide{uv1, uv0});
+            corner_sum[weld[c[k]]] += double(spec.height->height(sd->uvs[c[k]]));
+            ++corner_n[weld[c[k]]];
+        }
+        // Float positions carry a relative error of about 6e-8 of their magnitude: a point on
+        // an edge has a barycentric within a few of those over the triangle's smallest
+        // altitude. The nearest interior points of the finest tessellation (16 384 micro-edges)
+        // lie 6e-5 away, so 16 units of rounding separate them for any sane triangle.
+        const float ratio = min_altitude > 0.0f ? extent / min_altitude : 1.0f;
+        sd->on_edge_tolerance[t] = 16.0f * 1.2e-7f * std::max(1.0f, ratio);
+    }
+    std::map<EdgeKey, uint32_t> first;
+    for (const auto& [key, list] : sides) {
+        first[key] = uint32_t(sd->sides.size());
+        sd->sides.insert(sd->sides.end(), list.begin(), list.end());
+    }
+    sd->edge_first.resize(3 * tri_count);
+    sd->edge_count.resize(3 * tri_count);
+    for (size_t t = 0; t < tri_count; ++t)
+        for (int k = 0; k < 3; ++k) {
+            const EdgeKey key =
+                edge_of(base.indices[3 * t + size_t(k)], base.indices[3 * t + size_t((k + 1) % 3)]);
+            sd->edge_first[3 * t + size_t(k)] = first.at(key);
+            sd->edge_count[3 * t + size_t(k)] = uint32_t(sides.at(key).size());
+        }
+    sd->corner_heights.assign(base.positions.size(), 0.0f);
+    for (size_t v = 0; v < base.positions.size(); ++v)
+        if (corner_n[v] > 0) sd->corner_heights[v] = float(corner_sum[v] / double(corner_n[v]));
+
     Mesh out = base;
     out.name = base.name + " (displaced by Embree)";
     out.subdiv = sd;
     out.displaced = true;
     stats.base_triangles += tri_count;
     stats.bytes += sd->welded.size() * sizeof(uint32_t) + sd->welded_normals.size() * sizeof(vec3) +
-                   sd->edge_levels.size() * sizeof(float) + sd->uvs.size() * sizeof(vec2);
+                   sd->edge_levels.size() * sizeof(float) + sd->uvs.size() * sizeof(vec2) +
+                   sd->corners.size() * sizeof(vec3) +
+                   sd->on_edge_tolerance.size() * sizeof(float) +
+                   (sd->edge_first.size() + sd->edge_count.size()) * sizeof(uint32_t) +
+                   sd->sides.size() * sizeof(SubdivDisplacement::EdgeSide) +
+                   sd->corner_heights.size() * sizeof(float);
     return out;
 }
 
 Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera& camera,
-                   int image_height, DisplacementStats& stats) {
+                   int image_height, float texel_density, DisplacementStats& stats) {
     const bool as_grids = spec.method == DisplacementSpec::Method::EmbreeGrid;
     const HeightSource& height = *spec.height;
     const int uv_set = height.uv_set();
@@ -185,7 +250,8 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
             const uint32_t j = base.indices[3 * t + size_t((k + 1) % 3)];
             const EdgeSize size = edge_size(height, base.positions[i], base.positions[j], uvs[i],
                                             uvs[j], camera, pixels_per_unit_at_1);
-            const int level = spec.adaptive ? adaptive_level(spec, size) : std::max(2, spec.level);
+            const int level =
+                spec.adaptive ? adaptive_level(spec, size, texel_density) : std::max(2, spec.level);
             const EdgeKey key = edge_of(i, j);
             int& n = edge_half[key];
             n = std::max(n, (level + 1) / 2);
@@ -194,12 +260,16 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
             s.texels = std::max(s.texels, size.texels);
         }
     }
-    // Converged (DESIGN.md): micro-edges of at most a pixel on screen, or of at most a texel.
+    // Converged (DESIGN.md): over the visible area, at least one micro-triangle per height
+    // texel, that is micro-edges of at most one texel; a procedural height has no texels, and
+    // there the micro-edges must be at most a pixel on screen.
     for (const auto& [key, n] : edge_half) {
         const EdgeSize& s = edge_sizes[key];
         const float px = s.pixels / float(2 * n), tx = s.texels / float(2 * n);
         stats.max_micro_edge_pixels = std::max(stats.max_micro_edge_pixels, px);
-        if (px > 1.0f && !(s.texels > 0.0f && tx <= 1.0f)) ++stats.unconverged_edges;
+        if (!(s.pixels > 0.0f)) continue;  // behind the camera
+        stats.max_micro_edge_texels = std::max(stats.max_micro_edge_texels, tx);
+        if (s.texels > 0.0f ? tx > 1.0f : px > 1.0f) ++stats.unconverged_edges;
     }
     std::map<EdgeKey, int64_t> edge_slot;
     int64_t slots = int64_t(base.positions.size());  // corners: the welded id itself
@@ -441,17 +511,74 @@ std::string DisplacementStats::summary() const {
     s << "displacement " << method << ": " << double(micro_triangles) / 1e6
       << " M micro-triangles from " << base_triangles << " base triangles, levels " << min_level
       << "-" << max_level << ", " << seconds << " s, " << double(bytes) / (1024.0 * 1024.0)
-      << " MiB of vertex data; largest micro-edge " << max_micro_edge_pixels << " px: ";
-    if (unconverged_edges == 0)
-        s << "converged (micro-edges of at most 1 px or 1 height texel)";
-    else
-        s << "NOT converged on " << unconverged_edges
-          << " base edges (raise `level`/`max_level` or lower `edge_length`)";
+      << " MiB of vertex data; largest micro-edge " << max_micro_edge_pixels << " px";
+    if (max_micro_edge_texels > 0.0f) s << ", " << max_micro_edge_texels << " height texels";
+    s << ": " << convergence();
+    return s.str();
+}
+
+float SubdivDisplacement::height_at(uint32_t tri, const vec3& p, vec2 uv) const {
+    const vec3* c = &corners[3 * size_t(tri)];
+    // Barycentric coordinates of p (on the pinned, flat base triangle), in double.
+    const glm::dvec3 e1 = glm::dvec3(c[1]) - glm::dvec3(c[0]),
+                     e2 = glm::dvec3(c[2]) - glm::dvec3(c[0]);
+    const glm::dvec3 r = glm::dvec3(p) - glm::dvec3(c[0]);
+    const double d11 = glm::dot(e1, e1), d12 = glm::dot(e1, e2), d22 = glm::dot(e2, e2);
+    const double det = d11 * d22 - d12 * d12;
+    if (!(det > 0.0)) return height->height(uv);
+    const double b1 = (d22 * glm::dot(r, e1) - d12 * glm::dot(r, e2)) / det;
+    const double b2 = (d11 * glm::dot(r, e2) - d12 * glm::dot(r, e1)) / det;
+    const double b[3] = {1.0 - b1 - b2, b1, b2};
+    const double tol = on_edge_tolerance[tri];
+    const int zeros =
+        int(std::abs(b[0]) < tol) + int(std::abs(b[1]) < tol) + int(std::abs(b[2]) < tol);
+    if (zeros == 0) return height->height(uv);
+    if (zeros >= 2) {  // a corner: the one p is at
+        const int k = b[0] > b[1] ? (b[0] > b[2] ? 0 : 2) : (b[1] > b[2] ? 1 : 2);
+        return corner_heights[welded[3 * size_t(tri) + size_t(k)]];
+    }
+    // On the face edge opposite the zero barycentric: from corner (k + 1) % 3 to (k + 2) % 3.
+    const int k = std::abs(b[0]) < tol ? 0 : std::abs(b[1]) < tol ? 1 : 2;
+    const size_t edge = 3 * size_t(tri) + size_t((k + 1) % 3);
+    const int ia = (k + 1) % 3, ib = (k + 2) % 3;
+    const bool forward =
+        welded[3 * size_t(tri) + size_t(ia)] < welded[3 * size_t(tri) + size_t(ib)];
+    // Along the welded edge from its lower welded end: the same number on every side.
+    const glm::dvec3 A(c[forward ? ia : ib]), B(c[forward ? ib : ia]);
+    const double t =
+        std::clamp(glm::dot(glm::dvec3(p) - A, B - A) / glm::dot(B - A, B - A), 0.0, 1.0);
+    const float tf = float(t);
+    double sum = 0.0;
+    const uint32_t n = edge_count[edge];
+    for (uint32_t i = 0; i < n; ++i) {
+        const EdgeSide& s = sides[edge_first[edge] + i];
+        sum += double(height->height(s.uv_a + (s.uv_b - s.uv_a) * tf));
+    }
+    return float(sum / double(std::max(n, 1u)));
+}
+
+std::string DisplacementStats::convergence() const {
+    std::ostringstream s;
+    s.setf(std::ios::fixed);
+    s.precision(2);
+    if (unconverged_edges == 0) {
+        s << "converged (visible micro-edges of at most 1 height texel, or of 1 px where the "
+             "height is procedural)";
+    } else {
+        s << "NOT converged on " << unconverged_edges << " base edges: ";
+        if (max_micro_edge_texels > 1.0f)
+            s << "micro-edges span up to " << max_micro_edge_texels
+              << " height texels, so sub-texel relief is shaded but not diced (lower "
+                 "`edge_length` about that many times, or raise `level`/`max_level`)";
+        else
+            s << "micro-edges of up to " << max_micro_edge_pixels
+              << " px (raise `level`/`max_level` or lower `edge_length`)";
+    }
     return s.str();
 }
 
 DisplacementStats displace_scene(Scene& scene, const Camera& camera, int /*image_width*/,
-                                 int image_height) {
+                                 int image_height, float texel_density) {
     DisplacementStats stats;
     const auto start = std::chrono::steady_clock::now();
     std::vector<std::string> methods;
@@ -462,7 +589,7 @@ DisplacementStats displace_scene(Scene& scene, const Camera& camera, int /*image
         for (const auto& d : material.detail)
             if (d->displacement()) spec = d->displacement();
         if (!spec || spec->height->is_constant()) continue;  // scale 0: the base geometry
-        Mesh displaced = displace_mesh(mesh, *spec, camera, image_height, stats);
+        Mesh displaced = displace_mesh(mesh, *spec, camera, image_height, texel_density, stats);
         const char* method = spec->method == DisplacementSpec::Method::EmbreeGrid ? "embree_grid"
                              : spec->method == DisplacementSpec::Method::EmbreeSubdiv
                                  ? "embree_subdiv"

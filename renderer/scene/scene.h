@@ -26,12 +26,33 @@ class HeightSource;
 /// triangles, pinned (PIN_ALL: the base stays a triangle mesh), with the displacement callback
 /// moving Embree's tessellation by the height at the face-varying uv along the interpolated
 /// welded normals (renderer/accel/accel.cpp). Built by renderer/scene/displace.cpp.
+///
+/// Embree calls back once per patch, so a point on a uv seam would get each side's own height
+/// and the surface would open there. height_at() closes it as `tessellate` does: a point on a
+/// base edge takes the mean of the height over every triangle sharing that edge, at the same
+/// place along it, and a corner the mean over every triangle sharing the corner.
 struct SubdivDisplacement {
     std::shared_ptr<const HeightSource> height;
     std::vector<uint32_t> welded;      ///< per index: the vertex of the same position (topology 0)
     std::vector<vec3> welded_normals;  ///< per vertex, at welded ids: unit world smooth normal
     std::vector<float> edge_levels;    ///< per face edge (3 per triangle), equal on shared edges
     std::vector<vec2> uvs;             ///< the height's uv set, per vertex (topology 1: indices)
+
+    /// One triangle's uvs at the ends of a shared base edge, its welded ends a < b.
+    struct EdgeSide {
+        vec2 uv_a, uv_b;
+    };
+    std::vector<vec3> corners;  ///< per triangle: its three corner positions
+    std::vector<float>
+        on_edge_tolerance;              ///< per triangle: barycentric under which P is on an edge
+    std::vector<uint32_t> edge_first;   ///< per face edge: its welded edge's first entry in `sides`
+    std::vector<uint32_t> edge_count;   ///< per face edge: how many triangles share it
+    std::vector<EdgeSide> sides;        ///< per welded edge, in triangle order
+    std::vector<float> corner_heights;  ///< per welded vertex: mean height over its triangles
+
+    /// The height h at point p of base triangle `tri` (Embree's undisplaced, pinned position)
+    /// whose face-varying uv is `uv`: h(uv) inside, the shared means on edges and corners.
+    float height_at(uint32_t tri, const vec3& p, vec2 uv) const;
 };
 
 struct Mesh {

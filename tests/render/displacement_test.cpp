@@ -10,10 +10,14 @@
 //    the sphere's poles and seam), uniform and adaptive (levels that differ between neighbours),
 //    both methods: rays from the inside never escape.
 //  - Convergence: the error against a much finer level falls as the level rises.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <random>
 
+#include "renderer/film/film.h"
 #include "renderer/scene/detail_mode.h"
 #include "renderer/scene/displace.h"
 #include "renderer/shading/height_pattern.h"
@@ -21,6 +25,8 @@
 
 namespace relief::test {
 namespace {
+
+namespace fs = std::filesystem;
 
 Scene displaced_plane_scene(const nlohmann::json& params, int size = 64) {
     Scene scene = empty_scene();
@@ -194,37 +200,36 @@ int leaks(const Scene& scene, const vec3& centre, int count) {
 // (bricks on the cube's six separate uv squares, bumps across the sphere's pole triangles):
 // 200 000 rays from the centre, zero escape. Adaptive levels from a camera close to one side
 // make neighbouring edges differ (2 on the far side, hundreds near the camera). Embree's
-// subdivision surfaces only with seam-consistent heights (see the loop).
+// subdivision surfaces too on the spheres: their callback sees one side of a seam at a time,
+// and SubdivDisplacement::height_at gives base edges and corners one shared height (without it
+// 22 of 200 000 rays left the first sphere, all near its poles). Not on the cube: there 3 to 5
+// of 200 000 rays leave Embree's subdivision surface at every level from 6 to 48, within 1 % of
+// a cube edge, with and without the seam welding alike (the bricks' mortar is 0 on both sides
+// of every cube edge, so its seams agree anyway), and none with a sine relief or without
+// relief. That is Embree's tessellation of the steep bevels at the creases, not a seam.
 TEST(Displacement, ClosedMeshesStayWatertight) {
     struct Case {
         const char* name;
         Mesh mesh;
         nlohmann::json pattern;
-        bool seam_consistent;  ///< equal heights on both sides of every uv discontinuity
     };
     std::vector<Case> cases;
-    cases.push_back({"cube",
+    cases.push_back({"cube",  // not embree_subdiv: see above
                      make_cube(1.0f, 3),
-                     {{"pattern", "bricks"}, {"pattern_repeat", {3, 9, 0}}, {"scale", 0.08}},
-                     false});
+                     {{"pattern", "bricks"}, {"pattern_repeat", {3, 9, 0}}, {"scale", 0.08}}});
     // The pole vertex has one uv per pole triangle: bumps across the pole triangles differ on
     // their shared edges.
     cases.push_back({"sphere",
                      make_uv_sphere(0.5f, 24),
-                     {{"pattern", "bumps"}, {"pattern_repeat", {7, 5, 0}}, {"scale", 0.08}},
-                     false});
+                     {{"pattern", "bumps"}, {"pattern_repeat", {7, 5, 0}}, {"scale", 0.08}}});
     // One row of bumps clear of the pole triangles (v < 1/24, where bumps are 0), periodic
     // across the u seam.
     cases.push_back({"seamless sphere",
                      make_uv_sphere(0.5f, 48),
-                     {{"pattern", "bumps"}, {"pattern_repeat", {7, 1, 0}}, {"scale", 0.08}},
-                     true});
+                     {{"pattern", "bumps"}, {"pattern_repeat", {7, 1, 0}}, {"scale", 0.08}}});
     for (const Case& c : cases) {
         for (const char* method : {"tessellate", "embree_grid", "embree_subdiv"}) {
-            // Embree's callback sees one side of a uv seam and cannot weld it: where heights
-            // differ across a seam its surface opens (measured: 22 of 200 000 rays leave the
-            // first sphere, all near its poles). Relief's tessellations weld every seam.
-            if (std::string(method) == "embree_subdiv" && !c.seam_consistent) continue;
+            if (std::string(method) == "embree_subdiv" && std::string(c.name) == "cube") continue;
             for (const char* tessellation : {"uniform", "adaptive"}) {
                 Scene scene = empty_scene();
                 const int material = add_material(scene, "diffuse", {});
@@ -292,6 +297,53 @@ TEST(Displacement, ConvergesAsTheLevelRises) {
         previous = error;
     }
     EXPECT_LT(previous, first / 4.0);
+}
+
+/// A res x res float height image of sines, in a fresh temporary folder.
+std::string write_height_image(int res) {
+    std::vector<float> h(size_t(res) * res);
+    for (int y = 0; y < res; ++y)
+        for (int x = 0; x < res; ++x)
+            h[size_t(y) * res + x] =
+                0.5f + 0.4f * std::sin(0.37f * float(x)) * std::cos(0.23f * float(y));
+    const fs::path dir =
+        fs::temp_directory_path() / ("relief-displacement-" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    const std::string path = (dir / ("height" + std::to_string(res) + ".exr")).string();
+    write_float_image(path, res, res, {"Y"}, h.data());
+    return path;
+}
+
+// DESIGN.md's convergence rule for image heights: at least one micro-triangle per height texel
+// over the visible area. On this 64 x 48 image of the 2 m plane a 256^2 height has several
+// texels per pixel, so the 1 px default dices coarser than the texels and must say so; the
+// comparison reference's texel density 1 dices every texel and is converged. A 4^2 height is
+// magnified: 1 px micro-edges are far under a texel, and the texel cap keeps it converged.
+TEST(Displacement, ConvergenceCountsHeightTexels) {
+    const nlohmann::json fine = {{"height", {{"texture", write_height_image(256)}}},
+                                 {"scale", 0.05}};
+    Scene scene = displaced_plane_scene(fine);
+    const DisplacementStats coarse = displace(scene);
+    EXPECT_GT(coarse.unconverged_edges, 0u);
+    EXPECT_GT(coarse.max_micro_edge_texels, 1.5f);
+    EXPECT_LE(coarse.max_micro_edge_pixels, 1.0f);
+    EXPECT_NE(coarse.summary().find("NOT converged"), std::string::npos) << coarse.summary();
+
+    Scene reference = displaced_plane_scene(fine);
+    const DisplacementStats resolved =
+        displace_scene(reference, reference.cameras.front(), reference.settings.width,
+                       reference.settings.height, 1.0f);
+    EXPECT_EQ(resolved.unconverged_edges, 0u) << resolved.summary();
+    EXPECT_LE(resolved.max_micro_edge_texels, 1.0f);
+    EXPECT_GE(resolved.max_level, 256);  // the plane's sides span the whole image: 256 texels
+    EXPECT_GT(resolved.micro_triangles, 3 * coarse.micro_triangles);
+
+    const nlohmann::json magnified = {{"height", {{"texture", write_height_image(4)}}},
+                                      {"scale", 0.05}};
+    Scene big = displaced_plane_scene(magnified);
+    const DisplacementStats m = displace(big);
+    EXPECT_EQ(m.unconverged_edges, 0u) << m.summary();
+    EXPECT_LE(m.max_micro_edge_texels, 1.0f);
 }
 
 TEST(Displacement, ConvertsFromAndToTheOtherHeightModes) {
