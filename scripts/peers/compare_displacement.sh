@@ -1,17 +1,22 @@
 #!/usr/bin/env bash
 # True displacement, Relief against Blender Cycles, side by side in one run, on
 # scenes/bench/bricks_image_plane.json: a 2 m plane displaced by the ambientCG Bricks061 height
-# image (needs ../shared/data), diced to 1-pixel micro-edges by both (Relief's adaptive
-# tessellation, Cycles' adaptive subdivision), 512 x 512, same camera, lights and material.
+# image (needs ../shared/data), 512 x 512, the same camera, lights, material, samples and bounces,
+# and a 1-pixel box pixel filter in both (so that only what they render differs).
 #
-# Prints, for Relief tessellate, Relief embree_grid and Cycles:
-#   - the time to build the displaced surface and to render, and memory: Relief's vertex data
-#     plus Embree's (its memory monitor); Cycles' own peak ("Peak" in its status line);
-#   - image agreement: relMSE of Relief against Cycles next to the noise floor, the relMSE
-#     between two renders of the same renderer with different seeds. Two unbiased estimates of
-#     the same image differ by (noise_relief + noise_cycles) / 2 in expectation, so a ratio
-#     near 1 means "equal within the noise of both".
-# Usage: scripts/peers/compare_displacement.sh [spp] [threads]
+# Each renderer is run on a ladder of tessellations, from its default (1 px micro-edges) to one
+# fine enough to be converged:
+#   - Relief: adaptive 1 px (the default, whose micro-edges span up to 2.8 height texels here),
+#     adaptive 0.5 px, and uniform level 2048 (0.31 px, half a height texel);
+#   - Cycles: adaptive subdivision with dicing rates 1, 0.5, 0.25 and 0.125 px.
+# Every rung is compared with the other renderer's finest rung. Two unbiased renders of the
+# same image differ by (noise_relief + noise_cycles) / 2 in expectation, where each noise is
+# the relMSE between two seeds of that renderer's finest rung; the "x noise" column is the
+# relMSE over that expectation, so 1.0 means "equal within the noise of both" and the excess
+# over 1 is systematic. Time and memory: the build (Relief: tessellation + BVH; Cycles: its sync
+# up to the first sample), the whole render, and the process's peak resident memory from
+# /usr/bin/time for both (Relief's own account of vertex data + Embree in brackets).
+# Usage: scripts/peers/compare_displacement.sh [spp] [threads]   (about 4 minutes at 64 spp)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 spp=${1:-64}
@@ -21,52 +26,93 @@ if [ ! -d ../shared/data/textures/ambientCG_Bricks061_1K-JPG ]; then
   echo "skipped: $scene needs ../shared/data/textures (the ambientCG Bricks061 set)"
   exit 0
 fi
+command -v blender > /dev/null || { echo "skipped: blender is not installed"; exit 0; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 relief=build/tools/relief
 
-render_relief() {  # method seed out
-  python3 - "$scene" "$1" "$tmp/scene-$1.json" <<'PY'
-import json, sys
-s = json.load(open(sys.argv[1]))
-s["materials"]["bricks"]["detail"][0]["method"] = sys.argv[2]
-s["materials"]["bricks"]["detail"][0]["height"]["texture"] = \
-    __import__("os").path.abspath(__import__("os").path.join("scenes/bench",
-        s["materials"]["bricks"]["detail"][0]["height"]["texture"]))
-json.dump(s, open(sys.argv[3], "w"))
+# relief_scene NAME METHOD TESSELLATION VALUE: a variant of the scene with an absolute height path.
+relief_scene() {
+  python3 - "$scene" "$tmp/$1.json" "$2" "$3" "$4" <<'PY'
+import json, os, sys
+src, dst, method, tess, value = sys.argv[1:]
+s = json.load(open(src))
+d = s["materials"]["bricks"]["detail"][0]
+d["method"], d["tessellation"] = method, tess
+if tess == "uniform":
+    d["level"] = int(value)
+else:
+    d["edge_length"] = float(value)
+d["height"]["texture"] = os.path.abspath(os.path.join(os.path.dirname(src), d["height"]["texture"]))
+json.dump(s, open(dst, "w"))
 PY
-  "$relief" render "$tmp/scene-$1.json" -o "$3" --spp "$spp" --seed "$2" --threads "$threads" \
-    --no-png 2>&1
 }
 relmse() { "$relief" diff "$1" "$2" --layers beauty 2>&1 | awk '/^relMSE/ {print $2}'; }
 
-printf '| renderer | micro-triangles | build s | render s | memory MiB |\n|---|---|---|---|---|\n'
-for method in tessellate embree_grid; do
-  out=$(render_relief "$method" 0 "$tmp/relief-$method.exr")
-  render_relief "$method" 1 "$tmp/relief-$method-seed1.exr" > /dev/null
-  micro=$(echo "$out" | sed -n 's/.*: \([0-9.]*\) M micro-triangles.*/\1 M/p')
-  tess=$(echo "$out" | sed -n 's/.* levels [0-9-]*, \([0-9.]*\) s, .*/\1/p')
-  bvh=$(echo "$out" | sed -n 's/.*(BVH \([0-9.]*\) s,.*/\1/p')
-  render=$(echo "$out" | sed -n 's/^rendered .* in \([0-9.]*\) s .*/\1/p')
-  mem=$(echo "$out" | sed -n 's/.*, \([0-9.]*\) MiB of vertex data.* \([0-9.]*\) MiB (Embree).*/\1 \2/p' |
-        awk '{printf "%.0f (%.0f vertex data + %.0f Embree)", $1 + $2, $1, $2}')
-  build=$(awk -v a="$tess" -v b="$bvh" 'BEGIN {printf "%.2f", a + b}')
-  printf '| Relief %s | %s | %s | %s | %s |\n' "$method" "$micro" "$build" "$render" "$mem"
+declare -A build render memory label
+run_relief() {  # NAME SEED
+  local log
+  log=$( { /usr/bin/time -f 'MAXRSS %M' "$relief" render "$tmp/$1.json" -o "$tmp/$1-s$2.exr" \
+           --spp "$spp" --seed "$2" --threads "$threads" --filter box --no-png; } 2>&1)
+  [ "$2" = 0 ] || return 0
+  local micro tess bvh own
+  micro=$(echo "$log" | sed -n 's/.*: \([0-9.]*\) M micro-triangles.*/\1 M/p')
+  tess=$(echo "$log" | sed -n 's/.* levels [0-9-]*, \([0-9.]*\) s, .*/\1/p')
+  bvh=$(echo "$log" | sed -n 's/.*; BVH \([0-9.]*\) s,.*/\1/p')
+  own=$(echo "$log" | sed -n 's/.*, \([0-9.]*\) MiB of vertex data.* \([0-9.]*\) MiB (Embree).*/\1 \2/p' |
+        awk '{printf "%.0f", $1 + $2}')
+  build[$1]=$(awk -v a="$tess" -v b="$bvh" 'BEGIN {printf "%.2f", a + b}')
+  render[$1]=$(echo "$log" | sed -n 's/^rendered .* in \([0-9.]*\) s .*/\1/p')
+  memory[$1]="$(echo "$log" | awk '/^MAXRSS/ {printf "%.0f", $2 / 1024}') ($own)"
+  label[$1]="$micro micro-triangles"
+}
+run_cycles() {  # NAME DICING SEED
+  local log
+  log=$( { /usr/bin/time -f 'MAXRSS %M' blender -b --factory-startup -P \
+           scripts/peers/cycles_displacement.py -- "$tmp/$1-s$3.exr" "$spp" "$threads" "$3" "$2"; } 2>&1)
+  [ "$3" = 0 ] || return 0
+  local sync peak
+  sync=$(echo "$log" | grep -m1 -o 'Time:[0-9:.]* | Mem:[^|]*| [^|]*| Sample 0/' |
+         sed -n 's/Time:[0-9]*:\([0-9.]*\).*/\1/p')
+  peak=$(echo "$log" | sed -n 's/.*(Peak \([0-9.]*\)M).*/\1/p' | sort -n | tail -1)
+  build[$1]=$(awk -v s="$sync" 'BEGIN {printf "%.2f", s}')
+  render[$1]=$(echo "$log" | sed -n 's/.*CYCLES_DISPLACEMENT seconds=\([0-9.]*\).*/\1/p')
+  memory[$1]="$(echo "$log" | awk '/^MAXRSS/ {printf "%.0f", $2 / 1024}') (${peak%.*})"
+  label[$1]="dicing $2 px"
+}
+
+relief_scene relief-1px tessellate adaptive 1.0
+relief_scene relief-grid-1px embree_grid adaptive 1.0
+relief_scene relief-0.5px tessellate adaptive 0.5
+relief_scene relief-fine tessellate uniform 2048
+relief_scene relief-grid-fine embree_grid uniform 2048
+for name in relief-1px relief-grid-1px relief-0.5px relief-fine relief-grid-fine; do
+  run_relief "$name" 0
 done
-for seed in 0 1; do
-  log=$(blender -b --factory-startup -P scripts/peers/cycles_displacement.py -- \
-        "$tmp/cycles-$seed.exr" "$spp" "$threads" "$seed" 2>&1)
-  [ "$seed" = 0 ] && cycles_log=$log
-done
-peak=$(echo "$cycles_log" | sed -n 's/.*(Peak \([0-9.]*\)M).*/\1/p' | sort -n | tail -1)
-seconds=$(echo "$cycles_log" | sed -n 's/.*CYCLES_DISPLACEMENT seconds=\([0-9.]*\).*/\1/p')
-sync=$(echo "$cycles_log" | grep -m1 -o 'Time:[0-9:.]* | Mem:[^|]*| [^|]*| Sample 0/' | head -1 |
-       sed -n 's/Time:\([0-9:.]*\).*/\1/p')
-printf '| Cycles (adaptive subdivision, dicing 1 px) | - | %s (to the first sample) | %s (total) | %s (peak) |\n' \
-  "$sync" "$seconds" "$peak"
+run_relief relief-fine 1
+for d in 1 0.5 0.25 0.125; do run_cycles "cycles-$d" "$d" 0; done
+run_cycles cycles-0.125 0.125 1
+
+noise_r=$(relmse "$tmp/relief-fine-s0.exr" "$tmp/relief-fine-s1.exr")
+noise_c=$(relmse "$tmp/cycles-0.125-s0.exr" "$tmp/cycles-0.125-s1.exr")
+expected=$(awk -v a="$noise_r" -v b="$noise_c" 'BEGIN {printf "%.6f", (a + b) / 2}')
+echo "noise floors (relMSE between two seeds of the finest rung): Relief $noise_r, Cycles $noise_c;"
+echo "two unbiased renders of one image differ by $expected"
 echo
-for method in tessellate embree_grid; do
-  echo "Relief $method vs Cycles: relMSE $(relmse "$tmp/relief-$method.exr" "$tmp/cycles-0.exr")"
+printf '| renderer, tessellation | | against | relMSE | x noise | build s | render s | peak RSS MiB (own account) |\n'
+printf '|---|---|---|---|---|---|---|---|\n'
+row() {  # NAME WHAT REFERENCE_NAME REFERENCE_LABEL
+  local e
+  e=$(relmse "$tmp/$1-s0.exr" "$tmp/$3-s0.exr")
+  printf '| %s | %s | %s | %s | %s | %s | %s | %s |\n' "$2" "${label[$1]}" "$4" "$e" \
+    "$(awk -v e="$e" -v x="$expected" 'BEGIN {printf "%.2f", e / x}')" "${build[$1]}" \
+    "${render[$1]}" "${memory[$1]}"
+}
+row relief-1px "Relief tessellate, adaptive 1 px (default)" cycles-0.125 "Cycles 0.125 px"
+row relief-grid-1px "Relief embree_grid, adaptive 1 px" cycles-0.125 "Cycles 0.125 px"
+row relief-0.5px "Relief tessellate, adaptive 0.5 px" cycles-0.125 "Cycles 0.125 px"
+row relief-fine "Relief tessellate, uniform 2048" cycles-0.125 "Cycles 0.125 px"
+row relief-grid-fine "Relief embree_grid, uniform 2048" cycles-0.125 "Cycles 0.125 px"
+for d in 1 0.5 0.25 0.125; do
+  row "cycles-$d" "Cycles adaptive subdivision, $d px" relief-fine "Relief uniform 2048"
 done
-echo "noise floor: Relief seed 0 vs 1 $(relmse "$tmp/relief-tessellate.exr" "$tmp/relief-tessellate-seed1.exr"), Cycles seed 0 vs 1 $(relmse "$tmp/cycles-0.exr" "$tmp/cycles-1.exr")"
-echo "tessellate vs embree_grid (same micro-triangles): $(relmse "$tmp/relief-tessellate.exr" "$tmp/relief-embree_grid.exr")"

@@ -4,7 +4,7 @@
 # midlevel) scale N), true displacement by adaptive subdivision (experimental feature set) diced
 # at 1 pixel, the same camera, sun, sky, Lambert material, resolution, samples and bounces.
 # Writes a linear EXR and prints time and Cycles' peak memory.
-#   blender -b --factory-startup -P scripts/peers/cycles_displacement.py -- OUT.exr SPP THREADS [SEED]
+#   blender -b --factory-startup -P scripts/peers/cycles_displacement.py -- OUT.exr SPP THREADS [SEED [DICING_PX]]
 # Relief is +Y up, Blender +Z up: Relief (x, y, z) is Blender (x, -z, y).
 import json
 import math
@@ -18,6 +18,7 @@ from mathutils import Vector
 args = sys.argv[sys.argv.index("--") + 1:]
 out, spp, threads = args[0], int(args[1]), int(args[2])
 seed = int(args[3]) if len(args) > 3 else 0
+dicing = float(args[4]) if len(args) > 4 else 1.0  # Cycles' dicing rate in pixels
 root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 with open(os.path.join(root, "scenes", "bench", "bricks_image_plane.json")) as f:
     spec = json.load(f)
@@ -43,12 +44,14 @@ scene.cycles.max_bounces = bounces
 scene.cycles.diffuse_bounces = bounces
 scene.cycles.glossy_bounces = bounces
 scene.cycles.sample_clamp_indirect = 0.0
-scene.cycles.dicing_rate = 1.0
+scene.cycles.dicing_rate = dicing
 scene.cycles.max_subdivisions = 12
-# Relief's default pixel filter is a Gaussian of sigma 0.5 px truncated at 1.5 px. Of Cycles'
-# Blackman-Harris widths 1, 1.5, 2 and 3 px, 2 px matches it best (relMSE against Relief 0.0026,
-# 0.0013, 0.0012, 0.0025 on this scene).
-scene.cycles.filter_width = 2.0
+# The pixel filter: a 1-pixel box in both renderers (Relief renders with --filter box), so that
+# the images differ only by what they render, not by how they weigh samples into pixels. (With
+# Relief's Gaussian against Cycles' Blackman-Harris of widths 1, 1.5, 2 and 3 px the relMSE
+# between them was 0.0026, 0.0013, 0.0012 and 0.0025: no width matches.)
+scene.cycles.pixel_filter_type = "BOX"
+scene.cycles.filter_width = 1.0
 scene.render.threads_mode = "FIXED"
 scene.render.threads = threads
 scene.render.resolution_x = spec["render"]["width"]
