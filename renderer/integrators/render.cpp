@@ -133,10 +133,12 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
         uint64_t tile_bad = 0;
         int first_bad_x = -1, first_bad_y = -1;
         for (int y = y0; y < y1; ++y)
-            for (int x = x0; x < x1; ++x)
+            for (int x = x0; x < x1; ++x) {
+                const uint32_t pixel_key =
+                    PixelSampler::pixel_key(settings.seed, uint32_t(x), uint32_t(y));
                 for (int s = 0; s < settings.spp; ++s) {
-                    PixelSampler sampler(sampler_kind, settings.seed, uint32_t(x), uint32_t(y),
-                                         uint32_t(s), uint32_t(settings.spp));
+                    PixelSampler sampler(sampler_kind, pixel_key, uint32_t(s),
+                                         uint32_t(settings.spp));
                     const vec2 offset = filter.offset(sampler.get_2d());
                     const CameraRay cr = pinhole.generate(float(x) + offset.x, float(y) + offset.y);
                     SampleRecord rec;
@@ -157,6 +159,7 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
                     }
                     film.add(x, y, rec);
                 }
+            }
         rays += ts.rays;
         shadow_rays += ts.shadow_rays;
         bad += tile_bad;

@@ -69,11 +69,17 @@ class PixelSampler {
     /// Sample `index` of `count` samples of pixel (px, py).
     PixelSampler(SamplerKind kind, uint32_t seed, uint32_t px, uint32_t py, uint32_t index,
                  uint32_t count)
+        : PixelSampler(kind, pixel_key(seed, px, py), index, count) {}
+    /// The same from the pixel's pixel_key(), computed once for all of its samples.
+    PixelSampler(SamplerKind kind, uint32_t pixel_key, uint32_t index, uint32_t count)
         : m_kind(kind),
-          m_key(hash_combine(hash_combine(seed, px), py)),
+          m_key(pixel_key),
           m_index(index),
           m_index_mask(index_mask(count)),
           m_sample_key(hash_combine(m_key, index)) {}
+    static uint32_t pixel_key(uint32_t seed, uint32_t px, uint32_t py) {
+        return hash_combine(hash_combine(seed, px), py);
+    }
 
     float get_1d() {
         const uint32_t d = m_dimension++;
