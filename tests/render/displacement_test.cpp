@@ -197,16 +197,20 @@ int leaks(const Scene& scene, const vec3& centre, int count) {
 }
 
 // Closed meshes, displaced by 8% of their size with relief that does not match across seams
-// (bricks on the cube's six separate uv squares, bumps across the sphere's pole triangles):
-// 200 000 rays from the centre, zero escape. Adaptive levels from a camera close to one side
-// make neighbouring edges differ (2 on the far side, hundreds near the camera). Embree's
-// subdivision surfaces too on the spheres: their callback sees one side of a seam at a time,
-// and SubdivDisplacement::height_at gives base edges and corners one shared height (without it
-// 22 of 200 000 rays left the first sphere, all near its poles). Not on the cube: there 3 to 5
-// of 200 000 rays leave Embree's subdivision surface at every level from 6 to 48, within 1 % of
-// a cube edge, with and without the seam welding alike (the bricks' mortar is 0 on both sides
-// of every cube edge, so its seams agree anyway), and none with a sine relief or without
-// relief. That is Embree's tessellation of the steep bevels at the creases, not a seam.
+// (bricks and cobbles on the cube's six separate uv squares, bumps across the sphere's pole
+// triangles): 200 000 rays from the centre, zero escape. Adaptive levels from a camera close to
+// one side make neighbouring edges differ (2 on the far side, hundreds near the camera).
+// The cube at resolution 3 has face corners at -0.5 + 1/3 on one face and 0.5 - 2/3 on the
+// next, which differ in the last bit: only a weld with a tolerance joins its creases. The
+// cobbles push them outwards, where an unwelded crease opens (52 rays escaped before the weld
+// had a tolerance; the bricks' mortar pulls the creases inwards, where the two faces overlap
+// and hide it). Embree's subdivision surfaces on the spheres too: their callback sees one side
+// of a seam at a time, and SubdivDisplacement::height_at gives base edges and corners one
+// shared height (without it 22 rays leave the first sphere, near its poles). Not on the cubes:
+// there 18 to 26 rays leave Embree's subdivision surface at levels 6 to 48 (80 with cobbles),
+// within 1 % of a crease, with and without the seam welding alike, and none with a constant
+// relief (which moves the creases as well) or without relief. It is Embree's tessellation of
+// relief varying across its creases, not a seam: `tessellate` and `embree_grid` leak nothing.
 TEST(Displacement, ClosedMeshesStayWatertight) {
     struct Case {
         const char* name;
@@ -217,6 +221,9 @@ TEST(Displacement, ClosedMeshesStayWatertight) {
     cases.push_back({"cube",  // not embree_subdiv: see above
                      make_cube(1.0f, 3),
                      {{"pattern", "bricks"}, {"pattern_repeat", {3, 9, 0}}, {"scale", 0.08}}});
+    cases.push_back({"cube with cobbles",  // relief up to +4 % on the creases
+                     make_cube(1.0f, 3),
+                     {{"pattern", "cobbles"}, {"scale", 0.08}}});
     // The pole vertex has one uv per pole triangle: bumps across the pole triangles differ on
     // their shared edges.
     cases.push_back({"sphere",
@@ -229,7 +236,8 @@ TEST(Displacement, ClosedMeshesStayWatertight) {
                      {{"pattern", "bumps"}, {"pattern_repeat", {7, 1, 0}}, {"scale", 0.08}}});
     for (const Case& c : cases) {
         for (const char* method : {"tessellate", "embree_grid", "embree_subdiv"}) {
-            if (std::string(method) == "embree_subdiv" && std::string(c.name) == "cube") continue;
+            if (std::string(method) == "embree_subdiv" && std::string(c.name).rfind("cube", 0) == 0)
+                continue;
             for (const char* tessellation : {"uniform", "adaptive"}) {
                 Scene scene = empty_scene();
                 const int material = add_material(scene, "diffuse", {});
