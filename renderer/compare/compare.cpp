@@ -113,8 +113,9 @@ std::map<std::string, std::string> read_header(const std::string& path) {
 
 /// What a unit renders changes between builds of one version too (a new sampler, a new
 /// reference tessellation): bump this then, so that resumed runs redo their units instead of
-/// mixing images of two renderers. 2: Sobol' in reversed bit order, texel-resolving references.
-constexpr int kRenderRevision = 2;
+/// mixing images of two renderers. 2: Sobol' in reversed bit order, texel-resolving references;
+/// 3: displacement welds seams within a tolerance.
+constexpr int kRenderRevision = 3;
 
 std::string unit_key(const std::string& scene_text, const RenderSettings& s,
                      const std::string& mode, const SweepCamera& cam) {
