@@ -16,6 +16,7 @@ class Diffuse final : public BsdfPlugin {
     explicit Diffuse(const Params& params) : m_reflectance(params.get_texture("reflectance")) {}
 
     void setup(const ShadingPoint& sp, BsdfInstance& out) const override;
+    bool reads_textures() const override { return m_reflectance.has_texture(); }
     Color eval(const BsdfInstance& b, const vec3& wo, const vec3& wi) const override;
     float pdf(const BsdfInstance& b, const vec3& wo, const vec3& wi) const override;
     BsdfSample sample(const BsdfInstance& b, const vec3& wo, float u_lobe,

@@ -71,6 +71,10 @@ class GltfPbr final : public BsdfPlugin {
     BsdfSample sample(const BsdfInstance& b, const vec3& wo, float u_lobe,
                       const vec2& u) const override;
     Color emitted(const BsdfInstance& b, const vec3& wo) const override;
+    bool reads_textures() const override {
+        return m_base_color.has_texture() || m_metallic.has_texture() ||
+               m_roughness.has_texture() || m_occlusion.has_texture() || m_emissive.has_texture();
+    }
 
   private:
     TextureParam m_base_color;

@@ -97,6 +97,7 @@ LightSet::LightSet(const Scene& scene)
       m_prepared(scene.lights.size()) {
     for (size_t i = 0; i < m_lights.size(); ++i) {
         const Light& l = m_lights[i];
+        if (l.type == LightType::Rect) m_has_rect = true;
         if (l.type == LightType::Directional) {
             Prepared& pr = m_prepared[i];
             pr.frame = Frame::from_z(-glm::normalize(l.direction));
@@ -252,6 +253,7 @@ Color LightSet::escaped(const vec3& dir, float& pdf_light) const {
 
 bool LightSet::hit_area(const vec3& origin, const vec3& dir, float t_max, float& t, Color& le,
                         float& pdf_light) const {
+    if (!m_has_rect) return false;
     bool found = false;
     const float pick_pdf = m_lights.empty() ? 0.0f : this->pick_pdf();
     for (const Light& l : m_lights) {

@@ -85,6 +85,7 @@ class LightSet {
 
     std::vector<Light> m_lights;
     bool m_sample_all = true;
+    bool m_has_rect = false;           ///< any rectangular area light (hit_area has work to do)
     std::vector<Env> m_envs;           ///< one per light (empty for non-environment lights)
     std::vector<Prepared> m_prepared;  ///< one per light
 };

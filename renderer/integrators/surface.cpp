@@ -141,7 +141,8 @@ void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* dif
     // Ray differentials: intersect the offset rays with the tangent plane at p.
     sp.dpdx = sp.dpdy = vec3(0.0f);
     for (int s = 0; s < kMaxUvSets; ++s) sp.duv_dx[s] = sp.duv_dy[s] = vec2(0.0f);
-    if (differentials) {
+    // Only what reads textures uses them: the BSDF's lookups and every detail technique.
+    if (differentials && (!sp.material->detail.empty() || sp.material->bsdf->reads_textures())) {
         const vec3& o = ray.origin;
         const float d = glm::dot(ng, sp.p);
         const float den_x = glm::dot(ng, differentials->dir_dx);

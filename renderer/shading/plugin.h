@@ -48,6 +48,9 @@ class BsdfPlugin : public Plugin {
                               const vec2& u) const = 0;
     /// Radiance the surface emits towards wo (local frame); black unless the plugin emits.
     virtual Color emitted(const BsdfInstance&, const vec3&) const { return Color(0.0f); }
+    /// Whether setup() reads a texture: camera hits then need uv differentials for filtered
+    /// lookups (make_shading_point skips them otherwise). True unless a plugin knows better.
+    virtual bool reads_textures() const { return true; }
 };
 
 class HeightSource;
