@@ -16,7 +16,8 @@
 # over 1 is systematic. Time and memory: the build (Relief: tessellation + BVH; Cycles: its sync
 # up to the first sample), the whole render, and the process's peak resident memory from
 # /usr/bin/time for both (Relief's own account of vertex data + Embree in brackets).
-# Usage: scripts/peers/compare_displacement.sh [spp] [threads]   (about 4 minutes at 64 spp)
+# Writes the picture of docs/displacement.md to $PICTURE (default out/displacement-vs-cycles.png).
+# Usage: scripts/peers/compare_displacement.sh [spp] [threads]   (about 3 minutes at 64 spp)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 spp=${1:-64}
@@ -116,3 +117,35 @@ row relief-grid-fine "Relief embree_grid, uniform 2048" cycles-0.125 "Cycles 0.1
 for d in 1 0.5 0.25 0.125; do
   row "cycles-$d" "Cycles adaptive subdivision, $d px" relief-fine "Relief uniform 2048"
 done
+
+# The picture: a 200 x 200 crop (enlarged 2x) of both converged images, their |difference|
+# (linear RGB summed, x 8, inferno), and on the same scale the noise alone (two Relief seeds)
+# and each default against the other renderer's converged image.
+picture=${PICTURE:-out/displacement-vs-cycles.png}
+mkdir -p "$(dirname "$picture")"
+font=/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf
+cut=(--cut 200x200+280+230 --resize 400x400)
+tile() {  # EXR LABEL OUT
+  oiiotool "$1" --ch R,G,B "${cut[@]}" --colorconvert linear sRGB \
+    --text:x=10:y=30:size=22:color=0,0,0:font=$font "$2" -d uint8 -o "$3"
+}
+heat() {  # EXR REFERENCE LABEL OUT
+  oiiotool "$1" --ch R,G,B "$2" --ch R,G,B --sub --abs --chsum --mulc 8 --clamp:min=0:max=1 \
+    "${cut[@]}" --colormap inferno --text:x=10:y=30:size=22:color=1,1,1:font=$font "$3" \
+    -d uint8 -o "$4"
+}
+ratio() { awk -v e="$(relmse "$1" "$2")" -v x="$expected" 'BEGIN {printf "%.2f", e / x}'; }
+tile "$tmp/relief-fine-s0.exr" "Relief, level 2048" "$tmp/p1.png"
+tile "$tmp/cycles-0.125-s0.exr" "Cycles, dicing 0.125 px" "$tmp/p2.png"
+heat "$tmp/relief-fine-s0.exr" "$tmp/cycles-0.125-s0.exr" \
+  "|difference| x8: $(ratio "$tmp/relief-fine-s0.exr" "$tmp/cycles-0.125-s0.exr")x noise" "$tmp/p3.png"
+heat "$tmp/relief-fine-s1.exr" "$tmp/relief-fine-s0.exr" "two Relief seeds: noise alone" "$tmp/p4.png"
+heat "$tmp/relief-1px-s0.exr" "$tmp/cycles-0.125-s0.exr" \
+  "Relief default (1 px): $(ratio "$tmp/relief-1px-s0.exr" "$tmp/cycles-0.125-s0.exr")x" "$tmp/p5.png"
+heat "$tmp/cycles-1-s0.exr" "$tmp/relief-fine-s0.exr" \
+  "Cycles default (1 px): $(ratio "$tmp/cycles-1-s0.exr" "$tmp/relief-fine-s0.exr")x" "$tmp/p6.png"
+oiiotool "$tmp"/p{1,2,3,4,5,6}.png --mosaic:pad=6 3x2 --resize 909x605 --nosoftwareattrib \
+  --eraseattrib ".*" -o "$tmp/picture.png"
+mv "$tmp/picture.png" "$picture"
+echo
+echo "picture: $picture"
