@@ -36,17 +36,12 @@ inline uint32_t reverse_bits(uint32_t v) {
     return __builtin_bswap32(v);  // the byte order, in one instruction
 }
 
-/// Sobol' dimension 2 (the one after van der Corput), in normal bit order.
-inline uint32_t sobol_dim2(uint32_t index) {
-    uint32_t v = 1U << 31, r = 0;
-    // Branch-free: the index bits are random after scrambling, so a branch would mispredict.
-    for (; index; index >>= 1, v ^= v >> 1) r ^= v & (0U - (index & 1U));
-    return r;
-}
-
-/// reverse_bits(sobol_dim2(index)): the direction numbers reversed (v_j = v_{j-1} ^ v_{j-1} << 1).
+/// Sobol' dimension 2 (the one after van der Corput) in reversed bit order, the order the
+/// sampler scrambles in: direction numbers v_1 = 1, v_j = v_{j-1} ^ v_{j-1} << 1 (the bit
+/// reversal of the usual 1 << 31, v ^ v >> 1).
 inline uint32_t sobol_dim2_reversed(uint32_t index) {
     uint32_t v = 1U, r = 0;
+    // Branch-free: the index bits are random after scrambling, so a branch would mispredict.
     for (; index; index >>= 1, v ^= v << 1) r ^= v & (0U - (index & 1U));
     return r;
 }

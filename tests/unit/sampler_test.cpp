@@ -8,6 +8,13 @@
 namespace relief {
 namespace {
 
+/// Sobol' dimension 2 in normal bit order, the textbook form: the oracle of the reversed one.
+uint32_t sobol_dim2(uint32_t index) {
+    uint32_t v = 1U << 31, r = 0;
+    for (; index; index >>= 1, v ^= v >> 1) r ^= v & (0U - (index & 1U));
+    return r;
+}
+
 // For spp = 2^k every dimension pair of a pixel must be a (0, k, 2)-net: each elementary
 // interval of area 2^-k (2^a x 2^(k-a) cells, a = 0..k) holds exactly one sample. This is what
 // the index mask in PixelSampler promises; plain random numbers fail it.
