@@ -20,9 +20,10 @@ namespace relief::tools {
 
 namespace {
 
-/// Traces every recorded ray once (closest hit or occlusion, as recorded); returns seconds.
+/// Traces every recorded ray once (closest hit or occlusion, as recorded), one query per ray,
+/// or (`packets`) in the packet queries the path tracer made; returns seconds.
 double trace_raw(const Accel& accel, const std::vector<std::vector<RecordedRay>>& rays, int threads,
-                 uint64_t& checksum) {
+                 bool packets, uint64_t& checksum) {
     std::atomic<uint64_t> hits{0};
     tbb::task_arena arena(threads > 0 ? threads : tbb::this_task_arena::max_concurrency());
     const auto start = std::chrono::steady_clock::now();
@@ -30,8 +31,28 @@ double trace_raw(const Accel& accel, const std::vector<std::vector<RecordedRay>>
         tbb::parallel_for(size_t(0), rays.size(), [&](size_t tile) {
             uint64_t local = 0;
             Hit hit;
-            for (const RecordedRay& r : rays[tile])
+            const std::vector<RecordedRay>& list = rays[tile];
+            constexpr int N = Accel::kPacketSize;
+            Ray packet[N];
+            const uint32_t keys[N] = {};
+            Hit packet_hits[N];
+            bool results[N];
+            for (size_t i = 0; i < list.size();) {
+                const RecordedRay& r = list[i];
+                if (packets && r.packet > 1) {
+                    const int n = std::min<int>(r.packet, N);
+                    for (int j = 0; j < n; ++j) packet[j] = list[i + size_t(j)].ray;
+                    if (r.shadow)
+                        accel.occluded_coherent(packet, keys, n, results);
+                    else
+                        accel.intersect_coherent(packet, keys, n, packet_hits, results);
+                    for (int j = 0; j < n; ++j) local += results[j];
+                    i += size_t(n);
+                    continue;
+                }
                 local += r.shadow ? accel.occluded(r.ray) : accel.intersect(r.ray, hit);
+                ++i;
+            }
             hits += local;
         });
     });
@@ -44,19 +65,24 @@ double trace_raw(const Accel& accel, const std::vector<std::vector<RecordedRay>>
 Runner add_bench_command(CLI::App& app) {
     auto opts = std::make_shared<RenderCliOptions>();
     auto repeats = std::make_shared<int>(3);
+    auto no_packets = std::make_shared<bool>(false);
     CLI::App* cmd = app.add_subcommand(
         "bench", "Rays/s of the full path tracer next to raw Embree traversal of the same rays");
     cmd->add_option("scene", opts->scene, "Scene file or glTF asset")->required();
     cmd->add_option("--repeats", *repeats, "Timed repetitions (the best is reported)")
         ->check(CLI::Range(1, 100));
+    cmd->add_flag(
+        "--no-packets", *no_packets,
+        "Trace every ray on its own (no packet queries for camera and first shadow rays)");
     add_render_options(*cmd, *opts);
-    return [opts, repeats]() {
+    return [opts, repeats, no_packets]() {
         Scene scene = load_scene(opts->scene);
         apply_render_options(*opts, scene.settings);
         const std::string displacement = prepare_detail(scene);
         Accel accel(scene);
         RenderOptions ro;
         ro.threads = opts->threads;
+        ro.packets = !*no_packets;
 
         // 1. The full path tracer, timed (best of N, each run identical by determinism).
         double best_render = 1e30;
@@ -76,11 +102,20 @@ Runner add_bench_command(CLI::App& app) {
         render(scene, accel, scene.settings, record_opts, record_stats);
         size_t count = 0;
         for (const auto& tile : recorded) count += tile.size();
-        // 3. Raw Embree traversal of exactly those rays.
-        double best_raw = 1e30;
-        uint64_t checksum = 0;
-        for (int i = 0; i < *repeats; ++i)
-            best_raw = std::min(best_raw, trace_raw(accel, recorded, opts->threads, checksum));
+        // 3. Raw Embree traversal of exactly those rays: one query per ray, and in the packet
+        // queries the path tracer made (the same when it made none).
+        size_t in_packets = 0;
+        for (const auto& tile : recorded)
+            for (const RecordedRay& r : tile) in_packets += r.packet > 1 ? r.packet : 0;
+        double best_raw = 1e30, best_packets = 1e30;
+        uint64_t checksum = 0, packet_checksum = 0;
+        for (int i = 0; i < *repeats; ++i) {
+            best_raw =
+                std::min(best_raw, trace_raw(accel, recorded, opts->threads, false, checksum));
+            if (in_packets)
+                best_packets = std::min(
+                    best_packets, trace_raw(accel, recorded, opts->threads, true, packet_checksum));
+        }
 
         const double total_rays = double(stats.rays + stats.shadow_rays);
         const double pt_rate = total_rays / best_render;
@@ -92,14 +127,26 @@ Runner add_bench_command(CLI::App& app) {
                     scene.settings.width, scene.settings.height, scene.settings.spp,
                     scene.settings.max_depth,
                     ro.threads > 0 ? ro.threads : tbb::this_task_arena::max_concurrency());
-        std::printf("rays             %s (%s closest-hit, %s shadow)\n",
+        std::printf("rays             %s (%s closest-hit, %s shadow; %s in packet queries)\n",
                     format_count(total_rays).c_str(), format_count(double(stats.rays)).c_str(),
-                    format_count(double(stats.shadow_rays)).c_str());
+                    format_count(double(stats.shadow_rays)).c_str(),
+                    format_count(double(in_packets)).c_str());
         std::printf("path tracer      %.3f s  %s rays/s\n", best_render,
                     format_count(pt_rate).c_str());
-        std::printf("raw Embree       %.3f s  %s rays/s  (same %zu rays, %llu hits)\n", best_raw,
-                    format_count(raw_rate).c_str(), count, (unsigned long long)checksum);
-        std::printf("ratio            %.1f%% of raw traversal\n", 100.0 * pt_rate / raw_rate);
+        std::printf("raw Embree       %.3f s  %s rays/s  (same %zu rays one by one, %llu hits)\n",
+                    best_raw, format_count(raw_rate).c_str(), count, (unsigned long long)checksum);
+        if (in_packets) {
+            const double packet_rate = double(count) / best_packets;
+            std::printf(
+                "raw, as packets  %.3f s  %s rays/s  (the path tracer's packets, %llu hits)\n",
+                best_packets, format_count(packet_rate).c_str(),
+                (unsigned long long)packet_checksum);
+            std::printf(
+                "ratio            %.1f%% of raw traversal one by one, %.1f%% of it in packets\n",
+                100.0 * pt_rate / raw_rate, 100.0 * pt_rate / packet_rate);
+        } else {
+            std::printf("ratio            %.1f%% of raw traversal\n", 100.0 * pt_rate / raw_rate);
+        }
         return 0;
     };
 }

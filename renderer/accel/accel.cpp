@@ -264,6 +264,58 @@ Accel::~Accel() {
     if (m_impl->device) rtcReleaseDevice(m_impl->device);
 }
 
+namespace {
+
+/// Hit from Embree's closest-hit fields: grid hits as their triangle, subdivision hits with
+/// the interpolated uv and base normal.
+void fill_hit(const Scene& scene, const std::vector<RTCGeometry>& subdiv, bool has_grids,
+              bool has_subdiv, float t, uint32_t geom_id, uint32_t prim_id, float u, float v,
+              const vec3& ng, Hit& hit) {
+    hit.t = t;
+    hit.mesh = geom_id;
+    hit.prim = prim_id;
+    hit.barycentric = vec2(u, v);
+    if (has_grids && !scene.meshes[geom_id].grids.empty())
+        grid_hit_to_triangle(scene.meshes[geom_id], prim_id, u, v, hit.prim, hit.barycentric);
+    hit.n_geometric = ng;
+    hit.patch = false;
+    if (has_subdiv && subdiv[geom_id]) {
+        RTCGeometry geom = subdiv[geom_id];
+        float uv[2], n[3];
+        rtcInterpolate0(geom, prim_id, u, v, RTC_BUFFER_TYPE_VERTEX_ATTRIBUTE, 0, uv, 2);
+        rtcInterpolate0(geom, prim_id, u, v, RTC_BUFFER_TYPE_VERTEX_ATTRIBUTE, 1, n, 3);
+        hit.patch = true;
+        hit.patch_uv = vec2(uv[0], uv[1]);
+        const vec3 nv(n[0], n[1], n[2]);
+        const float len = glm::length(nv);
+        hit.patch_normal = len > 0.0f ? nv / len : vec3(0.0f);
+    }
+}
+
+/// Embree's packet of up to 16 rays (lanes past `count` invalid, copies of the first ray).
+void fill_packet(const Ray* rays, int count, int* valid, RTCRay16& r) {
+    for (int i = 0; i < 16; ++i) {
+        const Ray& ray = rays[i < count ? i : 0];
+        valid[i] = i < count ? -1 : 0;
+        r.org_x[i] = ray.origin.x;
+        r.org_y[i] = ray.origin.y;
+        r.org_z[i] = ray.origin.z;
+        r.dir_x[i] = ray.dir.x;
+        r.dir_y[i] = ray.dir.y;
+        r.dir_z[i] = ray.dir.z;
+        r.tnear[i] = ray.tmin;
+        r.tfar[i] = ray.tmax;
+        r.time[i] = 0.0f;
+        r.mask[i] = 0xFFFFFFFFu;
+        r.id[i] = unsigned(i);
+        r.flags[i] = 0;
+    }
+}
+
+}  // namespace
+
+static_assert(Accel::kPacketSize == 16, "the packet queries are rtcIntersect16/rtcOccluded16");
+
 bool Accel::intersect(const Ray& ray, Hit& hit, uint32_t ray_key) const {
     FilterContext ctx;
     rtcInitIntersectContext(&ctx.context);
@@ -286,29 +338,36 @@ bool Accel::intersect(const Ray& ray, Hit& hit, uint32_t ray_key) const {
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(m_impl->scene, &ctx.context, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-    hit.t = rh.ray.tfar;
-    hit.mesh = rh.hit.geomID;
-    hit.prim = rh.hit.primID;
-    hit.barycentric = vec2(rh.hit.u, rh.hit.v);
-    if (m_has_grids && !m_impl->source->meshes[hit.mesh].grids.empty())
-        grid_hit_to_triangle(m_impl->source->meshes[hit.mesh], rh.hit.primID, rh.hit.u, rh.hit.v,
-                             hit.prim, hit.barycentric);
-    hit.n_geometric = vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
-    hit.patch = false;
-    if (m_has_subdiv && m_impl->subdiv[hit.mesh]) {
-        RTCGeometry geom = m_impl->subdiv[hit.mesh];
-        float uv[2], n[3];
-        rtcInterpolate0(geom, rh.hit.primID, rh.hit.u, rh.hit.v, RTC_BUFFER_TYPE_VERTEX_ATTRIBUTE,
-                        0, uv, 2);
-        rtcInterpolate0(geom, rh.hit.primID, rh.hit.u, rh.hit.v, RTC_BUFFER_TYPE_VERTEX_ATTRIBUTE,
-                        1, n, 3);
-        hit.patch = true;
-        hit.patch_uv = vec2(uv[0], uv[1]);
-        const vec3 nv(n[0], n[1], n[2]);
-        const float len = glm::length(nv);
-        hit.patch_normal = len > 0.0f ? nv / len : vec3(0.0f);
-    }
+    fill_hit(*m_impl->source, m_impl->subdiv, m_has_grids, m_has_subdiv, rh.ray.tfar, rh.hit.geomID,
+             rh.hit.primID, rh.hit.u, rh.hit.v, vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z), hit);
     return true;
+}
+
+void Accel::intersect_coherent(const Ray* rays, const uint32_t* keys, int count, Hit* hits,
+                               bool* found) const {
+    if (m_has_alpha || count < 2) {
+        // The alpha filter takes single rays (one ray key per query).
+        for (int i = 0; i < count; ++i) found[i] = intersect(rays[i], hits[i], keys[i]);
+        return;
+    }
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    alignas(64) int valid[kPacketSize];
+    alignas(64) RTCRayHit16 rh;
+    fill_packet(rays, count, valid, rh.ray);
+    for (int i = 0; i < kPacketSize; ++i) {
+        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, m_impl->scene, &context, &rh);
+    for (int i = 0; i < count; ++i) {
+        found[i] = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+        if (!found[i]) continue;
+        fill_hit(*m_impl->source, m_impl->subdiv, m_has_grids, m_has_subdiv, rh.ray.tfar[i],
+                 rh.hit.geomID[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i],
+                 vec3(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]), hits[i]);
+    }
 }
 
 bool Accel::occluded(const Ray& ray, uint32_t ray_key) const {
@@ -331,6 +390,22 @@ bool Accel::occluded(const Ray& ray, uint32_t ray_key) const {
     r.flags = 0;
     rtcOccluded1(m_impl->scene, &ctx.context, &r);
     return r.tfar < 0.0f;
+}
+
+void Accel::occluded_coherent(const Ray* rays, const uint32_t* keys, int count,
+                              bool* blocked) const {
+    if (m_has_alpha || count < 2) {
+        for (int i = 0; i < count; ++i) blocked[i] = occluded(rays[i], keys[i]);
+        return;
+    }
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    alignas(64) int valid[kPacketSize];
+    alignas(64) RTCRay16 r;
+    fill_packet(rays, count, valid, r);
+    rtcOccluded16(valid, m_impl->scene, &context, &r);
+    for (int i = 0; i < count; ++i) blocked[i] = r.tfar[i] < 0.0f;
 }
 
 }  // namespace relief

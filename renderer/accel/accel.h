@@ -52,6 +52,17 @@ class Accel {
     /// True when anything blocks the segment [tmin, tmax].
     bool occluded(const Ray& ray, uint32_t ray_key = 0) const;
 
+    /// The widest packet the coherent queries take.
+    static constexpr int kPacketSize = 16;
+    /// Closest hits of up to kPacketSize rays that travel together (the samples of one pixel,
+    /// shadow rays to a sun from nearby points): one Embree packet query, which walks the BVH
+    /// once for all of them. found[i] and hits[i] as intersect() gives them; `keys` seed the
+    /// alpha test (scenes with alpha geometry take the rays one by one).
+    void intersect_coherent(const Ray* rays, const uint32_t* keys, int count, Hit* hits,
+                            bool* found) const;
+    /// occluded() for up to kPacketSize rays that travel together, in one packet query.
+    void occluded_coherent(const Ray* rays, const uint32_t* keys, int count, bool* blocked) const;
+
     /// Sets the alpha filter (the integrator's); nullptr = all hits count.
     void set_filter(const AnyHitFilter* filter) { m_filter = filter; }
     bool has_alpha_geometry() const { return m_has_alpha; }

@@ -25,6 +25,9 @@ struct IntegratorContext {
 struct RecordedRay {
     Ray ray;
     bool shadow = false;
+    /// On the first ray of a packet query (Accel::*_coherent): the packet's size; 0 otherwise
+    /// (rays traced one by one, and the packet's other rays).
+    uint8_t packet = 0;
 };
 
 /// Per-thread counters (no sharing in the hot loop).
@@ -49,6 +52,12 @@ bool is_occluded(const IntegratorContext& ctx, const Ray& ray, uint32_t ray_key,
 /// Unidirectional path tracing with next-event estimation and MIS (Veach 1997) for all lights.
 void trace_path(const IntegratorContext& ctx, const CameraRay& camera_ray, PixelSampler& sampler,
                 ThreadState& ts, SampleRecord& out);
+/// trace_path for up to Accel::kPacketSize samples of one pixel, with the same result for each:
+/// their camera rays are one packet query, and so are the first vertices' shadow rays towards
+/// each light whose shadow rays travel together (LightSet::coherent_shadows); the rest of each
+/// path is traced one ray at a time.
+void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_rays,
+                       PixelSampler* samplers, int count, ThreadState& ts, SampleRecord* out);
 /// The seed article's fragment shader: albedo * (max(N.L, 0) * 0.8 + 0.2), primary hit only.
 void trace_raster(const IntegratorContext& ctx, const CameraRay& camera_ray, uint32_t sample_key,
                   ThreadState& ts, SampleRecord& out);

@@ -52,6 +52,12 @@ class LightSet {
     /// The pdf includes the probability of the pick.
     bool sample(size_t k, const vec3& p, float u_pick, const vec2& u, LightSample& out) const;
 
+    /// Whether the k-th light's shadow rays from nearby points travel together (one direction
+    /// or one target: sun, point, spot, rect), so that a packet query pays; false for
+    /// environments (directions all over the sphere) and when a light is picked per sample.
+    bool coherent_shadows(size_t k) const {
+        return m_sample_all && m_lights[k].type != LightType::Environment;
+    }
     /// Radiance arriving along an escaped ray (environment + sun discs), and the MIS pdf of
     /// light sampling having produced that direction (including the light choice).
     Color escaped(const vec3& dir, float& pdf_light) const;

@@ -52,127 +52,274 @@ void record_aovs(const ShadingPoint& sp, float distance, const Color& albedo, Sa
     out.albedo = albedo;
 }
 
-void trace_path(const IntegratorContext& ctx, const CameraRay& camera_ray, PixelSampler& sampler,
-                ThreadState& ts, SampleRecord& out) {
-    const RenderSettings& settings = ctx.settings;
-    Ray ray = camera_ray.ray;
-    Color radiance(0.0f), throughput(1.0f);
+namespace {
+
+/// A path between its vertices: what carries over from one bounce to the next.
+struct PathState {
+    Ray ray;
+    Color radiance{0.0f}, throughput{1.0f};
     float prev_bsdf_pdf = 0.0f;
     bool prev_specular = true;  // camera rays count as specular: no MIS on what they see
-    const uint32_t key = sampler.key();
+    bool in_shell = false;      // sp already holds the next hit: a bounce met the same height field
     ShadingPoint sp;
-    bool in_shell = false;  // sp already holds the next hit: a bounce met the same height field
+};
 
-    for (int depth = 0;; ++depth) {
-        float distance = 0.0f;
-        if (!in_shell) {
-            Hit hit;
-            const bool found = find_shading_point(ctx, ray, depth == 0 ? &camera_ray : nullptr,
-                                                  key + uint32_t(depth), ts, hit, sp);
-            const float t_surface = found ? hit.t : kInfinity;
+/// A scattering vertex being shaded: the BSDF there and the directions it is evaluated with.
+struct PathVertex {
+    BsdfInstance bsdf;
+    const BsdfPlugin* plugin = nullptr;
+    vec3 wo_local{0.0f};
+    vec3 ng{0.0f};  ///< the geometric normal on the viewer's side
+};
 
-            // Rect area lights are analytic: hit them before the surface?
-            float t_light, pdf_light;
-            Color le;
-            if (ctx.lights.hit_area(ray.origin, ray.dir, t_surface, t_light, le, pdf_light)) {
-                const float w = prev_specular ? 1.0f : power_heuristic(prev_bsdf_pdf, pdf_light);
-                radiance += throughput * le * w;
-                if (depth == 0) out.coverage = 0.0f;
-                break;
-            }
-            if (!found) {
-                const Color l_env = ctx.lights.escaped(glm::normalize(ray.dir), pdf_light);
-                const float w = prev_specular ? 1.0f : power_heuristic(prev_bsdf_pdf, pdf_light);
-                radiance += throughput * l_env * w;
-                break;
-            }
-            distance = hit.t * glm::length(ray.dir);
-        }
-        in_shell = false;
-        BsdfInstance bsdf;
-        const BsdfPlugin& plugin = *sp.material->bsdf;
-        plugin.setup(sp, bsdf);
-        const vec3 wo_local = sp.frame.to_local(sp.wo);
-        if (depth == 0) record_aovs(sp, distance, bsdf.albedo, out);
+/// A light sample whose contribution counts if its shadow ray is not blocked.
+struct PendingLight {
+    Ray shadow;
+    uint32_t key = 0;
+    Color contribution{0.0f};
+};
 
-        // Emission is only seen by BSDF-sampled rays (emissive triangles are not light-sampled).
-        radiance += throughput * plugin.emitted(bsdf, wo_local);
-        if (depth >= settings.max_depth) break;  // max_depth = scattering events per path
-
-        // The geometric normal on the viewer's side: directions below it are inside the object
-        // (at a parallax point, the height field's normal there).
-        const vec3 ng = glm::dot(sp.n_geometric, sp.wo) >= 0.0f ? sp.n_geometric : -sp.n_geometric;
-        const DetailPlugin* shell = sp.shell.technique;
-
-        // Next-event estimation: one sample per light (or of one picked light, see LightSet).
-        for (size_t k = 0; k < ctx.lights.samples_per_point(); ++k) {
-            const float u_pick = sampler.get_1d();
-            const vec2 u_light = sampler.get_2d();
-            LightSample ls;
-            if (!ctx.lights.sample(k, sp.p, u_pick, u_light, ls) || glm::dot(ls.wi, ng) <= 0.0f)
-                continue;
-            const vec3 wi_local = sp.frame.to_local(ls.wi);
-            const Color f = plugin.eval(bsdf, wo_local, wi_local);
-            const float cos_i = std::abs(wi_local.z);
-            if (is_black(f) || !(cos_i > 0.0f)) continue;
-            Ray shadow;
-            float visible = 1.0f;
-            float distance_left = ls.distance;
-            if (shell) {
-                // Through the height field first (self-shadowing), then the scene from where
-                // the ray leaves the relief shell, above the base triangle.
-                vec3 exit;
-                visible = shell->shell_transmission(sp, ls.wi, exit);
-                if (!(visible > 0.0f)) continue;
-                shadow.origin = offset_ray_origin(exit, sp.shell.n_triangle, ls.wi);
-                distance_left -= glm::length(exit - sp.p);
-                if (!(distance_left > 0.0f)) continue;  // the light lies inside the shell
-            } else {
-                shadow.origin = offset_ray_origin(sp.p, sp.n_geometric, ls.wi);
-            }
-            shadow.dir = ls.wi;
-            shadow.tmax = distance_left < kInfinity ? distance_left * (1.0f - 1e-4f) : kInfinity;
-            if (is_occluded(ctx, shadow, key ^ (0x5bd1e995U + uint32_t(k)), ts)) continue;
-            const float w =
-                ls.delta ? 1.0f : power_heuristic(ls.pdf, plugin.pdf(bsdf, wo_local, wi_local));
-            radiance += throughput * f * ls.li * (cos_i * w * visible / ls.pdf);
-        }
-
-        // Continue the path by sampling the BSDF.
-        const float u_lobe = sampler.get_1d();
-        const vec2 u_dir = sampler.get_2d();
-        const BsdfSample bs = plugin.sample(bsdf, wo_local, u_lobe, u_dir);
-        if (!(bs.pdf > 0.0f) || is_black(bs.f)) break;
-        const vec3 wi = sp.frame.to_world(bs.wi);
-        if (glm::dot(wi, ng) <= 0.0f) break;  // below the geometric surface
-        throughput *= bs.f * (std::abs(bs.wi.z) / bs.pdf);
-        prev_bsdf_pdf = bs.pdf;
-        prev_specular = bs.delta;
-
-        // Russian roulette (after rr_depth bounces), survival by throughput.
-        if (depth + 1 >= settings.rr_depth) {
-            const float q = std::min(max_component(throughput), 0.95f);
-            if (sampler.get_1d() >= q) break;
-            throughput /= q;
-        }
-        if (shell) {
-            // The bounce may meet the same height field again (inter-reflection in the relief);
-            // otherwise it leaves the shell above the base triangle and traces the scene.
-            vec3 exit;
-            if (shell->shell_bounce(sp, wi, exit)) {
-                finish_shell_hit(settings.normal_policy, sp);
-                in_shell = true;
-                continue;
-            }
-            ray.origin = offset_ray_origin(exit, sp.shell.n_triangle, wi);
-        } else {
-            ray.origin = offset_ray_origin(sp.p, sp.n_geometric, wi);
-        }
-        ray.dir = wi;
-        ray.tmin = 0.0f;
-        ray.tmax = kInfinity;
+/// Where a ray arrived (`found`: at state.sp, `hit` its Embree hit): adds what it sees of rect
+/// lights and the environment. False when the path ends there.
+bool arrive(const IntegratorContext& ctx, PathState& state, bool found, const Hit& hit, int depth,
+            SampleRecord& out) {
+    const Ray& ray = state.ray;
+    const float t_surface = found ? hit.t : kInfinity;
+    // Rect area lights are analytic: hit them before the surface?
+    float t_light, pdf_light;
+    Color le;
+    if (ctx.lights.hit_area(ray.origin, ray.dir, t_surface, t_light, le, pdf_light)) {
+        const float w =
+            state.prev_specular ? 1.0f : power_heuristic(state.prev_bsdf_pdf, pdf_light);
+        state.radiance += state.throughput * le * w;
+        if (depth == 0) out.coverage = 0.0f;
+        return false;
     }
-    out.radiance = radiance;
+    if (!found) {
+        const Color l_env = ctx.lights.escaped(glm::normalize(ray.dir), pdf_light);
+        const float w =
+            state.prev_specular ? 1.0f : power_heuristic(state.prev_bsdf_pdf, pdf_light);
+        state.radiance += state.throughput * l_env * w;
+        return false;
+    }
+    return true;
+}
+
+/// Sets up the BSDF at state.sp, records the AOVs of the first vertex and adds emission.
+/// False when the path has reached its maximum depth.
+bool begin_vertex(const IntegratorContext& ctx, PathState& state, float distance, int depth,
+                  PathVertex& v, SampleRecord& out) {
+    state.in_shell = false;
+    const ShadingPoint& sp = state.sp;
+    v.plugin = sp.material->bsdf.get();
+    v.plugin->setup(sp, v.bsdf);
+    v.wo_local = sp.frame.to_local(sp.wo);
+    if (depth == 0) record_aovs(sp, distance, v.bsdf.albedo, out);
+    // Emission is only seen by BSDF-sampled rays (emissive triangles are not light-sampled).
+    state.radiance += state.throughput * v.plugin->emitted(v.bsdf, v.wo_local);
+    if (depth >= ctx.settings.max_depth) return false;  // max_depth = scattering events per path
+    // The geometric normal on the viewer's side: directions below it are inside the object
+    // (at a parallax point, the height field's normal there).
+    v.ng = glm::dot(sp.n_geometric, sp.wo) >= 0.0f ? sp.n_geometric : -sp.n_geometric;
+    return true;
+}
+
+/// Next-event estimation: the k-th light sample at the vertex. False when it contributes
+/// nothing; otherwise `pending` holds the shadow ray and what passes if it is unblocked.
+bool sample_light(const IntegratorContext& ctx, const PathState& state, const PathVertex& v,
+                  size_t k, PixelSampler& sampler, PendingLight& pending) {
+    const ShadingPoint& sp = state.sp;
+    const float u_pick = sampler.get_1d();
+    const vec2 u_light = sampler.get_2d();
+    LightSample ls;
+    if (!ctx.lights.sample(k, sp.p, u_pick, u_light, ls) || glm::dot(ls.wi, v.ng) <= 0.0f)
+        return false;
+    const vec3 wi_local = sp.frame.to_local(ls.wi);
+    const Color f = v.plugin->eval(v.bsdf, v.wo_local, wi_local);
+    const float cos_i = std::abs(wi_local.z);
+    if (is_black(f) || !(cos_i > 0.0f)) return false;
+    Ray& shadow = pending.shadow;
+    float visible = 1.0f;
+    float distance_left = ls.distance;
+    if (const DetailPlugin* shell = sp.shell.technique) {
+        // Through the height field first (self-shadowing), then the scene from where the ray
+        // leaves the relief shell, above the base triangle.
+        vec3 exit;
+        visible = shell->shell_transmission(sp, ls.wi, exit);
+        if (!(visible > 0.0f)) return false;
+        shadow.origin = offset_ray_origin(exit, sp.shell.n_triangle, ls.wi);
+        distance_left -= glm::length(exit - sp.p);
+        if (!(distance_left > 0.0f)) return false;  // the light lies inside the shell
+    } else {
+        shadow.origin = offset_ray_origin(sp.p, sp.n_geometric, ls.wi);
+    }
+    shadow.dir = ls.wi;
+    shadow.tmin = 0.0f;
+    shadow.tmax = distance_left < kInfinity ? distance_left * (1.0f - 1e-4f) : kInfinity;
+    const float w =
+        ls.delta ? 1.0f : power_heuristic(ls.pdf, v.plugin->pdf(v.bsdf, v.wo_local, wi_local));
+    pending.contribution = state.throughput * f * ls.li * (cos_i * w * visible / ls.pdf);
+    return true;
+}
+
+uint32_t shadow_key(uint32_t path_key, size_t k) { return path_key ^ (0x5bd1e995U + uint32_t(k)); }
+
+/// Continues the path by sampling the BSDF, with Russian roulette. False when the path ends;
+/// otherwise state.ray is the next ray, or (state.in_shell) state.sp already the next vertex.
+bool scatter(const IntegratorContext& ctx, PathState& state, const PathVertex& v, int depth,
+             PixelSampler& sampler) {
+    ShadingPoint& sp = state.sp;
+    const float u_lobe = sampler.get_1d();
+    const vec2 u_dir = sampler.get_2d();
+    const BsdfSample bs = v.plugin->sample(v.bsdf, v.wo_local, u_lobe, u_dir);
+    if (!(bs.pdf > 0.0f) || is_black(bs.f)) return false;
+    const vec3 wi = sp.frame.to_world(bs.wi);
+    if (glm::dot(wi, v.ng) <= 0.0f) return false;  // below the geometric surface
+    state.throughput *= bs.f * (std::abs(bs.wi.z) / bs.pdf);
+    state.prev_bsdf_pdf = bs.pdf;
+    state.prev_specular = bs.delta;
+
+    // Russian roulette (after rr_depth bounces), survival by throughput.
+    if (depth + 1 >= ctx.settings.rr_depth) {
+        const float q = std::min(max_component(state.throughput), 0.95f);
+        if (sampler.get_1d() >= q) return false;
+        state.throughput /= q;
+    }
+    Ray& ray = state.ray;
+    if (const DetailPlugin* shell = sp.shell.technique) {
+        // The bounce may meet the same height field again (inter-reflection in the relief);
+        // otherwise it leaves the shell above the base triangle and traces the scene.
+        vec3 exit;
+        if (shell->shell_bounce(sp, wi, exit)) {
+            finish_shell_hit(ctx.settings.normal_policy, sp);
+            state.in_shell = true;
+            return true;
+        }
+        ray.origin = offset_ray_origin(exit, sp.shell.n_triangle, wi);
+    } else {
+        ray.origin = offset_ray_origin(sp.p, sp.n_geometric, wi);
+    }
+    ray.dir = wi;
+    ray.tmin = 0.0f;
+    ray.tmax = kInfinity;
+    return true;
+}
+
+/// The path from vertex `depth` on, one ray at a time: state.ray is the ray to trace (the
+/// camera's, with its `differentials`, at depth 0), or state.sp the vertex (state.in_shell).
+void continue_path(const IntegratorContext& ctx, PathState& state, int depth,
+                   const CameraRay* differentials, PixelSampler& sampler, ThreadState& ts,
+                   SampleRecord& out) {
+    const uint32_t key = sampler.key();
+    for (;; ++depth) {
+        float distance = 0.0f;
+        if (!state.in_shell) {
+            Hit hit;
+            const bool found =
+                find_shading_point(ctx, state.ray, depth == 0 ? differentials : nullptr,
+                                   key + uint32_t(depth), ts, hit, state.sp);
+            if (!arrive(ctx, state, found, hit, depth, out)) break;
+            distance = hit.t * glm::length(state.ray.dir);
+        }
+        PathVertex v;
+        if (!begin_vertex(ctx, state, distance, depth, v, out)) break;
+        for (size_t k = 0; k < ctx.lights.samples_per_point(); ++k) {
+            PendingLight pending;
+            if (sample_light(ctx, state, v, k, sampler, pending) &&
+                !is_occluded(ctx, pending.shadow, shadow_key(key, k), ts))
+                state.radiance += pending.contribution;
+        }
+        if (!scatter(ctx, state, v, depth, sampler)) break;
+    }
+    out.radiance = state.radiance;
+}
+
+/// find_shading_point for a camera ray whose first Embree hit a packet query already found:
+/// shades it, or goes on one ray at a time past a culled back face or a discarded hit.
+bool shade_first_hit(const IntegratorContext& ctx, Ray ray, const CameraRay& differentials,
+                     uint32_t ray_key, ThreadState& ts, bool found, Hit& hit, ShadingPoint& sp) {
+    if (!found) return false;
+    const Mesh& mesh = ctx.scene.meshes[hit.mesh];
+    const bool back = glm::dot(hit.n_geometric, ray.dir) > 0.0f;
+    if (!back || ctx.scene.materials[size_t(mesh.material)].double_sided) {
+        make_shading_point(ctx.scene, ray, &differentials, hit, ctx.settings.normal_policy, sp);
+        if (!sp.discarded) return true;
+    }
+    ray.tmin = hit.t * (1.0f + 1e-5f) + 1e-6f;  // as find_surface and find_shading_point do
+    return find_shading_point(ctx, ray, &differentials, ray_key, ts, hit, sp);
+}
+
+}  // namespace
+
+void trace_path(const IntegratorContext& ctx, const CameraRay& camera_ray, PixelSampler& sampler,
+                ThreadState& ts, SampleRecord& out) {
+    PathState state;
+    state.ray = camera_ray.ray;
+    continue_path(ctx, state, 0, &camera_ray, sampler, ts, out);
+}
+
+void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_rays,
+                       PixelSampler* samplers, int count, ThreadState& ts, SampleRecord* out) {
+    constexpr int N = Accel::kPacketSize;
+    count = std::min(count, N);
+    PathState state[N];
+    Ray rays[N];
+    uint32_t keys[N];
+    Hit hits[N];
+    bool found[N];
+    for (int i = 0; i < count; ++i) {
+        rays[i] = state[i].ray = camera_rays[i].ray;
+        keys[i] = samplers[i].key();
+    }
+    // The camera rays: one packet query.
+    ts.rays += uint64_t(count);
+    if (ts.record)
+        for (int i = 0; i < count; ++i)
+            ts.record->push_back({rays[i], false, uint8_t(i == 0 ? count : 0)});
+    ctx.accel.intersect_coherent(rays, keys, count, hits, found);
+
+    // The first vertices, each on its own.
+    PathVertex v[N];
+    bool alive[N];
+    for (int i = 0; i < count; ++i) {
+        PathState& s = state[i];
+        const bool visible =
+            shade_first_hit(ctx, s.ray, camera_rays[i], keys[i], ts, found[i], hits[i], s.sp);
+        alive[i] = arrive(ctx, s, visible, hits[i], 0, out[i]) &&
+                   begin_vertex(ctx, s, hits[i].t * glm::length(s.ray.dir), 0, v[i], out[i]);
+    }
+    // Light samples, light by light: rays towards one light from the points one pixel sees
+    // travel together (a packet query), those of an environment scatter (one by one).
+    for (size_t k = 0; k < ctx.lights.samples_per_point(); ++k) {
+        PendingLight pending[N];
+        int which[N], n = 0;
+        for (int i = 0; i < count; ++i)
+            if (alive[i] && sample_light(ctx, state[i], v[i], k, samplers[i], pending[i])) {
+                rays[n] = pending[i].shadow;
+                keys[n] = shadow_key(samplers[i].key(), k);
+                which[n++] = i;
+            }
+        if (n == 0) continue;
+        bool blocked[N];
+        if (ctx.lights.coherent_shadows(k)) {
+            ts.shadow_rays += uint64_t(n);
+            if (ts.record)
+                for (int j = 0; j < n; ++j)
+                    ts.record->push_back({rays[j], true, uint8_t(j == 0 ? n : 0)});
+            ctx.accel.occluded_coherent(rays, keys, n, blocked);
+        } else {
+            for (int j = 0; j < n; ++j) blocked[j] = is_occluded(ctx, rays[j], keys[j], ts);
+        }
+        for (int j = 0; j < n; ++j)
+            if (!blocked[j]) state[which[j]].radiance += pending[which[j]].contribution;
+    }
+    // The rest of each path, one ray at a time (later rays scatter too much for packets).
+    for (int i = 0; i < count; ++i) {
+        if (alive[i] && scatter(ctx, state[i], v[i], 0, samplers[i]))
+            continue_path(ctx, state[i], 1, nullptr, samplers[i], ts, out[i]);
+        else
+            out[i].radiance = state[i].radiance;
+    }
 }
 
 }  // namespace relief

@@ -132,10 +132,36 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
         const int y1 = std::min(y0 + kTileSize, settings.height);
         uint64_t tile_bad = 0;
         int first_bad_x = -1, first_bad_y = -1;
+        auto add_sample = [&](int x, int y, SampleRecord& rec) {
+            if (!is_finite(rec.radiance)) {
+                if (tile_bad++ == 0) first_bad_x = x, first_bad_y = y;
+                rec.radiance = Color(0.0f);
+            }
+            film.add(x, y, rec);
+        };
         for (int y = y0; y < y1; ++y)
             for (int x = x0; x < x1; ++x) {
                 const uint32_t pixel_key =
                     PixelSampler::pixel_key(settings.seed, uint32_t(x), uint32_t(y));
+                if (settings.integrator == IntegratorKind::Path && options.packets) {
+                    // The pixel's samples in packets (trace_path_packet).
+                    constexpr int N = Accel::kPacketSize;
+                    for (int s0 = 0; s0 < settings.spp; s0 += N) {
+                        const int count = std::min(N, settings.spp - s0);
+                        PixelSampler samplers[N];
+                        CameraRay crs[N];
+                        SampleRecord recs[N];
+                        for (int i = 0; i < count; ++i) {
+                            samplers[i] = PixelSampler(sampler_kind, pixel_key, uint32_t(s0 + i),
+                                                       uint32_t(settings.spp));
+                            const vec2 offset = filter.offset(samplers[i].get_2d());
+                            crs[i] = pinhole.generate(float(x) + offset.x, float(y) + offset.y);
+                        }
+                        trace_path_packet(ctx, crs, samplers, count, ts, recs);
+                        for (int i = 0; i < count; ++i) add_sample(x, y, recs[i]);
+                    }
+                    continue;
+                }
                 for (int s = 0; s < settings.spp; ++s) {
                     PixelSampler sampler(sampler_kind, pixel_key, uint32_t(s),
                                          uint32_t(settings.spp));
@@ -153,11 +179,7 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
                             trace_aov(ctx, cr, sampler.key(), ts, rec);
                             break;
                     }
-                    if (!is_finite(rec.radiance)) {
-                        if (tile_bad++ == 0) first_bad_x = x, first_bad_y = y;
-                        rec.radiance = Color(0.0f);
-                    }
-                    film.add(x, y, rec);
+                    add_sample(x, y, rec);
                 }
             }
         rays += ts.rays;

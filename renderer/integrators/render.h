@@ -33,6 +33,10 @@ struct RenderOptions {
     std::function<void(double)> progress;
     /// When set, every ray traced is appended here (bench); one vector per tile, in tile order.
     std::vector<std::vector<RecordedRay>>* record = nullptr;
+    /// Path integrator: trace each pixel's camera rays, and its first vertices' shadow rays
+    /// to coherent lights, as packet queries (trace_path_packet). Off: one ray at a time, for
+    /// benchmarks; the image is the same up to Embree's rounding.
+    bool packets = true;
 };
 
 /// Picks the camera named (or numbered) in settings.camera; a framing camera when the scene

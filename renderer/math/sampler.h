@@ -61,6 +61,7 @@ enum class SamplerKind { Sobol, Independent };
 /// The sample stream of one pixel sample. Cheap to construct; no allocation.
 class PixelSampler {
   public:
+    PixelSampler() = default;
     /// Sample `index` of `count` samples of pixel (px, py).
     PixelSampler(SamplerKind kind, uint32_t seed, uint32_t px, uint32_t py, uint32_t index,
                  uint32_t count)
@@ -115,11 +116,11 @@ class PixelSampler {
         return count <= 1 ? 0U : 0xFFFFFFFFU >> __builtin_clz(count - 1);
     }
 
-    SamplerKind m_kind;
-    uint32_t m_key;
-    uint32_t m_index;
-    uint32_t m_index_mask;
-    uint32_t m_sample_key;  ///< hash of (pixel, index): the seed of 1D and independent values
+    SamplerKind m_kind = SamplerKind::Sobol;
+    uint32_t m_key = 0;
+    uint32_t m_index = 0;
+    uint32_t m_index_mask = 0;
+    uint32_t m_sample_key = 0;  ///< hash of (pixel, index): the seed of 1D and independent values
     uint32_t m_dimension = 0;
 };
 

@@ -26,6 +26,24 @@ Scene lambert_plane_scene(float albedo) {
     return scene;
 }
 
+/// The Lambert plane with a sphere of the same material standing on it, under a uniform sky,
+/// 40 x 24 pixels through a Gaussian filter.
+Scene sphere_on_plane_scene() {
+    Scene scene = lambert_plane_scene(0.7f);
+    Mesh sphere = make_uv_sphere(0.5f, 24);
+    sphere.material = scene.meshes[0].material;
+    transform_mesh(sphere, glm::translate(mat4(1.0f), vec3(0, 0.5f, 0)));
+    scene.meshes.push_back(sphere);
+    Light env;
+    env.type = LightType::Environment;
+    env.intensity = 0.5f;
+    scene.lights.push_back(env);
+    scene.settings.width = 40;
+    scene.settings.height = 24;
+    scene.settings.filter = FilterKind::Gaussian;
+    return scene;
+}
+
 /// Compares each pixel's radiance with expected(position) (relative error bound `tolerance`).
 template <class Expected>
 void expect_radiance(const Film& film, Expected expected, float tolerance) {
@@ -192,18 +210,7 @@ TEST(Analytic, RasterIntegratorIsTheArticleShader) {
 
 // Same seed, same image, whatever the thread count: bit-identical films.
 TEST(Determinism, OneAndTwoThreadsGiveIdenticalImages) {
-    Scene scene = lambert_plane_scene(0.7f);
-    Mesh sphere = make_uv_sphere(0.5f, 24);
-    sphere.material = scene.meshes[0].material;
-    transform_mesh(sphere, glm::translate(mat4(1.0f), vec3(0, 0.5f, 0)));
-    scene.meshes.push_back(sphere);
-    Light env;
-    env.type = LightType::Environment;
-    env.intensity = 0.5f;
-    scene.lights.push_back(env);
-    scene.settings.width = 40;
-    scene.settings.height = 24;
-    scene.settings.filter = FilterKind::Gaussian;
+    Scene scene = sphere_on_plane_scene();
     const Film one = render_scene(scene, 1);
     const Film two = render_scene(scene, 2);
     ASSERT_EQ(one.pixels().size(), two.pixels().size());
@@ -214,6 +221,64 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalImages) {
     EXPECT_NE(0, std::memcmp(one.pixels().data(), other_seed.pixels().data(),
                              one.pixels().size() * sizeof(float)))
         << "a different seed must change the noise";
+}
+
+// Packet queries (the camera rays of a pixel, the first shadow rays to a sun, point and rect
+// light) are an optimisation only: every sample must see what one-ray-at-a-time tracing sees.
+// Embree's packet and single-ray triangle tests may round differently for a ray that grazes an
+// edge (on the 2 M-triangle bench scene, 8 of 14 M rays), so up to 1 % of the values may differ;
+// a mistake in the packet path (a sample's dimensions, keys or light order) changes nearly all.
+// The scene has all of it: a sun, a point light, a rect light and an environment, a culled
+// single-sided back face in front of the camera (packets then continue ray by ray), and 24 spp
+// so that a pixel is a full packet of 16 and a partial one of 8.
+TEST(Determinism, PacketQueriesTraceTheSameImage) {
+    Scene scene = sphere_on_plane_scene();
+    // A single-sided plane facing away from the camera (which looks straight down), above the
+    // sphere across part of the view.
+    Mesh culled = make_plane(0.6f, 1);
+    culled.material = add_material(scene, "diffuse", {{"reflectance", {0.2, 0.9, 0.2}}});
+    transform_mesh(culled, glm::translate(mat4(1.0f), vec3(0.2f, 1.2f, 0.2f)) *
+                               glm::rotate(mat4(1.0f), kPi, vec3(1, 0, 0)));
+    scene.meshes.push_back(culled);
+    Light sun;
+    sun.type = LightType::Directional;
+    sun.direction = glm::normalize(vec3(-1, -2, -0.5f));
+    sun.intensity = 2.0f;
+    scene.lights.push_back(sun);
+    Light point;
+    point.type = LightType::Point;
+    point.position = vec3(1, 2, 1);
+    point.intensity = 2.0f;
+    scene.lights.push_back(point);
+    Light rect;
+    rect.type = LightType::Rect;
+    rect.position = vec3(-1, 1.5f, 0.5f);
+    rect.edge_u = vec3(0.5f, 0, 0);
+    rect.edge_v = vec3(0, 0, 0.5f);
+    rect.intensity = 3.0f;
+    scene.lights.push_back(rect);
+    scene.settings.spp = 24;
+
+    Accel accel(scene);
+    RenderOptions options;
+    RenderStats with_stats, without_stats;
+    options.packets = true;
+    const Film with = render(scene, accel, scene.settings, options, with_stats);
+    options.packets = false;
+    const Film without = render(scene, accel, scene.settings, options, without_stats);
+    EXPECT_EQ(with_stats.rays, without_stats.rays);
+    EXPECT_EQ(with_stats.shadow_rays, without_stats.shadow_rays);
+    ASSERT_EQ(with.pixels().size(), without.pixels().size());
+    size_t differ = 0;
+    float worst = 0.0f;
+    for (size_t i = 0; i < with.pixels().size(); ++i) {
+        const float a = with.pixels()[i], b = without.pixels()[i];
+        if (a != b) ++differ;
+        worst = std::max(worst, std::abs(a - b) / std::max(1.0f, std::abs(b)));
+    }
+    std::printf("packets against single rays: %zu of %zu values differ, worst %.3g\n", differ,
+                with.pixels().size(), double(worst));
+    EXPECT_LE(differ, with.pixels().size() / 100);
 }
 
 // Lat-long environment importance sampling: the irradiance on an upward plane from an
