@@ -94,10 +94,13 @@ LightSet::LightSet(const Scene& scene)
     : m_lights(scene.lights),
       m_sample_all(scene.lights.size() <= kSampleAllLimit),
       m_envs(scene.lights.size()),
-      m_prepared(scene.lights.size()) {
+      m_prepared(scene.lights.size()),
+      m_delta(scene.lights.size(), 0) {
     for (size_t i = 0; i < m_lights.size(); ++i) {
         const Light& l = m_lights[i];
         if (l.type == LightType::Rect) m_has_rect = true;
+        m_delta[i] = l.type == LightType::Point || l.type == LightType::Spot ||
+                     (l.type == LightType::Directional && l.angular_diameter <= 0.0f);
         if (l.type == LightType::Directional) {
             Prepared& pr = m_prepared[i];
             pr.frame = Frame::from_z(-glm::normalize(l.direction));

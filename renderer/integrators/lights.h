@@ -52,6 +52,10 @@ class LightSet {
     /// The pdf includes the probability of the pick.
     bool sample(size_t k, const vec3& p, float u_pick, const vec2& u, LightSample& out) const;
 
+    /// Whether sample(k, ...) reads u_pick (a light is picked per sample) and u (it is not a
+    /// delta light): the integrator skips the sampler dimensions it would not read.
+    bool reads_pick(size_t) const { return !m_sample_all; }
+    bool reads_position(size_t k) const { return !m_sample_all || !m_delta[k]; }
     /// Whether the k-th light's shadow rays from nearby points travel together (one direction
     /// or one target: sun, point, spot, rect), so that a packet query pays; false for
     /// environments (directions all over the sphere) and when a light is picked per sample.
@@ -94,6 +98,7 @@ class LightSet {
     bool m_has_rect = false;           ///< any rectangular area light (hit_area has work to do)
     std::vector<Env> m_envs;           ///< one per light (empty for non-environment lights)
     std::vector<Prepared> m_prepared;  ///< one per light
+    std::vector<char> m_delta;         ///< one per light: a point, spot or zero-diameter sun
 };
 
 /// Lat-long mapping: direction (world, +Y up) <-> (u, v) with v = 0 at +Y and u = 0.5

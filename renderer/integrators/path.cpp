@@ -129,8 +129,16 @@ bool begin_vertex(const IntegratorContext& ctx, PathState& state, float distance
 bool sample_light(const IntegratorContext& ctx, const PathState& state, const PathVertex& v,
                   size_t k, PixelSampler& sampler, PendingLight& pending) {
     const ShadingPoint& sp = state.sp;
-    const float u_pick = sampler.get_1d();
-    const vec2 u_light = sampler.get_2d();
+    float u_pick = 0.0f;
+    vec2 u_light(0.0f);
+    if (ctx.lights.reads_pick(k))
+        u_pick = sampler.get_1d();
+    else
+        sampler.skip(1);
+    if (ctx.lights.reads_position(k))
+        u_light = sampler.get_2d();
+    else
+        sampler.skip(2);
     LightSample ls;
     if (!ctx.lights.sample(k, sp.p, u_pick, u_light, ls) || glm::dot(ls.wi, v.ng) <= 0.0f)
         return false;

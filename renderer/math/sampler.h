@@ -108,6 +108,10 @@ class PixelSampler {
         return vec2(u32_to_unit_float(x), u32_to_unit_float(y));
     }
 
+    /// Passes over `n` dimensions without computing them (a value the caller would not use):
+    /// the dimensions after them stay where they were, and with them the image.
+    void skip(uint32_t n) { m_dimension += n; }
+
     uint32_t key() const { return m_sample_key; }
 
   private:
