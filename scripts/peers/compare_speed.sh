@@ -10,8 +10,8 @@ threads=${1:-$(nproc)}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 relief=build/tools/relief
-printf '| scene | triangles | Relief render s | Relief rays/s | raw Embree rays/s | ratio | Embree pathtracer s/frame | Cycles s | Relief BVH s |\n'
-printf '|---|---|---|---|---|---|---|---|---|\n'
+printf '| scene | triangles | Relief render s | Relief rays/s | raw Embree rays/s, one by one | ratio | raw, in Relief'"'"'s packets | ratio | Embree pathtracer s/frame | Cycles s | Relief BVH s |\n'
+printf '|---|---|---|---|---|---|---|---|---|---|---|\n'
 for kind in flat dense; do
   res=1; [ "$kind" = dense ] && res=1000
   out=$("$relief" bench "scenes/bench/$kind.json" --threads "$threads" --repeats 3 -q 2>&1)
@@ -19,6 +19,8 @@ for kind in flat dense; do
   pt=$(echo "$out" | awk '/^path tracer/ {print $3, $5 " " $6}')
   raw=$(echo "$out" | awk '/^raw Embree/ {print $5 " " $6}')
   ratio=$(echo "$out" | awk '/^ratio/ {print $2}')
+  packets=$(echo "$out" | awk '/^raw, as packets/ {print $6 " " $7}')
+  packet_ratio=$(echo "$out" | awk '/^ratio/ {print $9}')
   bvh=$("$relief" render "scenes/bench/$kind.json" -o "$tmp/$kind.exr" --threads "$threads" --spp 1 2>&1 |
         sed -n 's/.*(BVH \([0-9.]*\) s.*/\1/p')
   fps=$(pathtracer --triangle-plane -4 0 -4 8 0 0 0 0 8 $res $res --triangle-sphere 0 1 0 1 45 \
@@ -28,6 +30,6 @@ for kind in flat dense; do
   embree=$(awk -v f="$fps" 'BEGIN {printf "%.3f", 1.0 / f}')
   cycles=$(blender -b --factory-startup -P scripts/peers/cycles_bench.py -- "$kind" "$threads" 2>&1 |
            sed -n 's/.*seconds=\([0-9.]*\).*/\1/p')
-  printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$kind" "$tris" "${pt%% *}" \
-    "${pt#* }" "$raw" "$ratio" "$embree" "$cycles" "$bvh"
+  printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$kind" "$tris" "${pt%% *}" \
+    "${pt#* }" "$raw" "$ratio" "$packets" "$packet_ratio" "$embree" "$cycles" "$bvh"
 done

@@ -108,6 +108,49 @@ void BM_EmbreeIntersect(benchmark::State& state) {
 }
 BENCHMARK(BM_EmbreeIntersect)->Arg(1)->Arg(1000);
 
+/// 16 rays through one pixel of a 512-pixel-wide view of the floor from (0, 2, 5): the camera
+/// rays of one pixel's samples. Group `i` is pixel (i mod 512, i / 512 mod 512).
+void pixel_rays(uint32_t i, Ray* rays) {
+    const float px = float(i % 512u), py = float((i / 512u) % 512u);
+    for (int k = 0; k < 16; ++k) {
+        const float x = (px + (float(k % 4) + 0.5f) / 4.0f) / 512.0f - 0.5f;
+        const float y = (py + (float(k / 4) + 0.5f) / 4.0f) / 512.0f - 0.5f;
+        rays[k].origin = vec3(0.0f, 2.0f, 5.0f);
+        rays[k].dir = glm::normalize(vec3(0.73f * x, -0.29f - 0.69f * y, -0.96f + 0.2f * y));
+    }
+}
+
+/// The 16 camera rays of one pixel, one Embree query each (time per 16 rays).
+void BM_PixelRaysOneByOne(benchmark::State& state) {
+    const Scene scene = bench_scene(int(state.range(0)));
+    const Accel accel(scene);
+    uint32_t i = 0;
+    Ray rays[16];
+    Hit hit;
+    for (auto _ : state) {
+        pixel_rays(i++, rays);
+        for (const Ray& r : rays) benchmark::DoNotOptimize(accel.intersect(r, hit));
+    }
+}
+BENCHMARK(BM_PixelRaysOneByOne)->Arg(1)->Arg(1000);
+
+/// The same 16 rays as one packet query (Accel::intersect_coherent).
+void BM_PixelRaysAsPacket(benchmark::State& state) {
+    const Scene scene = bench_scene(int(state.range(0)));
+    const Accel accel(scene);
+    uint32_t i = 0;
+    Ray rays[16];
+    const uint32_t keys[16] = {};
+    Hit hits[16];
+    bool found[16];
+    for (auto _ : state) {
+        pixel_rays(i++, rays);
+        accel.intersect_coherent(rays, keys, 16, hits, found);
+        benchmark::DoNotOptimize(found);
+    }
+}
+BENCHMARK(BM_PixelRaysAsPacket)->Arg(1)->Arg(1000);
+
 void BM_MakeShadingPoint(benchmark::State& state) {
     const Scene scene = bench_scene(int(state.range(0)));
     const Accel accel(scene);
