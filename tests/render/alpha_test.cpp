@@ -33,6 +33,26 @@ double mean_coverage(const Film& film) {
     return sum / (film.width() * film.height());
 }
 
+// With alpha-tested geometry the Accel takes a packet's rays one by one (one ray key per query
+// for the stochastic test); the path integrator's packet path must still give the same image.
+TEST(Alpha, PacketQueriesTraceTheSameImage) {
+    Scene scene = empty_scene();
+    Mesh floor = make_plane(4.0f, 1);
+    floor.material = add_material(scene, "diffuse", {{"reflectance", {0.7, 0.7, 0.7}}});
+    scene.meshes.push_back(floor);
+    Mesh leaf = make_plane(2.0f, 1);
+    leaf.material = add_material(scene, "gltf_pbr",
+                                 {{"base_color", {0.2, 0.8, 0.2, 0.5}}, {"metallic", 0.0}}, true);
+    scene.materials.back().alpha_mode = AlphaMode::Blend;
+    transform_mesh(leaf, glm::translate(mat4(1.0f), vec3(0.0f, 1.0f, 0.0f)));
+    scene.meshes.push_back(leaf);
+    scene.cameras.push_back(look_at(vec3(0, 3, 0), vec3(0, 0, 0), 30.0f, vec3(0, 0, -1)));
+    add_sun_and_sky(scene, vec3(-0.3f, -1.0f, -0.2f), 2.0f, 0.5f);
+    scene.settings.width = scene.settings.height = 16;
+    scene.settings.spp = 20;
+    expect_packets_match(scene);
+}
+
 // MASK: alpha below the cutoff is fully transparent, at or above it fully opaque.
 TEST(Alpha, MaskUsesTheCutoff) {
     EXPECT_EQ(mean_coverage(render_plane(0.4f, AlphaMode::Mask, 0.5f, false, false)), 0.0);

@@ -224,10 +224,8 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalImages) {
 }
 
 // Packet queries (the camera rays of a pixel, the first shadow rays to a sun, point and rect
-// light) are an optimisation only: every sample must see what one-ray-at-a-time tracing sees.
-// Embree's packet and single-ray triangle tests may round differently for a ray that grazes an
-// edge (on the 2 M-triangle bench scene, 8 of 14 M rays), so up to 1 % of the values may differ;
-// a mistake in the packet path (a sample's dimensions, keys or light order) changes nearly all.
+// light) are an optimisation only: every sample must see what one-ray-at-a-time tracing sees
+// (expect_packets_match: on the 2 M-triangle bench scene, 8 of 14 M rays round differently).
 // The scene has all of it: a sun, a point light, a rect light and an environment, a culled
 // single-sided back face in front of the camera (packets then continue ray by ray), and 24 spp
 // so that a pixel is a full packet of 16 and a partial one of 8.
@@ -259,26 +257,7 @@ TEST(Determinism, PacketQueriesTraceTheSameImage) {
     scene.lights.push_back(rect);
     scene.settings.spp = 24;
 
-    Accel accel(scene);
-    RenderOptions options;
-    RenderStats with_stats, without_stats;
-    options.packets = true;
-    const Film with = render(scene, accel, scene.settings, options, with_stats);
-    options.packets = false;
-    const Film without = render(scene, accel, scene.settings, options, without_stats);
-    EXPECT_EQ(with_stats.rays, without_stats.rays);
-    EXPECT_EQ(with_stats.shadow_rays, without_stats.shadow_rays);
-    ASSERT_EQ(with.pixels().size(), without.pixels().size());
-    size_t differ = 0;
-    float worst = 0.0f;
-    for (size_t i = 0; i < with.pixels().size(); ++i) {
-        const float a = with.pixels()[i], b = without.pixels()[i];
-        if (a != b) ++differ;
-        worst = std::max(worst, std::abs(a - b) / std::max(1.0f, std::abs(b)));
-    }
-    std::printf("packets against single rays: %zu of %zu values differ, worst %.3g\n", differ,
-                with.pixels().size(), double(worst));
-    EXPECT_LE(differ, with.pixels().size() / 100);
+    expect_packets_match(scene);
 }
 
 // Lat-long environment importance sampling: the irradiance on an upward plane from an

@@ -515,6 +515,28 @@ TEST(Parallax, DepthLayersCarryTheOffset) {
     EXPECT_GT(n, 100);
 }
 
+// Packet queries change nothing on a POM surface either: camera hits discarded at the uv border
+// go on alone, shadow rays start where they leave the relief shell (a sun, a point light and
+// the sky), and bounces that meet the height field again continue inside the shell.
+TEST(Parallax, PacketQueriesTraceTheSameImage) {
+    Scene scene = plane_with({{"method", "pom"},
+                              {"pattern", "bumps"},
+                              {"scale", 0.3},
+                              {"midlevel", 1.0},
+                              {"uv_border", "discard"}});
+    scene.cameras.push_back(look_at(vec3(0.0f, 1.0f, 2.4f), vec3(0.0f, 0.0f, -0.3f), 60.0f));
+    add_sun_and_sky(scene, vec3(-1.0f, -0.6f, -0.3f), 2.0f, 0.4f);
+    Light point;
+    point.type = LightType::Point;
+    point.position = vec3(0.5f, 0.8f, 0.5f);
+    point.intensity = 1.0f;
+    scene.lights.push_back(point);
+    scene.settings.width = scene.settings.height = 32;
+    scene.settings.spp = 20;
+    scene.settings.max_depth = 4;
+    expect_packets_match(scene);
+}
+
 // A camera ray and a bounce ray along the same line see the same surface: the march does not
 // depend on ray differentials (they only pick MIP levels of the other textures).
 TEST(Parallax, CameraAndBounceRaysSeeTheSameSurface) {

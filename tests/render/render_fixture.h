@@ -112,4 +112,34 @@ inline double mean_over_covered(const Film& film, const std::string& channel, in
     return count > 0 ? sum / count : 0.0;
 }
 
+/// Renders the scene with packet queries (the default) and one ray at a time, and expects the
+/// same image and ray counts. Embree's packet and single-ray triangle tests may round
+/// differently for a ray that grazes an edge, so up to 1 % of the values may differ; a mistake
+/// in the packet path (a sample's dimensions, keys, light order) changes nearly all of them.
+/// Returns how many values differ.
+inline size_t expect_packets_match(const Scene& scene) {
+    Accel accel(scene);
+    RenderOptions options;
+    RenderStats with_stats, without_stats;
+    options.packets = true;
+    const Film with = render(scene, accel, scene.settings, options, with_stats);
+    options.packets = false;
+    const Film without = render(scene, accel, scene.settings, options, without_stats);
+    EXPECT_EQ(with_stats.rays, without_stats.rays);
+    EXPECT_EQ(with_stats.shadow_rays, without_stats.shadow_rays);
+    EXPECT_EQ(with.pixels().size(), without.pixels().size());
+    if (with.pixels().size() != without.pixels().size()) return with.pixels().size();
+    size_t differ = 0;
+    float worst = 0.0f;
+    for (size_t i = 0; i < with.pixels().size(); ++i) {
+        const float a = with.pixels()[i], b = without.pixels()[i];
+        if (a != b) ++differ;
+        worst = std::max(worst, std::abs(a - b) / std::max(1.0f, std::abs(b)));
+    }
+    std::printf("packets against single rays: %zu of %zu values differ, worst %.3g\n", differ,
+                with.pixels().size(), double(worst));
+    EXPECT_LE(differ, with.pixels().size() / 100);
+    return differ;
+}
+
 }  // namespace relief::test
