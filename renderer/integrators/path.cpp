@@ -75,7 +75,6 @@ struct PathVertex {
 /// A light sample whose contribution counts if its shadow ray is not blocked.
 struct PendingLight {
     Ray shadow;
-    uint32_t key = 0;
     Color contribution{0.0f};
 };
 
