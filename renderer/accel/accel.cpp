@@ -219,6 +219,18 @@ Accel::Accel(const Scene& scene) : m_impl(std::make_unique<Impl>()) {
     }
     rtcCommitScene(m_impl->scene);
     m_impl->check("building the BVH");
+    // Packet queries at the width this CPU and Embree build trace natively (AVX-512: 16,
+    // AVX: 8), else one ray at a time. Never with alpha geometry, whose filter takes one ray
+    // (and one ray key) per call, nor with displaced subdivision surfaces: Embree's packet
+    // traversal of those finds points that differ from its single-ray ones by up to 3e-4 of
+    // the image (21 % of the values of Displacement.PacketQueriesTraceTheSameImage), and the
+    // ground truth must not depend on how its rays were grouped.
+    if (!m_has_alpha && !m_has_subdiv) {
+        if (rtcGetDeviceProperty(m_impl->device, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED))
+            m_packet_width = 16;
+        else if (rtcGetDeviceProperty(m_impl->device, RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED))
+            m_packet_width = 8;
+    }
     m_build_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     m_bytes = size_t(std::max<int64_t>(0, m_impl->memory.first.load()));
@@ -292,9 +304,10 @@ void fill_hit(const Scene& scene, const std::vector<RTCGeometry>& subdiv, bool h
     }
 }
 
-/// Embree's packet of up to 16 rays (lanes past `count` invalid, copies of the first ray).
-void fill_packet(const Ray* rays, int count, int* valid, RTCRay16& r) {
-    for (int i = 0; i < 16; ++i) {
+/// Embree's packet of K rays from the first `count` (later lanes invalid, copies of the first).
+template <int K>
+void fill_packet(const Ray* rays, int count, int* valid, RTCRayNt<K>& r) {
+    for (int i = 0; i < K; ++i) {
         const Ray& ray = rays[i < count ? i : 0];
         valid[i] = i < count ? -1 : 0;
         r.org_x[i] = ray.origin.x;
@@ -312,9 +325,36 @@ void fill_packet(const Ray* rays, int count, int* valid, RTCRay16& r) {
     }
 }
 
-}  // namespace
+/// The context of a packet query: coherent rays, and no alpha filter (packets are only made
+/// for scenes without alpha geometry; the filter callback reads this as a FilterContext).
+FilterContext packet_context() {
+    FilterContext ctx;
+    rtcInitIntersectContext(&ctx.context);
+    ctx.context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    ctx.filter = nullptr;
+    ctx.ray_key = 0;
+    return ctx;
+}
 
-static_assert(Accel::kPacketSize == 16, "the packet queries are rtcIntersect16/rtcOccluded16");
+// Embree's packet queries by width (RTCRayHitNt<K> has the layout of RTCRayHit8/16).
+void intersect_packet(const int* valid, RTCScene scene, RTCIntersectContext* context,
+                      RTCRayHitNt<16>& rh) {
+    rtcIntersect16(valid, scene, context, reinterpret_cast<RTCRayHit16*>(&rh));
+}
+void intersect_packet(const int* valid, RTCScene scene, RTCIntersectContext* context,
+                      RTCRayHitNt<8>& rh) {
+    rtcIntersect8(valid, scene, context, reinterpret_cast<RTCRayHit8*>(&rh));
+}
+void occluded_packet(const int* valid, RTCScene scene, RTCIntersectContext* context,
+                     RTCRayNt<16>& r) {
+    rtcOccluded16(valid, scene, context, reinterpret_cast<RTCRay16*>(&r));
+}
+void occluded_packet(const int* valid, RTCScene scene, RTCIntersectContext* context,
+                     RTCRayNt<8>& r) {
+    rtcOccluded8(valid, scene, context, reinterpret_cast<RTCRay8*>(&r));
+}
+
+}  // namespace
 
 bool Accel::intersect(const Ray& ray, Hit& hit, uint32_t ray_key) const {
     FilterContext ctx;
@@ -343,24 +383,17 @@ bool Accel::intersect(const Ray& ray, Hit& hit, uint32_t ray_key) const {
     return true;
 }
 
-void Accel::intersect_coherent(const Ray* rays, const uint32_t* keys, int count, Hit* hits,
-                               bool* found) const {
-    if (m_has_alpha || count < 2) {
-        // The alpha filter takes single rays (one ray key per query).
-        for (int i = 0; i < count; ++i) found[i] = intersect(rays[i], hits[i], keys[i]);
-        return;
-    }
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    alignas(64) int valid[kPacketSize];
-    alignas(64) RTCRayHit16 rh;
-    fill_packet(rays, count, valid, rh.ray);
-    for (int i = 0; i < kPacketSize; ++i) {
+template <int K>
+void Accel::intersect_packet_of(const Ray* rays, int count, Hit* hits, bool* found) const {
+    FilterContext ctx = packet_context();
+    alignas(64) int valid[K];
+    alignas(64) RTCRayHitNt<K> rh;
+    fill_packet<K>(rays, count, valid, rh.ray);
+    for (int i = 0; i < K; ++i) {
         rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
     }
-    rtcIntersect16(valid, m_impl->scene, &context, &rh);
+    intersect_packet(valid, m_impl->scene, &ctx.context, rh);
     for (int i = 0; i < count; ++i) {
         found[i] = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
         if (!found[i]) continue;
@@ -368,6 +401,48 @@ void Accel::intersect_coherent(const Ray* rays, const uint32_t* keys, int count,
                  rh.hit.geomID[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i],
                  vec3(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]), hits[i]);
     }
+}
+
+template <int K>
+void Accel::occluded_packet_of(const Ray* rays, int count, bool* blocked) const {
+    FilterContext ctx = packet_context();
+    alignas(64) int valid[K];
+    alignas(64) RTCRayNt<K> r;
+    fill_packet<K>(rays, count, valid, r);
+    occluded_packet(valid, m_impl->scene, &ctx.context, r);
+    for (int i = 0; i < count; ++i) blocked[i] = r.tfar[i] < 0.0f;
+}
+
+void Accel::intersect_coherent(const Ray* rays, const uint32_t* keys, int count, Hit* hits,
+                               bool* found) const {
+    for (int first = 0; first < count; first += std::max(m_packet_width, 1)) {
+        const int n = std::min(std::max(m_packet_width, 1), count - first);
+        if (n == 1) {
+            found[first] = intersect(rays[first], hits[first], keys[first]);
+        } else if (m_packet_width == 16) {
+            intersect_packet_of<16>(rays + first, n, hits + first, found + first);
+        } else {
+            intersect_packet_of<8>(rays + first, n, hits + first, found + first);
+        }
+    }
+}
+
+void Accel::occluded_coherent(const Ray* rays, const uint32_t* keys, int count,
+                              bool* blocked) const {
+    for (int first = 0; first < count; first += std::max(m_packet_width, 1)) {
+        const int n = std::min(std::max(m_packet_width, 1), count - first);
+        if (n == 1) {
+            blocked[first] = occluded(rays[first], keys[first]);
+        } else if (m_packet_width == 16) {
+            occluded_packet_of<16>(rays + first, n, blocked + first);
+        } else {
+            occluded_packet_of<8>(rays + first, n, blocked + first);
+        }
+    }
+}
+
+void Accel::limit_packet_width(int width) {
+    if (width < m_packet_width) m_packet_width = width >= 16 ? 16 : width >= 8 ? 8 : 1;
 }
 
 bool Accel::occluded(const Ray& ray, uint32_t ray_key) const {
@@ -390,22 +465,6 @@ bool Accel::occluded(const Ray& ray, uint32_t ray_key) const {
     r.flags = 0;
     rtcOccluded1(m_impl->scene, &ctx.context, &r);
     return r.tfar < 0.0f;
-}
-
-void Accel::occluded_coherent(const Ray* rays, const uint32_t* keys, int count,
-                              bool* blocked) const {
-    if (m_has_alpha || count < 2) {
-        for (int i = 0; i < count; ++i) blocked[i] = occluded(rays[i], keys[i]);
-        return;
-    }
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    alignas(64) int valid[kPacketSize];
-    alignas(64) RTCRay16 r;
-    fill_packet(rays, count, valid, r);
-    rtcOccluded16(valid, m_impl->scene, &context, &r);
-    for (int i = 0; i < count; ++i) blocked[i] = r.tfar[i] < 0.0f;
 }
 
 }  // namespace relief

@@ -52,16 +52,24 @@ class Accel {
     /// True when anything blocks the segment [tmin, tmax].
     bool occluded(const Ray& ray, uint32_t ray_key = 0) const;
 
-    /// The widest packet the coherent queries take.
+    /// The most rays a coherent query takes.
     static constexpr int kPacketSize = 16;
     /// Closest hits of up to kPacketSize rays that travel together (the samples of one pixel,
-    /// shadow rays to a sun from nearby points): one Embree packet query, which walks the BVH
-    /// once for all of them. found[i] and hits[i] as intersect() gives them; `keys` seed the
-    /// alpha test (scenes with alpha geometry take the rays one by one).
+    /// shadow rays to a sun from nearby points): Embree packet queries of packet_width() rays,
+    /// which walk the BVH once for all of them. found[i] and hits[i] as intersect() gives
+    /// them; `keys` are the rays' alpha keys (used when the rays go one by one).
     void intersect_coherent(const Ray* rays, const uint32_t* keys, int count, Hit* hits,
                             bool* found) const;
-    /// occluded() for up to kPacketSize rays that travel together, in one packet query.
+    /// occluded() for up to kPacketSize rays that travel together, in packet queries.
     void occluded_coherent(const Ray* rays, const uint32_t* keys, int count, bool* blocked) const;
+    /// The rays per packet query: 16 or 8, what this CPU and Embree build trace natively
+    /// (RTC_DEVICE_PROPERTY_NATIVE_RAY16/8_SUPPORTED); 1 (one ray at a time) without, on
+    /// scenes with alpha geometry (the filter takes one ray and its key per call) and on
+    /// scenes with displaced subdivision surfaces (Embree's packet and single-ray hits on
+    /// those differ).
+    int packet_width() const { return m_packet_width; }
+    /// Narrows packet_width() to at most `width` (8 or 1), e.g. to test the narrower paths.
+    void limit_packet_width(int width);
 
     /// Sets the alpha filter (the integrator's); nullptr = all hits count.
     void set_filter(const AnyHitFilter* filter) { m_filter = filter; }
@@ -76,12 +84,18 @@ class Accel {
   private:
     /// Mesh i as Embree subdivision geometry with the displacement callback (Mesh::subdiv).
     void add_subdiv_geometry(const Scene& scene, size_t i);
+    /// One packet query of K (16 or 8) lanes for `count` <= K rays.
+    template <int K>
+    void intersect_packet_of(const Ray* rays, int count, Hit* hits, bool* found) const;
+    template <int K>
+    void occluded_packet_of(const Ray* rays, int count, bool* blocked) const;
     struct Impl;
     std::unique_ptr<Impl> m_impl;
     const AnyHitFilter* m_filter = nullptr;
     bool m_has_alpha = false;
     bool m_has_grids = false;
     bool m_has_subdiv = false;
+    int m_packet_width = 1;
     double m_build_seconds = 0.0;
     size_t m_bytes = 0, m_peak_bytes = 0;
 };

@@ -241,8 +241,22 @@ void continue_path(const IntegratorContext& ctx, PathState& state, int depth,
     out.radiance = state.radiance;
 }
 
+/// For the bench: the rays of a coherent query, marked with the packet queries the Accel makes
+/// of them (RecordedRay::packet).
+void record_packets(const Accel& accel, const Ray* rays, int count, bool shadow, ThreadState& ts) {
+    if (!ts.record) return;
+    const int width = accel.packet_width();
+    for (int i = 0; i < count; ++i) {
+        const int in_query = std::min(width, count - (i - i % width));
+        const bool first = i % width == 0 && in_query > 1;
+        ts.record->push_back({rays[i], shadow, uint8_t(first ? in_query : 0)});
+    }
+}
+
 /// find_shading_point for a camera ray whose first Embree hit a packet query already found:
-/// shades it, or goes on one ray at a time past a culled back face or a discarded hit.
+/// shades it, or goes on one ray at a time past a culled back face or a discarded hit (with a
+/// fresh budget of passes: a ray through more than 15 culled back faces would go one pass
+/// further than in trace_path).
 bool shade_first_hit(const IntegratorContext& ctx, Ray ray, const CameraRay& differentials,
                      uint32_t ray_key, ThreadState& ts, bool found, Hit& hit, ShadingPoint& sp) {
     if (!found) return false;
@@ -280,9 +294,7 @@ void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_ray
     }
     // The camera rays: one packet query.
     ts.rays += uint64_t(count);
-    if (ts.record)
-        for (int i = 0; i < count; ++i)
-            ts.record->push_back({rays[i], false, uint8_t(i == 0 ? count : 0)});
+    record_packets(ctx.accel, rays, count, false, ts);
     ctx.accel.intersect_coherent(rays, keys, count, hits, found);
 
     // The first vertices, each on its own.
@@ -310,9 +322,7 @@ void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_ray
         bool blocked[N];
         if (ctx.lights.coherent_shadows(k)) {
             ts.shadow_rays += uint64_t(n);
-            if (ts.record)
-                for (int j = 0; j < n; ++j)
-                    ts.record->push_back({rays[j], true, uint8_t(j == 0 ? n : 0)});
+            record_packets(ctx.accel, rays, n, true, ts);
             ctx.accel.occluded_coherent(rays, keys, n, blocked);
         } else {
             for (int j = 0; j < n; ++j) blocked[j] = is_occluded(ctx, rays[j], keys[j], ts);

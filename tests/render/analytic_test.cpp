@@ -257,7 +257,9 @@ TEST(Determinism, PacketQueriesTraceTheSameImage) {
     scene.lights.push_back(rect);
     scene.settings.spp = 24;
 
+    std::printf("native packet width here: %d\n", Accel(scene).packet_width());
     expect_packets_match(scene);
+    expect_packets_match(scene, 8);  // the 8-wide queries of AVX machines
 }
 
 // Lat-long environment importance sampling: the irradiance on an upward plane from an

@@ -165,6 +165,25 @@ double visible_point_distance(const nlohmann::json& a_params, const nlohmann::js
 // Embree's subdivision surface with the same edge levels: Embree places its micro-vertices
 // itself, so it agrees with Relief's tessellation as two tessellations of one height field do:
 // ever closer as the level rises.
+// Packet queries on displaced geometry (a robust scene): hits on Embree grids are turned into
+// triangles the same way for packets as for single rays, so the image is the same
+// (expect_packets_match; on the grid 20 of 17664 values differ by 2e-7, Embree's rounding),
+// 20 spp = a full and a partial packet per pixel. Displaced subdivision surfaces are traced one
+// ray at a time (Accel::packet_width): Embree's packet hits on them differed from its
+// single-ray hits in 21 % of the values, by up to 3e-4.
+TEST(Displacement, PacketQueriesTraceTheSameImage) {
+    for (const char* method : {"tessellate", "embree_grid", "embree_subdiv"}) {
+        SCOPED_TRACE(method);
+        Scene scene = displaced_plane_scene(bricks(method, 32), 32);
+        displace(scene);
+        scene.settings.spp = 20;
+        expect_packets_match(scene);
+        if (std::string(method) == "embree_subdiv") {
+            EXPECT_EQ(Accel(scene).packet_width(), 1);
+        }
+    }
+}
+
 TEST(Displacement, EmbreeSubdivisionConvergesToTheSameSurface) {
     Scene probe = displaced_plane_scene(bricks("embree_subdiv", 16));
     const DisplacementStats stats = displace(probe);

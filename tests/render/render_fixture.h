@@ -117,16 +117,21 @@ inline double mean_over_covered(const Film& film, const std::string& channel, in
 /// differently for a ray that grazes an edge, so up to 1 % of the values may differ; a mistake
 /// in the packet path (a sample's dimensions, keys, light order) changes nearly all of them.
 /// Returns how many values differ.
-inline size_t expect_packets_match(const Scene& scene) {
+/// `width` narrows the packets (Accel::limit_packet_width) to test the 8-wide queries too.
+/// A grazing ray that turns from a hit into a miss also changes the path's ray count: those may
+/// differ by 0.1 %.
+inline size_t expect_packets_match(const Scene& scene, int width = Accel::kPacketSize) {
     Accel accel(scene);
+    accel.limit_packet_width(width);
     RenderOptions options;
     RenderStats with_stats, without_stats;
     options.packets = true;
     const Film with = render(scene, accel, scene.settings, options, with_stats);
     options.packets = false;
     const Film without = render(scene, accel, scene.settings, options, without_stats);
-    EXPECT_EQ(with_stats.rays, without_stats.rays);
-    EXPECT_EQ(with_stats.shadow_rays, without_stats.shadow_rays);
+    EXPECT_NEAR(double(with_stats.rays), double(without_stats.rays), 1e-3 * without_stats.rays);
+    EXPECT_NEAR(double(with_stats.shadow_rays), double(without_stats.shadow_rays),
+                1e-3 * without_stats.shadow_rays);
     EXPECT_EQ(with.pixels().size(), without.pixels().size());
     if (with.pixels().size() != without.pixels().size()) return with.pixels().size();
     size_t differ = 0;
