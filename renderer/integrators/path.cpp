@@ -253,21 +253,90 @@ void record_packets(const Accel& accel, const Ray* rays, int count, bool shadow,
     }
 }
 
-/// find_shading_point for a camera ray whose first Embree hit a packet query already found:
-/// shades it, or goes on one ray at a time past a culled back face or a discarded hit (with a
-/// fresh budget of passes: a ray through more than 15 culled back faces would go one pass
-/// further than in trace_path).
-bool shade_first_hit(const IntegratorContext& ctx, Ray ray, const CameraRay& differentials,
+/// find_shading_point for a ray whose first Embree hit is already known (a packet query, or
+/// the lockstep loop below): shades it, or goes on one ray at a time past a culled back face or
+/// a discarded hit (with a fresh budget of passes: a ray through more than 15 culled back faces
+/// would go one pass further than in trace_path).
+bool shade_found_hit(const IntegratorContext& ctx, Ray ray, const CameraRay* differentials,
                      uint32_t ray_key, ThreadState& ts, bool found, Hit& hit, ShadingPoint& sp) {
     if (!found) return false;
     const Mesh& mesh = ctx.scene.meshes[hit.mesh];
     const bool back = glm::dot(hit.n_geometric, ray.dir) > 0.0f;
     if (!back || ctx.scene.materials[size_t(mesh.material)].double_sided) {
-        make_shading_point(ctx.scene, ray, &differentials, hit, ctx.settings.normal_policy, sp);
+        make_shading_point(ctx.scene, ray, differentials, hit, ctx.settings.normal_policy, sp);
         if (!sp.discarded) return true;
     }
     ray.tmin = hit.t * (1.0f + 1e-5f) + 1e-6f;  // as find_surface and find_shading_point do
-    return find_shading_point(ctx, ray, &differentials, ray_key, ts, hit, sp);
+    return find_shading_point(ctx, ray, differentials, ray_key, ts, hit, sp);
+}
+
+/// Asks for the cache lines make_shading_point reads at a triangle hit: the indices first (the
+/// vertices need them), the vertex attributes on a second call.
+void prefetch_triangle(const Scene& scene, const Hit& hit) {
+    const Mesh& mesh = scene.meshes[hit.mesh];
+    if (mesh.grids.empty()) __builtin_prefetch(&mesh.indices[3 * size_t(hit.prim)]);
+}
+void prefetch_vertices(const Scene& scene, const Hit& hit) {
+    const Mesh& mesh = scene.meshes[hit.mesh];
+    const glm::uvec3 tri = mesh.triangle(hit.prim);
+    for (int c = 0; c < 3; ++c) {
+        const uint32_t i = tri[c];
+        __builtin_prefetch(&mesh.positions[i]);
+        if (!mesh.normals.empty()) __builtin_prefetch(&mesh.normals[i]);
+        if (!mesh.tangents.empty()) __builtin_prefetch(&mesh.tangents[i]);
+        if (!mesh.uvs.empty()) __builtin_prefetch(&mesh.uvs[0][i]);
+    }
+}
+
+/// continue_path for the `count` paths of a packet in lockstep, bounce by bounce: at each depth
+/// every path traces its ray (one by one), then the cache lines of all their hits are
+/// requested before any is shaded, so that the misses of a large mesh overlap instead of
+/// following one another. Each path does what continue_path does, in the same order.
+void continue_paths(const IntegratorContext& ctx, PathState* state, bool* alive, int count,
+                    PixelSampler* samplers, ThreadState& ts, SampleRecord* out) {
+    constexpr int N = Accel::kPacketSize;
+    Hit hits[N];
+    bool found[N];
+    for (int depth = 1;; ++depth) {
+        bool any = false;
+        for (int i = 0; i < count; ++i) {
+            if (!alive[i] || state[i].in_shell) continue;
+            any = true;
+            found[i] =
+                find_surface(ctx, state[i].ray, samplers[i].key() + uint32_t(depth), ts, hits[i]);
+            if (found[i]) prefetch_triangle(ctx.scene, hits[i]);
+        }
+        for (int i = 0; i < count; ++i)
+            if (alive[i] && !state[i].in_shell && found[i]) prefetch_vertices(ctx.scene, hits[i]);
+        for (int i = 0; i < count; ++i) {
+            if (!alive[i]) continue;
+            any = true;
+            PathState& s = state[i];
+            const uint32_t key = samplers[i].key();
+            float distance = 0.0f;
+            if (!s.in_shell) {
+                const bool visible = shade_found_hit(ctx, s.ray, nullptr, key + uint32_t(depth), ts,
+                                                     found[i], hits[i], s.sp);
+                if (!arrive(ctx, s, visible, hits[i], depth, out[i])) {
+                    alive[i] = false;
+                    continue;
+                }
+                distance = hits[i].t * glm::length(s.ray.dir);
+            }
+            PathVertex v;
+            alive[i] = begin_vertex(ctx, s, distance, depth, v, out[i]);
+            if (!alive[i]) continue;
+            for (size_t k = 0; k < ctx.lights.samples_per_point(); ++k) {
+                PendingLight pending;
+                if (sample_light(ctx, s, v, k, samplers[i], pending) &&
+                    !is_occluded(ctx, pending.shadow, shadow_key(key, k), ts))
+                    s.radiance += pending.contribution;
+            }
+            alive[i] = scatter(ctx, s, v, depth, samplers[i]);
+        }
+        if (!any) break;
+    }
+    for (int i = 0; i < count; ++i) out[i].radiance = state[i].radiance;
 }
 
 }  // namespace
@@ -303,7 +372,7 @@ void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_ray
     for (int i = 0; i < count; ++i) {
         PathState& s = state[i];
         const bool visible =
-            shade_first_hit(ctx, s.ray, camera_rays[i], keys[i], ts, found[i], hits[i], s.sp);
+            shade_found_hit(ctx, s.ray, &camera_rays[i], keys[i], ts, found[i], hits[i], s.sp);
         alive[i] = arrive(ctx, s, visible, hits[i], 0, out[i]) &&
                    begin_vertex(ctx, s, hits[i].t * glm::length(s.ray.dir), 0, v[i], out[i]);
     }
@@ -330,13 +399,10 @@ void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_ray
         for (int j = 0; j < n; ++j)
             if (!blocked[j]) state[which[j]].radiance += pending[which[j]].contribution;
     }
-    // The rest of each path, one ray at a time (later rays scatter too much for packets).
-    for (int i = 0; i < count; ++i) {
-        if (alive[i] && scatter(ctx, state[i], v[i], 0, samplers[i]))
-            continue_path(ctx, state[i], 1, nullptr, samplers[i], ts, out[i]);
-        else
-            out[i].radiance = state[i].radiance;
-    }
+    // The rest of the paths, one ray at a time (later rays scatter too much for packets).
+    for (int i = 0; i < count; ++i)
+        alive[i] = alive[i] && scatter(ctx, state[i], v[i], 0, samplers[i]);
+    continue_paths(ctx, state, alive, count, samplers, ts, out);
 }
 
 }  // namespace relief
