@@ -214,6 +214,9 @@ bool scatter(const IntegratorContext& ctx, PathState& state, const PathVertex& v
 
 /// The path from vertex `depth` on, one ray at a time: state.ray is the ray to trace (the
 /// camera's, with its `differentials`, at depth 0), or state.sp the vertex (state.in_shell).
+/// This is trace_path, the plain form of the algorithm: `--no-packets` renders with it, and
+/// the PacketQueriesTraceTheSameImage tests hold trace_path_packet and continue_paths, which
+/// do the same steps in another order, to its image.
 void continue_path(const IntegratorContext& ctx, PathState& state, int depth,
                    const CameraRay* differentials, PixelSampler& sampler, ThreadState& ts,
                    SampleRecord& out) {
