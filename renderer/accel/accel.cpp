@@ -415,8 +415,8 @@ void Accel::occluded_packet_of(const Ray* rays, int count, bool* blocked) const 
 
 void Accel::intersect_coherent(const Ray* rays, const uint32_t* keys, int count, Hit* hits,
                                bool* found) const {
-    for (int first = 0; first < count; first += std::max(m_packet_width, 1)) {
-        const int n = std::min(std::max(m_packet_width, 1), count - first);
+    for (int first = 0; first < count; first += m_packet_width) {
+        const int n = std::min(m_packet_width, count - first);
         if (n == 1) {
             found[first] = intersect(rays[first], hits[first], keys[first]);
         } else if (m_packet_width == 16) {
@@ -429,8 +429,8 @@ void Accel::intersect_coherent(const Ray* rays, const uint32_t* keys, int count,
 
 void Accel::occluded_coherent(const Ray* rays, const uint32_t* keys, int count,
                               bool* blocked) const {
-    for (int first = 0; first < count; first += std::max(m_packet_width, 1)) {
-        const int n = std::min(std::max(m_packet_width, 1), count - first);
+    for (int first = 0; first < count; first += m_packet_width) {
+        const int n = std::min(m_packet_width, count - first);
         if (n == 1) {
             blocked[first] = occluded(rays[first], keys[first]);
         } else if (m_packet_width == 16) {

@@ -95,7 +95,7 @@ class Accel {
     bool m_has_alpha = false;
     bool m_has_grids = false;
     bool m_has_subdiv = false;
-    int m_packet_width = 1;
+    int m_packet_width = 1;  ///< 16, 8 or 1 (never 0: the coherent queries step by it)
     double m_build_seconds = 0.0;
     size_t m_bytes = 0, m_peak_bytes = 0;
 };

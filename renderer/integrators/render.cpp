@@ -139,6 +139,12 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
             }
             film.add(x, y, rec);
         };
+        // Sample s of pixel (x, y): its sampler, and the camera ray through the filter offset.
+        auto start_sample = [&](int x, int y, uint32_t pixel_key, int s, PixelSampler& sampler) {
+            sampler = PixelSampler(sampler_kind, pixel_key, uint32_t(s), uint32_t(settings.spp));
+            const vec2 offset = filter.offset(sampler.get_2d());
+            return pinhole.generate(float(x) + offset.x, float(y) + offset.y);
+        };
         for (int y = y0; y < y1; ++y)
             for (int x = x0; x < x1; ++x) {
                 const uint32_t pixel_key =
@@ -151,22 +157,16 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
                         PixelSampler samplers[N];
                         CameraRay crs[N];
                         SampleRecord recs[N];
-                        for (int i = 0; i < count; ++i) {
-                            samplers[i] = PixelSampler(sampler_kind, pixel_key, uint32_t(s0 + i),
-                                                       uint32_t(settings.spp));
-                            const vec2 offset = filter.offset(samplers[i].get_2d());
-                            crs[i] = pinhole.generate(float(x) + offset.x, float(y) + offset.y);
-                        }
+                        for (int i = 0; i < count; ++i)
+                            crs[i] = start_sample(x, y, pixel_key, s0 + i, samplers[i]);
                         trace_path_packet(ctx, crs, samplers, count, ts, recs);
                         for (int i = 0; i < count; ++i) add_sample(x, y, recs[i]);
                     }
                     continue;
                 }
                 for (int s = 0; s < settings.spp; ++s) {
-                    PixelSampler sampler(sampler_kind, pixel_key, uint32_t(s),
-                                         uint32_t(settings.spp));
-                    const vec2 offset = filter.offset(sampler.get_2d());
-                    const CameraRay cr = pinhole.generate(float(x) + offset.x, float(y) + offset.y);
+                    PixelSampler sampler;
+                    const CameraRay cr = start_sample(x, y, pixel_key, s, sampler);
                     SampleRecord rec;
                     switch (settings.integrator) {
                         case IntegratorKind::Path:
