@@ -62,6 +62,17 @@ struct PathState {
     bool prev_specular = true;  // camera rays count as specular: no MIS on what they see
     bool in_shell = false;      // sp already holds the next hit: a bounce met the same height field
     ShadingPoint sp;
+
+    /// Starts a new path along the camera ray `r`. Leaves `sp` as it is: it is read only after
+    /// make_shading_point has filled it.
+    void restart(const Ray& r) {
+        ray = r;
+        radiance = Color(0.0f);
+        throughput = Color(1.0f);
+        prev_bsdf_pdf = 0.0f;
+        prev_specular = true;
+        in_shell = false;
+    }
 };
 
 /// A scattering vertex being shaded: the BSDF there and the directions it is evaluated with.
@@ -77,6 +88,23 @@ struct PendingLight {
     Ray shadow;
     Color contribution{0.0f};
 };
+
+/// The working memory of trace_path_packet and continue_paths, one per thread, reused from
+/// packet to packet: default-constructed arrays would be cleared for every pixel (about 10 KB
+/// per packet, 2-3 % of a render). Nothing in it is read before it is written for the packet:
+/// PathState::restart resets a path, make_shading_point fills a ShadingPoint, fill_hit a Hit.
+struct PacketScratch {
+    static constexpr int N = Accel::kPacketSize;
+    PathState state[N];
+    PathVertex v[N];
+    PendingLight pending[N];
+    Hit hits[N];
+};
+
+PacketScratch& packet_scratch() {
+    thread_local PacketScratch scratch;
+    return scratch;
+}
 
 /// Where a ray arrived (`found`: at state.sp, `hit` its Embree hit): adds what it sees of rect
 /// lights and the environment. False when the path ends there.
@@ -295,10 +323,11 @@ void prefetch_vertices(const Scene& scene, const Hit& hit) {
 /// every path traces its ray (one by one), then the cache lines of all their hits are
 /// requested before any is shaded, so that the misses of a large mesh overlap instead of
 /// following one another. Each path does what continue_path does, in the same order.
-void continue_paths(const IntegratorContext& ctx, PathState* state, bool* alive, int count,
+void continue_paths(const IntegratorContext& ctx, PacketScratch& scratch, bool* alive, int count,
                     PixelSampler* samplers, ThreadState& ts, SampleRecord* out) {
     constexpr int N = Accel::kPacketSize;
-    Hit hits[N];
+    PathState* state = scratch.state;
+    Hit* hits = scratch.hits;
     bool found[N];
     for (int depth = 1;; ++depth) {
         bool any = false;
@@ -326,11 +355,11 @@ void continue_paths(const IntegratorContext& ctx, PathState* state, bool* alive,
                 }
                 distance = hits[i].t * glm::length(s.ray.dir);
             }
-            PathVertex v;
+            PathVertex& v = scratch.v[i];
             alive[i] = begin_vertex(ctx, s, distance, depth, v, out[i]);
             if (!alive[i]) continue;
             for (size_t k = 0; k < ctx.lights.samples_per_point(); ++k) {
-                PendingLight pending;
+                PendingLight& pending = scratch.pending[i];
                 if (sample_light(ctx, s, v, k, samplers[i], pending) &&
                     !is_occluded(ctx, pending.shadow, shadow_key(key, k), ts))
                     s.radiance += pending.contribution;
@@ -355,13 +384,17 @@ void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_ray
                        PixelSampler* samplers, int count, ThreadState& ts, SampleRecord* out) {
     constexpr int N = Accel::kPacketSize;
     count = std::min(count, N);
-    PathState state[N];
+    PacketScratch& scratch = packet_scratch();
+    PathState* state = scratch.state;
+    PathVertex* v = scratch.v;
+    PendingLight* pending = scratch.pending;
+    Hit* hits = scratch.hits;
     Ray rays[N];
     uint32_t keys[N];
-    Hit hits[N];
     bool found[N];
     for (int i = 0; i < count; ++i) {
-        rays[i] = state[i].ray = camera_rays[i].ray;
+        state[i].restart(camera_rays[i].ray);
+        rays[i] = camera_rays[i].ray;
         keys[i] = samplers[i].key();
     }
     // The camera rays: one packet query.
@@ -370,7 +403,6 @@ void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_ray
     ctx.accel.intersect_coherent(rays, keys, count, hits, found);
 
     // The first vertices, each on its own.
-    PathVertex v[N];
     bool alive[N];
     for (int i = 0; i < count; ++i) {
         PathState& s = state[i];
@@ -382,7 +414,6 @@ void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_ray
     // Light samples, light by light: rays towards one light from the points one pixel sees
     // travel together (a packet query), those of an environment scatter (one by one).
     for (size_t k = 0; k < ctx.lights.samples_per_point(); ++k) {
-        PendingLight pending[N];
         int which[N], n = 0;
         for (int i = 0; i < count; ++i)
             if (alive[i] && sample_light(ctx, state[i], v[i], k, samplers[i], pending[i])) {
@@ -405,7 +436,7 @@ void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_ray
     // The rest of the paths, one ray at a time (later rays scatter too much for packets).
     for (int i = 0; i < count; ++i)
         alive[i] = alive[i] && scatter(ctx, state[i], v[i], 0, samplers[i]);
-    continue_paths(ctx, state, alive, count, samplers, ts, out);
+    continue_paths(ctx, scratch, alive, count, samplers, ts, out);
 }
 
 }  // namespace relief

@@ -57,20 +57,13 @@ inline void sincos_turns(float t, float& s, float& c) {
     const float q = std::nearbyint(4.0f * t);  // the nearest quarter turn
     float sq, cq;
     sincos_small((4.0f * t - q) * (0.5f * kPi), sq, cq);
-    switch (int64_t(q) & 3) {
-        case 0:
-            s = sq, c = cq;
-            break;
-        case 1:
-            s = cq, c = -sq;
-            break;
-        case 2:
-            s = -sq, c = -cq;
-            break;
-        default:
-            s = -cq, c = sq;
-            break;
-    }
+    // Quarter turn k: (s, c) = (sq, cq), (cq, -sq), (-sq, -cq), (-cq, sq). Selected without a
+    // branch: k is random in the sample warps, so a branch on it would mispredict.
+    const int64_t k = int64_t(q);
+    const bool odd = (k & 1) != 0;
+    const float a = odd ? cq : sq, b = odd ? sq : cq;
+    s = (k & 2) ? -a : a;
+    c = ((k + 1) & 2) ? -b : b;
 }
 
 /// Power heuristic with beta = 2 (Veach 1997, section 9.2.4).

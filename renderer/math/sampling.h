@@ -10,14 +10,13 @@ inline vec2 sample_concentric_disk(const vec2& u) {
     const vec2 o = 2.0f * u - vec2(1.0f);
     if (o.x == 0.0f && o.y == 0.0f) return vec2(0.0f);
     // theta = pi/4 (o.y / o.x), or pi/2 - pi/4 (o.x / o.y) whose cos and sin are the sin and
-    // cos of pi/4 (o.x / o.y): either way one angle within +-pi/4.
+    // cos of pi/4 (o.x / o.y): either way one angle within +-pi/4. Selected without a branch
+    // (which major axis is random).
+    const bool x_major = std::abs(o.x) > std::abs(o.y);
+    const float num = x_major ? o.y : o.x, den = x_major ? o.x : o.y;
     float s, c;
-    if (std::abs(o.x) > std::abs(o.y)) {
-        sincos_small((kPi / 4.0f) * (o.y / o.x), s, c);
-        return o.x * vec2(c, s);
-    }
-    sincos_small((kPi / 4.0f) * (o.x / o.y), s, c);
-    return o.y * vec2(s, c);
+    sincos_small((kPi / 4.0f) * (num / den), s, c);
+    return den * (x_major ? vec2(c, s) : vec2(s, c));
 }
 
 /// Cosine-weighted hemisphere around +z; pdf = cos(theta) / pi.
