@@ -93,6 +93,8 @@ struct PendingLight {
 /// packet to packet: default-constructed arrays would be cleared for every pixel (about 10 KB
 /// per packet, 2-3 % of a render). Nothing in it is read before it is written for the packet:
 /// PathState::restart resets a path, make_shading_point fills a ShadingPoint, fill_hit a Hit.
+/// One packet uses it at a time: nothing inside trace_path_packet waits on TBB work, so a
+/// worker thread cannot start another tile's packet in the middle of one.
 struct PacketScratch {
     static constexpr int N = Accel::kPacketSize;
     PathState state[N];
