@@ -201,6 +201,18 @@ bool sample_light(const IntegratorContext& ctx, const PathState& state, const Pa
 
 uint32_t shadow_key(uint32_t path_key, size_t k) { return path_key ^ (0x5bd1e995U + uint32_t(k)); }
 
+/// Next-event estimation at the vertex with one shadow ray at a time: adds each light sample's
+/// contribution when its shadow ray is unblocked.
+void add_light_samples(const IntegratorContext& ctx, PathState& state, const PathVertex& v,
+                       PixelSampler& sampler, ThreadState& ts) {
+    for (size_t k = 0; k < ctx.lights.samples_per_point(); ++k) {
+        PendingLight pending;
+        if (sample_light(ctx, state, v, k, sampler, pending) &&
+            !is_occluded(ctx, pending.shadow, shadow_key(sampler.key(), k), ts))
+            state.radiance += pending.contribution;
+    }
+}
+
 /// Continues the path by sampling the BSDF, with Russian roulette. False when the path ends;
 /// otherwise state.ray is the next ray, or (state.in_shell) state.sp already the next vertex.
 bool scatter(const IntegratorContext& ctx, PathState& state, const PathVertex& v, int depth,
@@ -263,12 +275,7 @@ void continue_path(const IntegratorContext& ctx, PathState& state, int depth,
         }
         PathVertex v;
         if (!begin_vertex(ctx, state, distance, depth, v, out)) break;
-        for (size_t k = 0; k < ctx.lights.samples_per_point(); ++k) {
-            PendingLight pending;
-            if (sample_light(ctx, state, v, k, sampler, pending) &&
-                !is_occluded(ctx, pending.shadow, shadow_key(key, k), ts))
-                state.radiance += pending.contribution;
-        }
+        add_light_samples(ctx, state, v, sampler, ts);
         if (!scatter(ctx, state, v, depth, sampler)) break;
     }
     out.radiance = state.radiance;
@@ -360,12 +367,7 @@ void continue_paths(const IntegratorContext& ctx, PacketScratch& scratch, bool* 
             PathVertex& v = scratch.v[i];
             alive[i] = begin_vertex(ctx, s, distance, depth, v, out[i]);
             if (!alive[i]) continue;
-            for (size_t k = 0; k < ctx.lights.samples_per_point(); ++k) {
-                PendingLight& pending = scratch.pending[i];
-                if (sample_light(ctx, s, v, k, samplers[i], pending) &&
-                    !is_occluded(ctx, pending.shadow, shadow_key(key, k), ts))
-                    s.radiance += pending.contribution;
-            }
+            add_light_samples(ctx, s, v, samplers[i], ts);
             alive[i] = scatter(ctx, s, v, depth, samplers[i]);
         }
         if (!any) break;
