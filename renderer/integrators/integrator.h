@@ -8,6 +8,7 @@
 #include "renderer/film/film.h"
 #include "renderer/integrators/camera_ray.h"
 #include "renderer/integrators/lights.h"
+#include "renderer/integrators/surface.h"
 #include "renderer/math/sampler.h"
 #include "renderer/shading/shading_point.h"
 
@@ -35,6 +36,7 @@ struct ThreadState {
     uint64_t rays = 0;
     uint64_t shadow_rays = 0;
     std::vector<RecordedRay>* record = nullptr;  ///< bench only
+    TriangleSetup triangle;  ///< the last triangle shaded (make_shading_point's cache)
 };
 
 /// Closest surface the ray sees. Back faces of single-sided materials are culled as glTF

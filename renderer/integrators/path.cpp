@@ -24,7 +24,8 @@ bool find_shading_point(const IntegratorContext& ctx, Ray ray, const CameraRay* 
                         uint32_t ray_key, ThreadState& ts, Hit& hit, ShadingPoint& sp) {
     for (int pass = 0; pass < 16; ++pass) {
         if (!find_surface(ctx, ray, ray_key, ts, hit)) return false;
-        make_shading_point(ctx.scene, ray, differentials, hit, ctx.settings.normal_policy, sp);
+        make_shading_point(ctx.scene, ray, differentials, hit, ctx.settings.normal_policy, sp,
+                           &ts.triangle);
         if (!sp.discarded) return true;
         ray.tmin = hit.t * (1.0f + 1e-5f) + 1e-6f;  // no surface here: continue past it
     }
@@ -297,14 +298,24 @@ void record_packets(const Accel& accel, const Ray* rays, int count, bool shadow,
 /// the lockstep loop below): shades it, or goes on one ray at a time past a culled back face or
 /// a discarded hit (with a fresh budget of passes: a ray through more than 15 culled back faces
 /// would go one pass further than in trace_path).
+/// With `unfinished`, a shading point made on the first try is left for the caller to finish
+/// (interpolate_shading_point; *unfinished says whether it was).
 bool shade_found_hit(const IntegratorContext& ctx, Ray ray, const CameraRay* differentials,
-                     uint32_t ray_key, ThreadState& ts, bool found, Hit& hit, ShadingPoint& sp) {
+                     uint32_t ray_key, ThreadState& ts, bool found, Hit& hit, ShadingPoint& sp,
+                     bool* unfinished = nullptr) {
+    if (unfinished) *unfinished = false;
     if (!found) return false;
     const Mesh& mesh = ctx.scene.meshes[hit.mesh];
     const bool back = glm::dot(hit.n_geometric, ray.dir) > 0.0f;
     if (!back || ctx.scene.materials[size_t(mesh.material)].double_sided) {
-        make_shading_point(ctx.scene, ray, differentials, hit, ctx.settings.normal_policy, sp);
-        if (!sp.discarded) return true;
+        interpolate_shading_point(ctx.scene, ray, differentials, hit, sp, &ts.triangle);
+        if (!sp.discarded) {
+            if (unfinished)
+                *unfinished = true;
+            else
+                finish_shading_point(ctx.settings.normal_policy, sp);
+            return true;
+        }
     }
     ray.tmin = hit.t * (1.0f + 1e-5f) + 1e-6f;  // as find_surface and find_shading_point do
     return find_shading_point(ctx, ray, differentials, ray_key, ts, hit, sp);
@@ -407,12 +418,17 @@ void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_ray
     ctx.accel.intersect_coherent(rays, keys, count, hits, found);
 
     // The first vertices, each on its own.
-    bool alive[N];
+    // (In three loops: make_shading_point is a chain of dependent divisions and square roots,
+    // and those of the lanes overlap only when nothing long comes between them.)
+    bool alive[N], visible[N], unfinished[N];
+    for (int i = 0; i < count; ++i)
+        visible[i] = shade_found_hit(ctx, state[i].ray, &camera_rays[i], keys[i], ts, found[i],
+                                     hits[i], state[i].sp, &unfinished[i]);
+    for (int i = 0; i < count; ++i)
+        if (unfinished[i]) finish_shading_point(ctx.settings.normal_policy, state[i].sp);
     for (int i = 0; i < count; ++i) {
         PathState& s = state[i];
-        const bool visible =
-            shade_found_hit(ctx, s.ray, &camera_rays[i], keys[i], ts, found[i], hits[i], s.sp);
-        alive[i] = arrive(ctx, s, visible, hits[i], 0, out[i]) &&
+        alive[i] = arrive(ctx, s, visible[i], hits[i], 0, out[i]) &&
                    begin_vertex(ctx, s, hits[i].t * glm::length(s.ray.dir), 0, v[i], out[i]);
     }
     // Light samples, light by light: rays towards one light from the points one pixel sees

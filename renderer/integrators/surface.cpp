@@ -55,11 +55,58 @@ void apply_normal_policy(NormalPolicy policy, ShadingPoint& sp) {
     sp.n_shading = h_len > 1e-6f ? h / h_len : ng;
 }
 
-void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* differentials,
-                        const Hit& hit, NormalPolicy policy, ShadingPoint& sp) {
+namespace {
+
+/// The triangle's part of make_shading_point (TriangleSetup).
+void setup_triangle(const Scene& scene, const Hit& hit, TriangleSetup& t) {
+    t.scene = &scene;
+    t.mesh_index = hit.mesh;
+    t.prim = hit.prim;
     const Mesh& mesh = scene.meshes[hit.mesh];
-    const glm::uvec3 tri = mesh.triangle(hit.prim);
-    const uint32_t i0 = tri.x, i1 = tri.y, i2 = tri.z;
+    t.mesh = &mesh;
+    t.tri = mesh.triangle(hit.prim);
+    t.p0 = mesh.positions[t.tri.x];
+    t.p1 = mesh.positions[t.tri.y];
+    t.p2 = mesh.positions[t.tri.z];
+    const vec3 e1 = t.p1 - t.p0, e2 = t.p2 - t.p0;
+    const vec3 ng = glm::cross(e1, e2);
+    const float ng_len = glm::length(ng);
+    t.ng = ng_len > 0.0f ? ng / ng_len : vec3(0, 1, 0);
+
+    // dp/du and dp/dv of uv set 0 (pbrt-v4 Triangle::InteractionFromIntersection).
+    t.dpdu = vec3(0.0f);
+    t.dpdv = vec3(0.0f);
+    t.uv_ok = false;
+    if (!mesh.uvs.empty()) {
+        const auto& uv = mesh.uvs[0];
+        const vec2 duv02 = uv[t.tri.x] - uv[t.tri.z], duv12 = uv[t.tri.y] - uv[t.tri.z];
+        const vec3 dp02 = t.p0 - t.p2, dp12 = t.p1 - t.p2;
+        const float det = duv02.x * duv12.y - duv02.y * duv12.x;
+        if (std::abs(det) > 1e-12f) {
+            const float inv = 1.0f / det;
+            t.dpdu = (duv12.y * dp02 - duv02.y * dp12) * inv;
+            t.dpdv = (duv02.x * dp12 - duv12.x * dp02) * inv;
+            t.uv_ok = glm::dot(glm::cross(t.dpdu, t.dpdv), glm::cross(t.dpdu, t.dpdv)) > 0.0f;
+        }
+    }
+}
+
+}  // namespace
+
+void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* differentials,
+                        const Hit& hit, NormalPolicy policy, ShadingPoint& sp,
+                        TriangleSetup* cache) {
+    interpolate_shading_point(scene, ray, differentials, hit, sp, cache);
+    if (!sp.discarded) finish_shading_point(policy, sp);
+}
+
+void interpolate_shading_point(const Scene& scene, const Ray& ray, const CameraRay* differentials,
+                               const Hit& hit, ShadingPoint& sp, TriangleSetup* cache) {
+    TriangleSetup local;
+    TriangleSetup& t = cache ? *cache : local;
+    if (!cache || !t.holds(scene, hit)) setup_triangle(scene, hit, t);
+    const Mesh& mesh = *t.mesh;
+    const uint32_t i0 = t.tri.x, i1 = t.tri.y, i2 = t.tri.z;
     const float b1 = hit.barycentric.x, b2 = hit.barycentric.y, b0 = 1.0f - b1 - b2;
 
     sp.mesh = &mesh;
@@ -67,17 +114,14 @@ void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* dif
     sp.textures = scene.textures.get();
     sp.prim = hit.prim;
     sp.barycentric = hit.barycentric;
-    const vec3& p0 = mesh.positions[i0];
-    const vec3& p1 = mesh.positions[i1];
-    const vec3& p2 = mesh.positions[i2];
+    const vec3& p0 = t.p0;
+    const vec3& p1 = t.p1;
+    const vec3& p2 = t.p2;
     // Barycentric interpolation is more precise than origin + t * dir far from the origin.
     sp.p = b0 * p0 + b1 * p1 + b2 * p2;
     sp.wo = -glm::normalize(ray.dir);
 
-    const vec3 e1 = p1 - p0, e2 = p2 - p0;
-    vec3 ng = glm::cross(e1, e2);
-    const float ng_len = glm::length(ng);
-    ng = ng_len > 0.0f ? ng / ng_len : vec3(0, 1, 0);
+    vec3 ng = t.ng;
     sp.back_face = glm::dot(ng, sp.wo) < 0.0f;
 
     sp.n_object = mesh.normals.empty()
@@ -89,10 +133,10 @@ void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* dif
     } else {
         // w is constant per triangle (glTF: corners SHOULD agree; corner 0 decides otherwise).
         const float w = mesh.tangents[i0].w < 0.0f ? -1.0f : 1.0f;
-        const vec3 t = b0 * vec3(mesh.tangents[i0]) + b1 * vec3(mesh.tangents[i1]) +
-                       b2 * vec3(mesh.tangents[i2]);
-        sp.t_object = vec4(t, w);
-        sp.tangent = vec4(mesh.object_to_world * t, w * mesh.handedness);
+        const vec3 tg = b0 * vec3(mesh.tangents[i0]) + b1 * vec3(mesh.tangents[i1]) +
+                        b2 * vec3(mesh.tangents[i2]);
+        sp.t_object = vec4(tg, w);
+        sp.tangent = vec4(mesh.object_to_world * tg, w * mesh.handedness);
     }
 
     sp.uv_count = int(std::min<size_t>(mesh.uvs.size(), kMaxUvSets));
@@ -102,6 +146,9 @@ void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* dif
     }
     if (sp.uv_count == 0) sp.uv[0] = vec2(b1, b2);
 
+    sp.dpdu = t.dpdu;
+    sp.dpdv = t.dpdv;
+    const bool uv_ok = t.uv_ok;
     if (hit.patch) {
         // Embree's displaced subdivision surface (Mesh::subdiv): prim is the base triangle, the
         // point is on the displaced micro-facet with its normal, and the base surface's uv and
@@ -114,23 +161,6 @@ void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* dif
         sp.t_object = sp.tangent = vec4(0.0f);
         sp.uv_count = 1;
         sp.uv[0] = hit.patch_uv;
-    }
-
-    // dp/du and dp/dv of uv set 0 (pbrt-v4 Triangle::InteractionFromIntersection).
-    sp.dpdu = vec3(0.0f);
-    sp.dpdv = vec3(0.0f);
-    bool uv_ok = false;
-    if (sp.uv_count > 0) {
-        const auto& uv = mesh.uvs[0];
-        const vec2 duv02 = uv[i0] - uv[i2], duv12 = uv[i1] - uv[i2];
-        const vec3 dp02 = p0 - p2, dp12 = p1 - p2;
-        const float det = duv02.x * duv12.y - duv02.y * duv12.x;
-        if (std::abs(det) > 1e-12f) {
-            const float inv = 1.0f / det;
-            sp.dpdu = (duv12.y * dp02 - duv02.y * dp12) * inv;
-            sp.dpdv = (duv02.x * dp12 - duv12.x * dp02) * inv;
-            uv_ok = glm::dot(glm::cross(sp.dpdu, sp.dpdv), glm::cross(sp.dpdu, sp.dpdv)) > 0.0f;
-        }
     }
     if (!uv_ok) {
         const Frame f = Frame::from_z(ng);
@@ -191,7 +221,6 @@ void make_shading_point(const Scene& scene, const Ray& ray, const CameraRay* dif
         detail->apply(sp);
         if (sp.discarded) return;
     }
-    finish_shading_point(policy, sp);
 }
 
 void finish_shading_point(NormalPolicy policy, ShadingPoint& sp) {
