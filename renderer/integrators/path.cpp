@@ -308,12 +308,13 @@ bool shade_found_hit(const IntegratorContext& ctx, Ray ray, const CameraRay* dif
     const Mesh& mesh = ctx.scene.meshes[hit.mesh];
     const bool back = glm::dot(hit.n_geometric, ray.dir) > 0.0f;
     if (!back || ctx.scene.materials[size_t(mesh.material)].double_sided) {
-        interpolate_shading_point(ctx.scene, ray, differentials, hit, sp, &ts.triangle);
+        if (unfinished)
+            interpolate_shading_point(ctx.scene, ray, differentials, hit, sp, &ts.triangle);
+        else
+            make_shading_point(ctx.scene, ray, differentials, hit, ctx.settings.normal_policy, sp,
+                               &ts.triangle);
         if (!sp.discarded) {
-            if (unfinished)
-                *unfinished = true;
-            else
-                finish_shading_point(ctx.settings.normal_policy, sp);
+            if (unfinished) *unfinished = true;
             return true;
         }
     }
