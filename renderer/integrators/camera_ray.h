@@ -1,7 +1,9 @@
-// renderer/integrators/camera_ray.h: pinhole camera rays with ray differentials.
+// renderer/integrators/camera_ray.h: pinhole camera rays with ray differentials, the pixel
+// filter, and the start of a pixel's samples (one at a time, or a packet's worth at once).
 #pragma once
 
 #include "renderer/accel/accel.h"
+#include "renderer/math/sampler.h"
 
 namespace relief {
 
@@ -41,6 +43,31 @@ class PinholeCamera {
         r.dir_dy = d + m_dy;
         return r;
     }
+    /// generate() for `count` (<= PixelSampler::kBatch) film positions at once: the same rays,
+    /// bit for bit, from the same expressions evaluated lane by lane in loops of a fixed width
+    /// that the compiler turns into vector code (one vector square root and two vector
+    /// divisions for the 16 rays of a packet instead of 16 chains of them).
+    void generate_batch(const float* x, const float* y, int count, CameraRay* out) const {
+        constexpr int W = PixelSampler::kBatch;
+        float dx[W], dy[W], dz[W], nx[W], ny[W], nz[W], tmin[W];
+        for (int i = 0; i < W; ++i) {
+            const vec3 d = m_corner + m_dx * x[i] + m_dy * y[i];
+            const vec3 dir = glm::normalize(d);
+            dx[i] = d.x, dy[i] = d.y, dz[i] = d.z;
+            nx[i] = dir.x, ny[i] = dir.y, nz[i] = dir.z;
+            tmin[i] = m_znear / std::max(glm::dot(dir, m_forward), 1e-6f);
+        }
+        for (int i = 0; i < count && i < W; ++i) {
+            CameraRay& r = out[i];
+            const vec3 d(dx[i], dy[i], dz[i]);
+            r.ray.origin = m_origin;
+            r.ray.dir = vec3(nx[i], ny[i], nz[i]);
+            r.ray.tmin = tmin[i];
+            r.ray.tmax = kInfinity;
+            r.dir_dx = d + m_dx;
+            r.dir_dy = d + m_dy;
+        }
+    }
     const vec3& origin() const { return m_origin; }
     const vec3& forward() const { return m_forward; }
 
@@ -48,5 +75,71 @@ class PinholeCamera {
     vec3 m_origin, m_corner, m_dx, m_dy, m_forward;
     float m_znear;
 };
+
+/// Offset of a sample within its pixel, importance-sampled from the pixel filter so that every
+/// sample has weight 1 (pbrt-v4 "filter importance sampling"). Box: uniform in the pixel.
+/// Gaussian: radially truncated at `radius` pixels, sigma = radius / 3.
+class PixelFilter {
+  public:
+    PixelFilter(FilterKind kind, float radius)
+        : m_box(kind == FilterKind::Box),
+          m_two_sigma2(2.0f * sqr(radius / 3.0f)),
+          m_truncation(1.0f - std::exp(-radius * radius / m_two_sigma2)) {}
+    vec2 offset(const vec2& u) const {
+        if (m_box) return u;
+        const float rho = std::sqrt(-m_two_sigma2 * std::log(1.0f - u.x * m_truncation));
+        float s, c;
+        sincos_turns(u.y, s, c);
+        return vec2(0.5f) + rho * vec2(c, s);
+    }
+    /// Film positions (px, py) + offset(u[i]) for i < PixelSampler::kBatch, bit for bit, lane
+    /// by lane: the logarithms in a loop of their own, the rest in one the compiler vectorizes.
+    void positions_batch(float px, float py, const vec2* u, float* x, float* y) const {
+        constexpr int W = PixelSampler::kBatch;
+        if (m_box) {
+            for (int i = 0; i < W; ++i) x[i] = px + u[i].x, y[i] = py + u[i].y;
+            return;
+        }
+        float log_term[W];
+        for (int i = 0; i < W; ++i) log_term[i] = std::log(1.0f - u[i].x * m_truncation);
+        for (int i = 0; i < W; ++i) {
+            const float rho = std::sqrt(-m_two_sigma2 * log_term[i]);
+            float s, c;
+            sincos_turns(u[i].y, s, c);
+            const vec2 offset = vec2(0.5f) + rho * vec2(c, s);
+            x[i] = px + offset.x;
+            y[i] = py + offset.y;
+        }
+    }
+
+  private:
+    bool m_box;
+    float m_two_sigma2;  ///< 2 sigma^2
+    float m_truncation;  ///< the Gaussian's mass within the radius
+};
+
+/// Sample `index` of `spp` of pixel (x, y), whose PixelSampler::pixel_key is `pixel_key`:
+/// its sampler, and the camera ray through the filter's offset.
+inline CameraRay start_camera_sample(const PinholeCamera& camera, const PixelFilter& filter,
+                                     SamplerKind kind, uint32_t pixel_key, int x, int y,
+                                     uint32_t index, uint32_t spp, PixelSampler& sampler) {
+    sampler = PixelSampler(kind, pixel_key, index, spp);
+    const vec2 offset = filter.offset(sampler.get_2d());
+    return camera.generate(float(x) + offset.x, float(y) + offset.y);
+}
+
+/// start_camera_sample for samples first, ..., first + count - 1 (count <=
+/// PixelSampler::kBatch): the same samplers and rays, bit for bit, a packet's worth at once.
+inline void start_camera_samples(const PinholeCamera& camera, const PixelFilter& filter,
+                                 SamplerKind kind, uint32_t pixel_key, int x, int y, uint32_t first,
+                                 int count, uint32_t spp, PixelSampler* samplers, CameraRay* rays) {
+    constexpr int W = PixelSampler::kBatch;
+    vec2 u[W];
+    for (int i = count; i < W; ++i) u[i] = vec2(0.5f);  // lanes past count: computed, unused
+    PixelSampler::start_batch(kind, pixel_key, first, count, spp, samplers, u);
+    float fx[W], fy[W];
+    filter.positions_batch(float(x), float(y), u, fx, fy);
+    camera.generate_batch(fx, fy, count, rays);
+}
 
 }  // namespace relief

@@ -53,29 +53,6 @@ class MaterialAlphaFilter final : public AnyHitFilter {
     const Scene& m_scene;
 };
 
-/// Offset of a sample within its pixel, importance-sampled from the pixel filter so that every
-/// sample has weight 1 (pbrt-v4 "filter importance sampling"). Box: uniform in the pixel.
-/// Gaussian: radially truncated at `radius` pixels, sigma = radius / 3.
-class PixelFilter {
-  public:
-    PixelFilter(FilterKind kind, float radius)
-        : m_box(kind == FilterKind::Box),
-          m_two_sigma2(2.0f * sqr(radius / 3.0f)),
-          m_truncation(1.0f - std::exp(-radius * radius / m_two_sigma2)) {}
-    vec2 offset(const vec2& u) const {
-        if (m_box) return u;
-        const float rho = std::sqrt(-m_two_sigma2 * std::log(1.0f - u.x * m_truncation));
-        float s, c;
-        sincos_turns(u.y, s, c);
-        return vec2(0.5f) + rho * vec2(c, s);
-    }
-
-  private:
-    bool m_box;
-    float m_two_sigma2;  ///< 2 sigma^2
-    float m_truncation;  ///< the Gaussian's mass within the radius
-};
-
 }  // namespace
 
 Camera select_camera(const Scene& scene, const RenderSettings& settings) {
@@ -139,12 +116,6 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
             }
             film.add(x, y, rec);
         };
-        // Sample s of pixel (x, y): its sampler, and the camera ray through the filter offset.
-        auto start_sample = [&](int x, int y, uint32_t pixel_key, int s, PixelSampler& sampler) {
-            sampler = PixelSampler(sampler_kind, pixel_key, uint32_t(s), uint32_t(settings.spp));
-            const vec2 offset = filter.offset(sampler.get_2d());
-            return pinhole.generate(float(x) + offset.x, float(y) + offset.y);
-        };
         for (int y = y0; y < y1; ++y)
             for (int x = x0; x < x1; ++x) {
                 const uint32_t pixel_key =
@@ -152,13 +123,15 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
                 if (settings.integrator == IntegratorKind::Path && options.packets) {
                     // The pixel's samples in packets (trace_path_packet).
                     constexpr int N = Accel::kPacketSize;
+                    static_assert(N <= PixelSampler::kBatch);
                     for (int s0 = 0; s0 < settings.spp; s0 += N) {
                         const int count = std::min(N, settings.spp - s0);
                         PixelSampler samplers[N];
                         CameraRay crs[N];
                         SampleRecord recs[N];
-                        for (int i = 0; i < count; ++i)
-                            crs[i] = start_sample(x, y, pixel_key, s0 + i, samplers[i]);
+                        start_camera_samples(pinhole, filter, sampler_kind, pixel_key, x, y,
+                                             uint32_t(s0), count, uint32_t(settings.spp), samplers,
+                                             crs);
                         trace_path_packet(ctx, crs, samplers, count, ts, recs);
                         for (int i = 0; i < count; ++i) add_sample(x, y, recs[i]);
                     }
@@ -166,7 +139,9 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
                 }
                 for (int s = 0; s < settings.spp; ++s) {
                     PixelSampler sampler;
-                    const CameraRay cr = start_sample(x, y, pixel_key, s, sampler);
+                    const CameraRay cr =
+                        start_camera_sample(pinhole, filter, sampler_kind, pixel_key, x, y,
+                                            uint32_t(s), uint32_t(settings.spp), sampler);
                     SampleRecord rec;
                     switch (settings.integrator) {
                         case IntegratorKind::Path:

@@ -108,6 +108,62 @@ class PixelSampler {
         return vec2(u32_to_unit_float(x), u32_to_unit_float(y));
     }
 
+    /// The most samples start_batch starts in one call: a packet's worth.
+    static constexpr int kBatch = 16;
+
+    /// Starts samples first, ..., first + count - 1 (count <= kBatch) of the pixel with key
+    /// `pixel_key` and draws each one's first 2D value: the same samplers and values, bit for
+    /// bit, as constructing each and calling get_2d() once. Lane by lane in loops of a fixed
+    /// width, which the compiler turns into vector code: the hashes, scrambles and bit
+    /// reversals of a pixel's 16 camera samples then cost about as much as one sample's.
+    static void start_batch(SamplerKind kind, uint32_t pixel_key, uint32_t first, int count,
+                            uint32_t spp, PixelSampler* out, vec2* u) {
+        constexpr int W = kBatch;
+        uint32_t index[W], sample_key[W], bx[W], by[W];
+        for (int i = 0; i < W; ++i) {
+            index[i] = first + uint32_t(i);
+            sample_key[i] = hash_combine(pixel_key, index[i]);
+        }
+        constexpr uint32_t d = 0;  // get_2d's dimension pair: the first one
+        if (kind == SamplerKind::Independent) {
+            for (int i = 0; i < W; ++i) {
+                const uint32_t h = hash_u32(sample_key[i] ^ (d * 0x02e5be93U + 7));
+                bx[i] = h;
+                by[i] = hash_u32(h ^ 0xa511e9b3U);
+            }
+        } else {
+            // get_2d's Sobol' branch, its scalars once, its loop over index bits turned
+            // inside out (bit by bit over all lanes: the mask bounds every shuffled index).
+            const uint32_t mask = index_mask(spp);
+            const uint32_t pair_seed = hash_u32(pixel_key ^ (d * 0x9e3779b9U + 0x632be5abU));
+            const uint32_t seed_x = hash_u32(pair_seed ^ 0x5bd1e995U);
+            const uint32_t seed_y = seed_x * 0x2c1b3c6dU + 0x297a2d39U;
+            uint32_t shuffled[W], sobol[W];
+            for (int i = 0; i < W; ++i) {
+                shuffled[i] = laine_karras_permutation(index[i], pair_seed) & mask;
+                sobol[i] = 0;
+            }
+            uint32_t v = 1U;
+            for (int bit = 0; bit < 32 && (mask >> bit) != 0; ++bit, v ^= v << 1)
+                for (int i = 0; i < W; ++i) sobol[i] ^= v & (0U - ((shuffled[i] >> bit) & 1U));
+            for (int i = 0; i < W; ++i) {
+                bx[i] = reverse_bits(laine_karras_permutation(shuffled[i], seed_x));
+                by[i] = reverse_bits(laine_karras_permutation(sobol[i], seed_y));
+            }
+        }
+        const uint32_t mask = index_mask(spp);
+        for (int i = 0; i < count && i < W; ++i) {
+            PixelSampler& s = out[i];
+            s.m_kind = kind;
+            s.m_key = pixel_key;
+            s.m_index = index[i];
+            s.m_index_mask = mask;
+            s.m_sample_key = sample_key[i];
+            s.m_dimension = 2;
+            u[i] = vec2(u32_to_unit_float(bx[i]), u32_to_unit_float(by[i]));
+        }
+    }
+
     /// Passes over `n` dimensions without computing them (a value the caller would not use):
     /// the dimensions after them stay where they were, and with them the image.
     void skip(uint32_t n) { m_dimension += n; }

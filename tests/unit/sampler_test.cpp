@@ -1,9 +1,14 @@
-// tests/unit/sampler_test.cpp: the low-discrepancy sampler's stratification and determinism.
+// tests/unit/sampler_test.cpp: the low-discrepancy sampler's stratification and determinism,
+// and the start of a packet's camera samples at once against one at a time.
 #include "renderer/math/sampler.h"
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <glm/gtc/matrix_transform.hpp>
 #include <set>
+
+#include "renderer/integrators/camera_ray.h"
 
 namespace relief {
 namespace {
@@ -79,6 +84,72 @@ TEST(Sampler, DeterministicAndDecorrelatedAcrossPixels) {
         EXPECT_EQ(a.get_1d(), b.get_1d());
         c.get_1d();
     }
+}
+
+/// Bit patterns, so that the comparison also tells -0 from 0 and NaN from NaN.
+template <class T>
+bool same_bits(const T& a, const T& b) {
+    return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+
+// The packet path starts a pixel's camera samples with start_camera_samples (the sampler's,
+// the filter's and the camera's work in fixed-width loops the compiler vectorizes); trace_path
+// starts them one by one with start_camera_sample. The images are the same only if every
+// sampler and ray is the same bit for bit: for both samplers, both filters, sample counts that
+// are and are not powers of two, partial packets and a camera turned off its axes with a near
+// plane. The sampler is also compared by what it draws next (its state after the first 2D).
+TEST(CameraSamples, APacketAtOnceMatchesOneAtATime) {
+    Camera camera;
+    camera.camera_to_world = glm::translate(mat4(1.0f), vec3(0.3f, 1.7f, 4.0f)) *
+                             glm::rotate(mat4(1.0f), 0.4f, glm::normalize(vec3(0.2f, 1.0f, 0.1f)));
+    camera.yfov = 0.7f;
+    camera.znear = 0.05f;
+    const PinholeCamera pinhole(camera, 96, 64);
+    int compared = 0, distinct_rays = 0;
+    for (SamplerKind kind : {SamplerKind::Sobol, SamplerKind::Independent})
+        for (auto [filter_kind, radius] :
+             {std::pair{FilterKind::Box, 0.5f}, std::pair{FilterKind::Gaussian, 1.5f},
+              std::pair{FilterKind::Gaussian, 3.0f}}) {
+            const PixelFilter filter(filter_kind, radius);
+            for (uint32_t spp : {1u, 3u, 16u, 37u, 64u})
+                for (auto [x, y] : {std::pair{0, 0}, std::pair{95, 63}, std::pair{41, 17}}) {
+                    const uint32_t key = PixelSampler::pixel_key(7, uint32_t(x), uint32_t(y));
+                    for (uint32_t first = 0; first < spp; first += PixelSampler::kBatch) {
+                        const int count =
+                            int(std::min<uint32_t>(PixelSampler::kBatch, spp - first));
+                        PixelSampler batch_samplers[PixelSampler::kBatch];
+                        CameraRay batch_rays[PixelSampler::kBatch];
+                        start_camera_samples(pinhole, filter, kind, key, x, y, first, count, spp,
+                                             batch_samplers, batch_rays);
+                        for (int i = 0; i < count; ++i) {
+                            PixelSampler one;
+                            const CameraRay ray = start_camera_sample(
+                                pinhole, filter, kind, key, x, y, first + uint32_t(i), spp, one);
+                            const CameraRay& b = batch_rays[i];
+                            SCOPED_TRACE(::testing::Message()
+                                         << "spp " << spp << " sample " << first + i << " pixel ("
+                                         << x << ", " << y << ") radius " << radius);
+                            EXPECT_TRUE(same_bits(ray.ray.origin, b.ray.origin));
+                            EXPECT_TRUE(same_bits(ray.ray.dir, b.ray.dir));
+                            EXPECT_TRUE(same_bits(ray.ray.tmin, b.ray.tmin));
+                            EXPECT_TRUE(same_bits(ray.ray.tmax, b.ray.tmax));
+                            EXPECT_TRUE(same_bits(ray.dir_dx, b.dir_dx));
+                            EXPECT_TRUE(same_bits(ray.dir_dy, b.dir_dy));
+                            EXPECT_EQ(one.key(), batch_samplers[i].key());
+                            for (int d = 0; d < 3; ++d) {
+                                EXPECT_TRUE(same_bits(one.get_2d(), batch_samplers[i].get_2d()));
+                                EXPECT_TRUE(same_bits(one.get_1d(), batch_samplers[i].get_1d()));
+                            }
+                            ++compared;
+                            if (i > 0 && !same_bits(b.ray.dir, batch_rays[i - 1].ray.dir))
+                                ++distinct_rays;
+                        }
+                    }
+                }
+        }
+    // Every sample was compared, and the lanes are different rays (not one ray copied).
+    EXPECT_EQ(compared, 2 * 3 * 3 * (1 + 3 + 16 + 37 + 64));
+    EXPECT_EQ(distinct_rays, compared - 2 * 3 * 3 * (1 + 1 + 1 + 3 + 4));
 }
 
 }  // namespace
