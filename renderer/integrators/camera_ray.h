@@ -87,23 +87,22 @@ class PixelFilter {
           m_truncation(1.0f - std::exp(-radius * radius / m_two_sigma2)) {}
     vec2 offset(const vec2& u) const {
         if (m_box) return u;
-        const float rho = std::sqrt(-m_two_sigma2 * std::log(1.0f - u.x * m_truncation));
+        const float rho = std::sqrt(-m_two_sigma2 * log_positive(1.0f - u.x * m_truncation));
         float s, c;
         sincos_turns(u.y, s, c);
         return vec2(0.5f) + rho * vec2(c, s);
     }
     /// Film positions (px, py) + offset(u[i]) for i < PixelSampler::kBatch, bit for bit, lane
-    /// by lane: the logarithms in a loop of their own, the rest in one the compiler vectorizes.
+    /// by lane in a loop the compiler vectorizes (log_positive, sincos_turns: no calls).
     void positions_batch(float px, float py, const vec2* u, float* x, float* y) const {
         constexpr int W = PixelSampler::kBatch;
         if (m_box) {
             for (int i = 0; i < W; ++i) x[i] = px + u[i].x, y[i] = py + u[i].y;
             return;
         }
-        float log_term[W];
-        for (int i = 0; i < W; ++i) log_term[i] = std::log(1.0f - u[i].x * m_truncation);
         for (int i = 0; i < W; ++i) {
-            const float rho = std::sqrt(-m_two_sigma2 * log_term[i]);
+            // 1 - u m_truncation >= 1 - m_truncation = exp(-4.5): positive and normal.
+            const float rho = std::sqrt(-m_two_sigma2 * log_positive(1.0f - u[i].x * m_truncation));
             float s, c;
             sincos_turns(u[i].y, s, c);
             const vec2 offset = vec2(0.5f) + rho * vec2(c, s);

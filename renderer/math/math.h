@@ -2,6 +2,7 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <glm/glm.hpp>
@@ -40,6 +41,29 @@ inline float srgb_to_linear(float v) {
 /// Inverse of srgb_to_linear, for PNG previews.
 inline float linear_to_srgb(float v) {
     return v <= 0.0031308f ? v * 12.92f : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+}
+
+/// Natural logarithm of a positive, normal, finite float, in plain arithmetic (no call, no
+/// branch) so that a loop over lanes vectorizes, which libm's logf does not. x = m 2^e with m in
+/// [sqrt(1/2), sqrt(2)); log m = 2 atanh(s), s = (m - 1) / (m + 1), |s| <= 0.1716, by its
+/// series to s^11, whose truncation error there is below 4e-10 relative. Within a few units in
+/// the last place of std::log (tested); the pixel filter's importance sampling uses it.
+inline float log_positive(float x) {
+    const uint32_t bits = std::bit_cast<uint32_t>(x);
+    // The bits of a positive float grow with it, by 2^23 per octave: counted from the bits of
+    // sqrt(1/2), their top (arithmetic shift, negative below sqrt(1/2)) is e, and taking e
+    // octaves off leaves m.
+    constexpr uint32_t kSqrtHalf = 0x3f3504f3U;
+    const int32_t e = int32_t(bits - kSqrtHalf) >> 23;
+    const uint32_t m_bits = bits - (uint32_t(e) << 23);
+    const float m = std::bit_cast<float>(m_bits);
+    const float s = (m - 1.0f) / (m + 1.0f);
+    const float s2 = s * s;
+    const float series =
+        1.0f +
+        s2 * (1.0f / 3.0f +
+              s2 * (1.0f / 5.0f + s2 * (1.0f / 7.0f + s2 * (1.0f / 9.0f + s2 * (1.0f / 11.0f)))));
+    return float(e) * 0.693147180559945309f + 2.0f * s * series;
 }
 
 /// sin and cos of x for |x| <= pi/4: Taylor polynomials to x^7 and x^8, whose truncation error

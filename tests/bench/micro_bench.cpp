@@ -1,10 +1,13 @@
 // tests/bench/micro_bench.cpp: Google Benchmark timings of the path tracer's per-vertex pieces
-// (sampler, BSDFs, light sampling, shading-point construction, raw Embree queries), to find
-// where the shading overhead that `relief bench` reports goes. Not a test: run
+// (sampler, camera samples, BSDFs, light sampling, shading-point construction, raw Embree queries),
+// to find where the shading overhead that `relief bench` reports goes. Not a test: run
 //   build/tests/relief_micro_bench
 #include <benchmark/benchmark.h>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "renderer/accel/accel.h"
+#include "renderer/integrators/camera_ray.h"
 #include "renderer/integrators/lights.h"
 #include "renderer/integrators/surface.h"
 #include "renderer/math/sampler.h"
@@ -35,6 +38,43 @@ void BM_IndependentGet2d(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_IndependentGet2d);
+
+/// The 16 camera samples of one pixel (sampler, Gaussian filter offset, camera ray), started
+/// one at a time (start_camera_sample, what trace_path does) or all at once
+/// (start_camera_samples, the packet path): time per pixel. Pixel i of a 512 x 512 image.
+template <bool kAtOnce>
+void camera_samples(benchmark::State& state) {
+    Camera camera;
+    camera.camera_to_world =
+        glm::inverse(glm::lookAt(vec3(0, 2, 5), vec3(0, 0.5f, 0), vec3(0, 1, 0)));
+    camera.yfov = glm::radians(40.0f);
+    const PinholeCamera pinhole(camera, 512, 512);
+    const PixelFilter filter(FilterKind::Gaussian, 1.5f);
+    constexpr int N = PixelSampler::kBatch;
+    PixelSampler samplers[N];
+    CameraRay rays[N];
+    uint32_t i = 0;
+    for (auto _ : state) {
+        const int x = int(i % 512u), y = int((i / 512u) % 512u);
+        const uint32_t key = PixelSampler::pixel_key(1, uint32_t(x), uint32_t(y));
+        if constexpr (kAtOnce) {
+            start_camera_samples(pinhole, filter, SamplerKind::Sobol, key, x, y, 0, N, N, samplers,
+                                 rays);
+        } else {
+            for (int s = 0; s < N; ++s)
+                rays[s] = start_camera_sample(pinhole, filter, SamplerKind::Sobol, key, x, y,
+                                              uint32_t(s), N, samplers[s]);
+        }
+        benchmark::DoNotOptimize(rays);
+        benchmark::DoNotOptimize(samplers);
+        benchmark::ClobberMemory();
+        ++i;
+    }
+}
+void BM_CameraSamplesOneByOne(benchmark::State& state) { camera_samples<false>(state); }
+void BM_CameraSamplesAtOnce(benchmark::State& state) { camera_samples<true>(state); }
+BENCHMARK(BM_CameraSamplesOneByOne);
+BENCHMARK(BM_CameraSamplesAtOnce);
 
 std::shared_ptr<const BsdfPlugin> make_bsdf(const std::string& name, const nlohmann::json& params,
                                             TextureStore& textures) {

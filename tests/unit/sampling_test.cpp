@@ -1,8 +1,9 @@
-// tests/unit/sampling_test.cpp: the polynomial sin/cos and the warps that use them.
+// tests/unit/sampling_test.cpp: the polynomial sin/cos and log, and the warps that use them.
 #include "renderer/math/sampling.h"
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 
 namespace relief {
@@ -36,6 +37,34 @@ TEST(Sampling, SincosTurnsMatchesLibmEverywhere) {
             std::max({worst, std::abs(double(s) - std::sin(a)), std::abs(double(c) - std::cos(a))});
     }
     EXPECT_LT(worst, 1e-6);  // 4e-7 polynomial + the float reduction of t at |t| up to 3
+}
+
+// log_positive against double-precision libm on every 97th positive normal float (about 22
+// million, all exponents, all mantissa regions, both sides of sqrt(1/2) and 1): within 4 units
+// in the last place of the float result (measured: 3, near x = 1), and at most 1 at powers of
+// two, whose logarithm is the exponent times ln 2 alone. An off-by-one in the exponent split
+// would be off by ln 2, millions of units.
+TEST(Sampling, LogPositiveIsWithinFourUlpEverywhere) {
+    auto ulps = [](float got, double want) {
+        const float w = float(want);
+        const float ulp = std::nextafter(std::abs(w), 1e30f) - std::abs(w);
+        return std::abs(double(got) - want) / double(ulp);
+    };
+    double worst = 0.0;
+    float worst_x = 0.0f;
+    for (uint32_t bits = 0x00800000U; bits < 0x7f800000U; bits += 97) {
+        const float x = std::bit_cast<float>(bits);
+        if (x == 1.0f) continue;  // log 1 = 0 exactly (checked below); no ulp of 0 to count in
+        const double u = ulps(log_positive(x), std::log(double(x)));
+        if (u > worst) worst = u, worst_x = x;
+    }
+    EXPECT_LE(worst, 4.0) << "at x = " << worst_x;
+    EXPECT_EQ(log_positive(1.0f), 0.0f);
+    for (int e = -126; e <= 127; ++e) {
+        if (e == 0) continue;
+        EXPECT_LE(ulps(log_positive(std::ldexp(1.0f, e)), double(e) * std::log(2.0)), 1.0)
+            << "at 2^" << e;
+    }
 }
 
 // The concentric map still lands in the unit disk, area-preserving: each of 8 equal sectors
