@@ -1,4 +1,5 @@
-// renderer/integrators/render.cpp: the tile loop, pixel filtering, camera selection.
+// renderer/integrators/render.cpp: the tile loop and camera selection (the pixel filter and
+// the camera samples are in camera_ray.h).
 #include "renderer/integrators/render.h"
 
 #include <tbb/blocked_range.h>
