@@ -32,6 +32,7 @@ class PinholeCamera {
         m_znear = camera.znear;
     }
     /// Ray through film position (x, y) in pixels, (0,0) being the top-left image corner.
+    /// generate_batch evaluates the same expressions: a change to one is a change to both.
     CameraRay generate(float x, float y) const {
         CameraRay r;
         const vec3 d = m_corner + m_dx * x + m_dy * y;
@@ -43,10 +44,11 @@ class PinholeCamera {
         r.dir_dy = d + m_dy;
         return r;
     }
-    /// generate() for `count` (<= PixelSampler::kBatch) film positions at once: the same rays,
-    /// bit for bit, from the same expressions evaluated lane by lane in loops of a fixed width
-    /// that the compiler turns into vector code (one vector square root and two vector
-    /// divisions for the 16 rays of a packet instead of 16 chains of them).
+    /// generate() for film positions (x[i], y[i]) at once: the same rays, bit for bit, from the
+    /// same expressions evaluated lane by lane in loops of a fixed width that the compiler
+    /// turns into vector code (with AVX-512, one vector square root and two vector divisions
+    /// for a packet's 16 rays instead of 16 chains of them). x and y hold PixelSampler::kBatch
+    /// values, all of them read; out[i] is written for i < count (0 <= count <= kBatch).
     void generate_batch(const float* x, const float* y, int count, CameraRay* out) const {
         constexpr int W = PixelSampler::kBatch;
         float dx[W], dy[W], dz[W], nx[W], ny[W], nz[W], tmin[W];
@@ -85,6 +87,7 @@ class PixelFilter {
         : m_box(kind == FilterKind::Box),
           m_two_sigma2(2.0f * sqr(radius / 3.0f)),
           m_truncation(1.0f - std::exp(-radius * radius / m_two_sigma2)) {}
+    /// positions_batch evaluates the same expressions: a change to one is a change to both.
     vec2 offset(const vec2& u) const {
         if (m_box) return u;
         const float rho = std::sqrt(-m_two_sigma2 * log_positive(1.0f - u.x * m_truncation));
@@ -92,8 +95,9 @@ class PixelFilter {
         sincos_turns(u.y, s, c);
         return vec2(0.5f) + rho * vec2(c, s);
     }
-    /// Film positions (px, py) + offset(u[i]) for i < PixelSampler::kBatch, bit for bit, lane
-    /// by lane in a loop the compiler vectorizes (log_positive, sincos_turns: no calls).
+    /// Film positions (px, py) + offset(u[i]) for all i < PixelSampler::kBatch (u, x and y hold
+    /// that many values), bit for bit, lane by lane in a loop the compiler vectorizes
+    /// (log_positive, sincos_turns: no calls).
     void positions_batch(float px, float py, const vec2* u, float* x, float* y) const {
         constexpr int W = PixelSampler::kBatch;
         if (m_box) {
@@ -127,12 +131,14 @@ inline CameraRay start_camera_sample(const PinholeCamera& camera, const PixelFil
     return camera.generate(float(x) + offset.x, float(y) + offset.y);
 }
 
-/// start_camera_sample for samples first, ..., first + count - 1 (count <=
-/// PixelSampler::kBatch): the same samplers and rays, bit for bit, a packet's worth at once.
+/// start_camera_sample for samples first, ..., first + count - 1 (count is clamped to
+/// [0, PixelSampler::kBatch]): the same samplers and rays, bit for bit, a packet's worth at
+/// once. Writes samplers[0, count) and rays[0, count).
 inline void start_camera_samples(const PinholeCamera& camera, const PixelFilter& filter,
                                  SamplerKind kind, uint32_t pixel_key, int x, int y, uint32_t first,
                                  int count, uint32_t spp, PixelSampler* samplers, CameraRay* rays) {
     constexpr int W = PixelSampler::kBatch;
+    count = std::clamp(count, 0, W);
     vec2 u[W];
     for (int i = count; i < W; ++i) u[i] = vec2(0.5f);  // lanes past count: computed, unused
     PixelSampler::start_batch(kind, pixel_key, first, count, spp, samplers, u);

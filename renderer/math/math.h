@@ -45,9 +45,10 @@ inline float linear_to_srgb(float v) {
 
 /// Natural logarithm of a positive, normal, finite float, in plain arithmetic (no call, no
 /// branch) so that a loop over lanes vectorizes, which libm's logf does not. x = m 2^e with m in
-/// [sqrt(1/2), sqrt(2)); log m = 2 atanh(s), s = (m - 1) / (m + 1), |s| <= 0.1716, by its
-/// series to s^11, whose truncation error there is below 4e-10 relative. Within a few units in
-/// the last place of std::log (tested); the pixel filter's importance sampling uses it.
+/// about [sqrt(1/2), sqrt(2)); log m = 2 atanh(s), s = (m - 1) / (m + 1), |s| <= 0.1716, by its
+/// series to s^11, whose truncation error there is below 6e-11 relative. Within 3 units in the
+/// last place of the exact logarithm (2.85 over every positive normal float); the pixel filter's
+/// importance sampling uses it.
 inline float log_positive(float x) {
     const uint32_t bits = std::bit_cast<uint32_t>(x);
     // The bits of a positive float grow with it, by 2^23 per octave: counted from the bits of

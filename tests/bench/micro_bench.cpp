@@ -40,7 +40,7 @@ void BM_IndependentGet2d(benchmark::State& state) {
 BENCHMARK(BM_IndependentGet2d);
 
 /// The 16 camera samples of one pixel (sampler, Gaussian filter offset, camera ray), started
-/// one at a time (start_camera_sample, what trace_path does) or all at once
+/// one at a time (start_camera_sample, as render.cpp's loop without packets does) or all at once
 /// (start_camera_samples, the packet path): time per pixel. Pixel i of a 512 x 512 image.
 template <bool kAtOnce>
 void camera_samples(benchmark::State& state) {

@@ -117,10 +117,27 @@ TEST(CameraSamples, APacketAtOnceMatchesOneAtATime) {
                     for (uint32_t first = 0; first < spp; first += PixelSampler::kBatch) {
                         const int count =
                             int(std::min<uint32_t>(PixelSampler::kBatch, spp - first));
-                        PixelSampler batch_samplers[PixelSampler::kBatch];
-                        CameraRay batch_rays[PixelSampler::kBatch];
+                        // One lane more than kBatch, all past `count` marked: nothing may write
+                        // there.
+                        constexpr int kSlots = PixelSampler::kBatch + 1;
+                        PixelSampler batch_samplers[kSlots], first_draws[kSlots];
+                        CameraRay batch_rays[kSlots];
+                        vec2 u[kSlots];
+                        const PixelSampler untouched(SamplerKind::Independent, 99, 0, 1);
+                        for (int i = count; i < kSlots; ++i) {
+                            batch_samplers[i] = first_draws[i] = untouched;
+                            batch_rays[i].ray.tmin = -7.0f;
+                            u[i] = vec2(-7.0f);
+                        }
                         start_camera_samples(pinhole, filter, kind, key, x, y, first, count, spp,
                                              batch_samplers, batch_rays);
+                        PixelSampler::start_batch(kind, key, first, count, spp, first_draws, u);
+                        for (int i = count; i < kSlots; ++i) {
+                            EXPECT_EQ(batch_samplers[i].key(), untouched.key());
+                            EXPECT_EQ(first_draws[i].key(), untouched.key());
+                            EXPECT_EQ(batch_rays[i].ray.tmin, -7.0f);
+                            EXPECT_EQ(u[i], vec2(-7.0f));
+                        }
                         for (int i = 0; i < count; ++i) {
                             PixelSampler one;
                             const CameraRay ray = start_camera_sample(
@@ -136,6 +153,9 @@ TEST(CameraSamples, APacketAtOnceMatchesOneAtATime) {
                             EXPECT_TRUE(same_bits(ray.dir_dx, b.dir_dx));
                             EXPECT_TRUE(same_bits(ray.dir_dy, b.dir_dy));
                             EXPECT_EQ(one.key(), batch_samplers[i].key());
+                            // start_batch's first value is the one get_2d gives first.
+                            PixelSampler fresh(kind, key, first + uint32_t(i), spp);
+                            EXPECT_TRUE(same_bits(fresh.get_2d(), u[i]));
                             for (int d = 0; d < 3; ++d) {
                                 EXPECT_TRUE(same_bits(one.get_2d(), batch_samplers[i].get_2d()));
                                 EXPECT_TRUE(same_bits(one.get_1d(), batch_samplers[i].get_1d()));

@@ -5,6 +5,7 @@
 
 #include <bit>
 #include <cmath>
+#include <limits>
 
 namespace relief {
 namespace {
@@ -40,10 +41,12 @@ TEST(Sampling, SincosTurnsMatchesLibmEverywhere) {
 }
 
 // log_positive against double-precision libm on every 97th positive normal float (about 22
-// million, all exponents, all mantissa regions, both sides of sqrt(1/2) and 1): within 4 units
-// in the last place of the float result (measured: 3, near x = 1), and at most 1 at powers of
-// two, whose logarithm is the exponent times ln 2 alone. An off-by-one in the exponent split
-// would be off by ln 2, millions of units.
+// million, all exponents, all mantissa regions), at the ends of the range and on both sides of
+// the split points sqrt(1/2), 1 and 2: within 4 units in the last place of the float result
+// (measured: 2.7 on this grid, 2.85 over every positive normal float), and at most 1 at powers
+// of two, whose logarithm is the exponent times ln 2 alone. An exponent that disagreed with the
+// mantissa it leaves (a logical instead of an arithmetic shift, say) would be off by multiples
+// of ln 2, millions of units.
 TEST(Sampling, LogPositiveIsWithinFourUlpEverywhere) {
     auto ulps = [](float got, double want) {
         const float w = float(want);
@@ -52,12 +55,21 @@ TEST(Sampling, LogPositiveIsWithinFourUlpEverywhere) {
     };
     double worst = 0.0;
     float worst_x = 0.0f;
-    for (uint32_t bits = 0x00800000U; bits < 0x7f800000U; bits += 97) {
-        const float x = std::bit_cast<float>(bits);
-        if (x == 1.0f) continue;  // log 1 = 0 exactly (checked below); no ulp of 0 to count in
+    auto check = [&](float x) {
         const double u = ulps(log_positive(x), std::log(double(x)));
         if (u > worst) worst = u, worst_x = x;
+    };
+    for (uint32_t bits = 0x00800000U; bits < 0x7f800000U; bits += 97)
+        check(std::bit_cast<float>(bits));
+    check(std::numeric_limits<float>::min());
+    check(std::numeric_limits<float>::max());
+    for (float split : {std::sqrt(0.5f), 2.0f}) {
+        check(std::nextafter(split, 0.0f));
+        check(split);
+        check(std::nextafter(split, 4.0f));
     }
+    check(std::nextafter(1.0f, 0.0f));
+    check(std::nextafter(1.0f, 2.0f));
     EXPECT_LE(worst, 4.0) << "at x = " << worst_x;
     EXPECT_EQ(log_positive(1.0f), 0.0f);
     for (int e = -126; e <= 127; ++e) {
