@@ -32,7 +32,6 @@ class PinholeCamera {
         m_znear = camera.znear;
     }
     /// Ray through film position (x, y) in pixels, (0,0) being the top-left image corner.
-    /// generate_batch evaluates the same expressions: a change to one is a change to both.
     CameraRay generate(float x, float y) const {
         CameraRay r;
         const vec3 d = m_corner + m_dx * x + m_dy * y;
@@ -44,30 +43,32 @@ class PinholeCamera {
         r.dir_dy = d + m_dy;
         return r;
     }
-    /// generate() for film positions (x[i], y[i]) at once: the same rays, bit for bit, from the
-    /// same expressions evaluated lane by lane in loops of a fixed width that the compiler
-    /// turns into vector code (with AVX-512, one vector square root and two vector divisions
-    /// for a packet's 16 rays instead of 16 chains of them). x and y hold PixelSampler::kBatch
-    /// values, all of them read; out[i] is written for i < count (0 <= count <= kBatch).
+    /// generate() for film positions (x[i], y[i]) at once, lane by lane in loops of a fixed
+    /// width that the compiler turns into vector code (with AVX-512, one vector square root and
+    /// two vector divisions for a packet's 16 rays instead of 16 chains of them): the rays
+    /// themselves are generate()'s. x and y hold PixelSampler::kBatch values, all of them read;
+    /// out[i] is written for i < count (0 <= count <= kBatch).
     void generate_batch(const float* x, const float* y, int count, CameraRay* out) const {
         constexpr int W = PixelSampler::kBatch;
-        float dx[W], dy[W], dz[W], nx[W], ny[W], nz[W], tmin[W];
+        // Lane by lane into arrays of one component each, which vectorizes; then into the rays.
+        float dir[3][W], dir_dx[3][W], dir_dy[3][W], tmin[W];
         for (int i = 0; i < W; ++i) {
-            const vec3 d = m_corner + m_dx * x[i] + m_dy * y[i];
-            const vec3 dir = glm::normalize(d);
-            dx[i] = d.x, dy[i] = d.y, dz[i] = d.z;
-            nx[i] = dir.x, ny[i] = dir.y, nz[i] = dir.z;
-            tmin[i] = m_znear / std::max(glm::dot(dir, m_forward), 1e-6f);
+            const CameraRay r = generate(x[i], y[i]);
+            for (int c = 0; c < 3; ++c) {
+                dir[c][i] = r.ray.dir[c];
+                dir_dx[c][i] = r.dir_dx[c];
+                dir_dy[c][i] = r.dir_dy[c];
+            }
+            tmin[i] = r.ray.tmin;
         }
         for (int i = 0; i < count && i < W; ++i) {
             CameraRay& r = out[i];
-            const vec3 d(dx[i], dy[i], dz[i]);
             r.ray.origin = m_origin;
-            r.ray.dir = vec3(nx[i], ny[i], nz[i]);
+            r.ray.dir = vec3(dir[0][i], dir[1][i], dir[2][i]);
             r.ray.tmin = tmin[i];
             r.ray.tmax = kInfinity;
-            r.dir_dx = d + m_dx;
-            r.dir_dy = d + m_dy;
+            r.dir_dx = vec3(dir_dx[0][i], dir_dx[1][i], dir_dx[2][i]);
+            r.dir_dy = vec3(dir_dy[0][i], dir_dy[1][i], dir_dy[2][i]);
         }
     }
     const vec3& origin() const { return m_origin; }
@@ -87,17 +88,10 @@ class PixelFilter {
         : m_box(kind == FilterKind::Box),
           m_two_sigma2(2.0f * sqr(radius / 3.0f)),
           m_truncation(1.0f - std::exp(-radius * radius / m_two_sigma2)) {}
-    /// positions_batch evaluates the same expressions: a change to one is a change to both.
-    vec2 offset(const vec2& u) const {
-        if (m_box) return u;
-        const float rho = std::sqrt(-m_two_sigma2 * log_positive(1.0f - u.x * m_truncation));
-        float s, c;
-        sincos_turns(u.y, s, c);
-        return vec2(0.5f) + rho * vec2(c, s);
-    }
+    vec2 offset(const vec2& u) const { return m_box ? u : gaussian_offset(u); }
     /// Film positions (px, py) + offset(u[i]) for all i < PixelSampler::kBatch (u, x and y hold
-    /// that many values), bit for bit, lane by lane in a loop the compiler vectorizes
-    /// (log_positive, sincos_turns: no calls).
+    /// that many values), lane by lane in a loop the compiler vectorizes (log_positive,
+    /// sincos_turns: no calls).
     void positions_batch(float px, float py, const vec2* u, float* x, float* y) const {
         constexpr int W = PixelSampler::kBatch;
         if (m_box) {
@@ -105,17 +99,21 @@ class PixelFilter {
             return;
         }
         for (int i = 0; i < W; ++i) {
-            // 1 - u m_truncation >= 1 - m_truncation = exp(-4.5): positive and normal.
-            const float rho = std::sqrt(-m_two_sigma2 * log_positive(1.0f - u[i].x * m_truncation));
-            float s, c;
-            sincos_turns(u[i].y, s, c);
-            const vec2 offset = vec2(0.5f) + rho * vec2(c, s);
+            const vec2 offset = gaussian_offset(u[i]);
             x[i] = px + offset.x;
             y[i] = py + offset.y;
         }
     }
 
   private:
+    vec2 gaussian_offset(const vec2& u) const {
+        // 1 - u.x m_truncation >= 1 - m_truncation = exp(-4.5): positive and normal.
+        const float rho = std::sqrt(-m_two_sigma2 * log_positive(1.0f - u.x * m_truncation));
+        float s, c;
+        sincos_turns(u.y, s, c);
+        return vec2(0.5f) + rho * vec2(c, s);
+    }
+
     bool m_box;
     float m_two_sigma2;  ///< 2 sigma^2
     float m_truncation;  ///< the Gaussian's mass within the radius
