@@ -82,30 +82,28 @@ class PixelSampler {
         return u32_to_unit_float(hash_u32(m_sample_key ^ (d * 0x68bc21ebU + 0x2f0f3a4bU)));
     }
 
-    /// The next two dimensions. start_batch draws the first pair with the same expressions.
+    /// The next two dimensions. start_batch draws the first pair for a packet at once.
     vec2 get_2d() {
         const uint32_t d = m_dimension;
         m_dimension += 2;
         if (m_kind == SamplerKind::Independent) {
-            const uint32_t h = hash_u32(m_sample_key ^ (d * 0x02e5be93U + 7));
-            return vec2(u32_to_unit_float(h), u32_to_unit_float(hash_u32(h ^ 0xa511e9b3U)));
+            const glm::uvec2 h = independent_bits(m_sample_key, d);
+            return vec2(u32_to_unit_float(h.x), u32_to_unit_float(h.y));
         }
-        const uint32_t pair_seed = hash_u32(m_key ^ (d * 0x9e3779b9U + 0x632be5abU));
+        const PairSeeds seeds = pair_seeds(m_key, d);
         // Shuffle the index per dimension pair so that pairs are decorrelated (padding). Bit i
         // of a Laine-Karras permutation depends only on bits 0..i of its input, so its low k
         // bits are a permutation of the index's low k bits: the pixel's 2^k samples map onto
         // one aligned block of the sequence, each pair is then a (0, k, 2)-net, and the Sobol'
         // loop below runs over k bits only.
-        const uint32_t shuffled = laine_karras_permutation(m_index, pair_seed) & m_index_mask;
-        const uint32_t seed_x = hash_u32(pair_seed ^ 0x5bd1e995U);
-        const uint32_t seed_y = seed_x * 0x2c1b3c6dU + 0x297a2d39U;
+        const uint32_t shuffled = laine_karras_permutation(m_index, seeds.pair) & m_index_mask;
         // Both coordinates are made and Owen-scrambled in reversed bit order (there the
         // permutation is a nested uniform scramble) and reversed once at the end: van der
         // Corput reversed is the index itself, Sobol' dimension 2 reversed has reversed
         // direction numbers.
-        const uint32_t x = reverse_bits(laine_karras_permutation(shuffled, seed_x));
+        const uint32_t x = reverse_bits(laine_karras_permutation(shuffled, seeds.x));
         const uint32_t y =
-            reverse_bits(laine_karras_permutation(sobol_dim2_reversed(shuffled), seed_y));
+            reverse_bits(laine_karras_permutation(sobol_dim2_reversed(shuffled), seeds.y));
         return vec2(u32_to_unit_float(x), u32_to_unit_float(y));
     }
 
@@ -117,8 +115,8 @@ class PixelSampler {
     /// for bit, as constructing each and calling get_2d() once. Writes out[0, count) and
     /// u[0, count). Lane by lane in loops of a fixed width, which the compiler turns into
     /// vector code: 16 samples cost about 110 ns against 174 ns one by one (GCC 12, AVX-512).
-    /// The expressions are get_2d's: a change to one is a change to both (the
-    /// CameraSamples test holds them together).
+    /// It shares get_2d's hashes and seeds (independent_bits, pair_seeds); its Sobol' loop is
+    /// get_2d's turned inside out, which the CameraSamples test holds to get_2d.
     static void start_batch(SamplerKind kind, uint32_t pixel_key, uint32_t first, int count,
                             uint32_t spp, PixelSampler* out, vec2* u) {
         constexpr int W = kBatch;
@@ -128,33 +126,30 @@ class PixelSampler {
             sample_key[i] = hash_combine(pixel_key, index[i]);
         }
         constexpr uint32_t d = 0;  // get_2d's dimension pair: the first one
+        const uint32_t mask = index_mask(spp);
         if (kind == SamplerKind::Independent) {
             for (int i = 0; i < W; ++i) {
-                const uint32_t h = hash_u32(sample_key[i] ^ (d * 0x02e5be93U + 7));
-                bx[i] = h;
-                by[i] = hash_u32(h ^ 0xa511e9b3U);
+                const glm::uvec2 h = independent_bits(sample_key[i], d);
+                bx[i] = h.x;
+                by[i] = h.y;
             }
         } else {
-            // get_2d's Sobol' branch, its scalars once, its loop over index bits turned
-            // inside out (bit by bit over all lanes: the mask bounds every shuffled index).
-            const uint32_t mask = index_mask(spp);
-            const uint32_t pair_seed = hash_u32(pixel_key ^ (d * 0x9e3779b9U + 0x632be5abU));
-            const uint32_t seed_x = hash_u32(pair_seed ^ 0x5bd1e995U);
-            const uint32_t seed_y = seed_x * 0x2c1b3c6dU + 0x297a2d39U;
+            // get_2d's Sobol' branch, its seeds once, its loop over index bits turned inside
+            // out (bit by bit over all lanes: the mask bounds every shuffled index).
+            const PairSeeds seeds = pair_seeds(pixel_key, d);
             uint32_t shuffled[W], sobol[W];
             for (int i = 0; i < W; ++i) {
-                shuffled[i] = laine_karras_permutation(index[i], pair_seed) & mask;
+                shuffled[i] = laine_karras_permutation(index[i], seeds.pair) & mask;
                 sobol[i] = 0;
             }
             uint32_t v = 1U;
             for (int bit = 0; bit < 32 && (mask >> bit) != 0; ++bit, v ^= v << 1)
                 for (int i = 0; i < W; ++i) sobol[i] ^= v & (0U - ((shuffled[i] >> bit) & 1U));
             for (int i = 0; i < W; ++i) {
-                bx[i] = reverse_bits(laine_karras_permutation(shuffled[i], seed_x));
-                by[i] = reverse_bits(laine_karras_permutation(sobol[i], seed_y));
+                bx[i] = reverse_bits(laine_karras_permutation(shuffled[i], seeds.x));
+                by[i] = reverse_bits(laine_karras_permutation(sobol[i], seeds.y));
             }
         }
-        const uint32_t mask = index_mask(spp);
         for (int i = 0; i < count && i < W; ++i) {
             PixelSampler& s = out[i];
             s.m_kind = kind;
@@ -174,6 +169,23 @@ class PixelSampler {
     uint32_t key() const { return m_sample_key; }
 
   private:
+    /// The independent sampler's two values at dimension pair d, as 32-bit hashes.
+    static glm::uvec2 independent_bits(uint32_t sample_key, uint32_t d) {
+        const uint32_t h = hash_u32(sample_key ^ (d * 0x02e5be93U + 7));
+        return {h, hash_u32(h ^ 0xa511e9b3U)};
+    }
+
+    /// The Sobol' sampler's seeds for dimension pair d of a pixel: the index shuffle's and the
+    /// two coordinates' scrambles.
+    struct PairSeeds {
+        uint32_t pair, x, y;
+    };
+    static PairSeeds pair_seeds(uint32_t pixel_key, uint32_t d) {
+        const uint32_t pair = hash_u32(pixel_key ^ (d * 0x9e3779b9U + 0x632be5abU));
+        const uint32_t x = hash_u32(pair ^ 0x5bd1e995U);
+        return {pair, x, x * 0x2c1b3c6dU + 0x297a2d39U};
+    }
+
     /// 2^k - 1 for the smallest 2^k >= count (0 for one sample).
     static uint32_t index_mask(uint32_t count) {
         return count <= 1 ? 0U : 0xFFFFFFFFU >> __builtin_clz(count - 1);
