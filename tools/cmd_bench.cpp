@@ -3,10 +3,12 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <vector>
 
 #include "renderer/accel/accel.h"
 #include "renderer/integrators/render.h"
@@ -69,7 +71,8 @@ Runner add_bench_command(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand(
         "bench", "Rays/s of the full path tracer next to raw Embree traversal of the same rays");
     cmd->add_option("scene", opts->scene, "Scene file or glTF asset")->required();
-    cmd->add_option("--repeats", *repeats, "Timed repetitions (the best is reported)")
+    cmd->add_option("--repeats", *repeats,
+                    "Timed rounds of path tracer and raw traversal (the best of each is reported)")
         ->check(CLI::Range(1, 100));
     cmd->add_flag(
         "--no-packets", *no_packets,
@@ -84,38 +87,42 @@ Runner add_bench_command(CLI::App& app) {
         ro.threads = opts->threads;
         ro.packets = !*no_packets;
 
-        // 1. The full path tracer, timed (best of N, each run identical by determinism).
-        double best_render = 1e30;
-        RenderStats stats;
-        for (int i = 0; i < *repeats; ++i) {
-            render(scene, accel, scene.settings, ro, stats);
-            best_render = std::min(best_render, stats.seconds);
-            if (!opts->quiet)
-                std::fprintf(stderr, "bench: path tracer run %d: %s\n", i + 1,
-                             format_seconds(stats.seconds).c_str());
-        }
-        // 2. The same render once more, recording every ray (not timed).
+        // 1. The path tracer once, recording every ray (not timed).
         std::vector<std::vector<RecordedRay>> recorded;
         RenderOptions record_opts = ro;
         record_opts.record = &recorded;
         RenderStats record_stats;
         render(scene, accel, scene.settings, record_opts, record_stats);
-        size_t count = 0;
-        for (const auto& tile : recorded) count += tile.size();
-        // 3. Raw Embree traversal of exactly those rays: one query per ray, and in the packet
-        // queries the path tracer made (the same when it made none).
-        size_t in_packets = 0;
-        for (const auto& tile : recorded)
+        size_t count = 0, in_packets = 0;
+        for (const auto& tile : recorded) {
+            count += tile.size();
             for (const RecordedRay& r : tile) in_packets += r.packet > 1 ? r.packet : 0;
-        double best_raw = 1e30, best_packets = 1e30;
+        }
+        // 2. N rounds, each timing the full path tracer (every run identical by determinism),
+        // then raw Embree traversal of exactly the recorded rays: one query per ray, and in
+        // the packet queries the path tracer made (when it made any). A round's three runs
+        // follow one another, so its ratio sees one state of the machine; the best time of
+        // each kind and the spread of the rounds' ratios are reported.
+        double best_render = 1e30, best_raw = 1e30, best_packets = 1e30;
+        std::vector<double> round_ratios;
+        RenderStats stats;
         uint64_t checksum = 0, packet_checksum = 0;
         for (int i = 0; i < *repeats; ++i) {
-            best_raw =
-                std::min(best_raw, trace_raw(accel, recorded, opts->threads, false, checksum));
+            render(scene, accel, scene.settings, ro, stats);
+            const double raw = trace_raw(accel, recorded, opts->threads, false, checksum);
+            best_render = std::min(best_render, stats.seconds);
+            best_raw = std::min(best_raw, raw);
             if (in_packets)
                 best_packets = std::min(
                     best_packets, trace_raw(accel, recorded, opts->threads, true, packet_checksum));
+            // Rays/s of the path tracer over rays/s of raw traversal (the same rays).
+            round_ratios.push_back(raw / stats.seconds * double(stats.rays + stats.shadow_rays) /
+                                   double(count));
+            if (!opts->quiet)
+                std::fprintf(stderr, "bench: round %d: path tracer %s, raw one by one %s\n", i + 1,
+                             format_seconds(stats.seconds).c_str(), format_seconds(raw).c_str());
         }
+        std::sort(round_ratios.begin(), round_ratios.end());
 
         const double total_rays = double(stats.rays + stats.shadow_rays);
         const double pt_rate = total_rays / best_render;
@@ -147,6 +154,10 @@ Runner add_bench_command(CLI::App& app) {
         } else {
             std::printf("ratio            %.1f%% of raw traversal\n", 100.0 * pt_rate / raw_rate);
         }
+        if (round_ratios.size() > 1)
+            std::printf("ratio by round   median %.1f%%, %.1f-%.1f%% over %zu rounds\n",
+                        100.0 * round_ratios[round_ratios.size() / 2], 100.0 * round_ratios.front(),
+                        100.0 * round_ratios.back(), round_ratios.size());
         return 0;
     };
 }

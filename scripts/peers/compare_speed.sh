@@ -20,9 +20,9 @@ for kind in flat dense; do
   tris=$(echo "$out" | sed -n 's/^scene .*(\(.*\) triangles)/\1/p')
   pt=$(echo "$out" | awk '/^path tracer/ {print $3, $5 " " $6}')
   raw=$(echo "$out" | awk '/^raw Embree/ {print $5 " " $6}')
-  ratio=$(echo "$out" | awk '/^ratio/ {print $2}')
+  ratio=$(echo "$out" | awk '/^ratio +[0-9]/ {print $2}')
   packets=$(echo "$out" | awk '/^raw, as packets/ {print $6 " " $7}')
-  packet_ratio=$(echo "$out" | awk '/^ratio/ {print $9}')
+  packet_ratio=$(echo "$out" | awk '/^ratio +[0-9]/ {print $9}')
   bvh=$("$relief" render "scenes/bench/$kind.json" -o "$tmp/$kind.exr" --threads "$threads" --spp 1 2>&1 |
         sed -n 's/.*(BVH \([0-9.]*\) s.*/\1/p')
   fps=$(pathtracer --triangle-plane -4 0 -4 8 0 0 0 0 8 $res $res --triangle-sphere 0 1 0 1 45 \

@@ -118,6 +118,29 @@ TEST(Cli, RenderWritesLayeredExrAndDiffThresholds) {
     fs::remove_all(dir);
 }
 
+// `relief bench` reports the path tracer next to raw traversal of the same rays, round by
+// round: one line per round on stderr, the ray counts, and the ratio of the best times with the
+// median and range of the rounds' ratios. The raw replays must find as many hits one by one as
+// in packets (the flat bench scene has no edge-grazing rays at this size).
+TEST(Cli, BenchReportsRoundsAndTheSameHitsOneByOneAndInPackets) {
+    const std::string scene = std::string(RELIEF_SOURCE_DIR) + "/scenes/bench/flat.json";
+    const RunResult r = run("bench '" + scene + "' --width 32 --height 32 --spp 4 --repeats 3");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    for (const char* line : {"bench: round 1:", "bench: round 3:", "path tracer ", "raw Embree ",
+                             "raw, as packets ", "ratio by round   median "})
+        EXPECT_NE(r.output.find(line), std::string::npos) << line << " in " << r.output;
+    EXPECT_EQ(r.output.find("bench: round 4:"), std::string::npos) << r.output;
+    const auto hits_after = [&](const std::string& key) {
+        const size_t at = r.output.find(key);
+        if (at == std::string::npos) return std::string("missing");
+        const size_t open = r.output.find(", ", r.output.find('(', at));
+        const size_t end = r.output.find(" hits)", open);
+        return r.output.substr(open + 2, end - open - 2);
+    };
+    EXPECT_NE(hits_after("raw Embree "), "missing") << r.output;
+    EXPECT_EQ(hits_after("raw Embree "), hits_after("raw, as packets ")) << r.output;
+}
+
 // A failing render must leave an existing result untouched.
 TEST(Cli, FailedRenderKeepsExistingOutput) {
     const fs::path dir = temp_dir();
