@@ -39,10 +39,13 @@ inline uint32_t reverse_bits(uint32_t v) {
 /// Sobol' dimension 2 (the one after van der Corput) in reversed bit order, the order the
 /// sampler scrambles in: direction numbers v_1 = 1, v_j = v_{j-1} ^ v_{j-1} << 1 (the bit
 /// reversal of the usual 1 << 31, v ^ v >> 1).
-inline uint32_t sobol_dim2_reversed(uint32_t index) {
+/// `mask` bounds the index (index & ~mask == 0): the loop runs over its bits, as many for every
+/// sample of a render, so that the loop's end is predicted; stopping at the index's highest set
+/// bit instead would mispredict, the scrambled indices being random.
+inline uint32_t sobol_dim2_reversed(uint32_t index, uint32_t mask = 0xFFFFFFFFU) {
     uint32_t v = 1U, r = 0;
-    // Branch-free: the index bits are random after scrambling, so a branch would mispredict.
-    for (; index; index >>= 1, v ^= v << 1) r ^= v & (0U - (index & 1U));
+    // Branch-free over the bits, for the same reason.
+    for (; mask; mask >>= 1, index >>= 1, v ^= v << 1) r ^= v & (0U - (index & 1U));
     return r;
 }
 
@@ -102,8 +105,8 @@ class PixelSampler {
         // Corput reversed is the index itself, Sobol' dimension 2 reversed has reversed
         // direction numbers.
         const uint32_t x = reverse_bits(laine_karras_permutation(shuffled, seeds.x));
-        const uint32_t y =
-            reverse_bits(laine_karras_permutation(sobol_dim2_reversed(shuffled), seeds.y));
+        const uint32_t y = reverse_bits(
+            laine_karras_permutation(sobol_dim2_reversed(shuffled, m_index_mask), seeds.y));
         return vec2(u32_to_unit_float(x), u32_to_unit_float(y));
     }
 

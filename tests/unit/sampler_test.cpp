@@ -60,6 +60,14 @@ TEST(Sampler, ReversedSobolDimensionTwoMatchesTheNormalOne) {
     EXPECT_EQ(sobol_dim2(7), 0xE0000000U);
     for (uint32_t i = 0; i < 70000; i += 7)
         ASSERT_EQ(sobol_dim2_reversed(i), reverse_bits(sobol_dim2(i))) << i;
+    // Bounded by a mask (the sampler's, 2^k - 1 for 2^k samples), the loop over the mask's bits
+    // gives the same values as the one over all 32 bits, up to the mask's top bit.
+    for (uint32_t k = 0; k <= 16; ++k) {
+        const uint32_t mask = (1U << k) - 1U;
+        for (uint32_t i = 0; i <= mask; i += 1U + (mask >> 10))
+            ASSERT_EQ(sobol_dim2_reversed(i, mask), sobol_dim2_reversed(i)) << i << " " << k;
+    }
+    EXPECT_EQ(sobol_dim2_reversed(0xFFFFFFFFU, 0xFFFFFFFFU), sobol_dim2_reversed(0xFFFFFFFFU));
 }
 
 // The independent sampler is only uniform: at 64 samples some 8 x 8 cell is hit twice.
