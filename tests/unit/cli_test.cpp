@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -120,8 +121,9 @@ TEST(Cli, RenderWritesLayeredExrAndDiffThresholds) {
 
 // `relief bench` reports the path tracer next to raw traversal of the same rays, round by
 // round: one line per round on stderr, the ray counts, and the ratio of the best times with the
-// median and range of the rounds' ratios. The raw replays must find as many hits one by one as
-// in packets (the flat bench scene has no edge-grazing rays at this size).
+// median and range of the rounds' ratios. The raw replays must find the same hits one by one as
+// in packets, up to the rays that graze a triangle edge (Embree's packet and single-ray tests
+// round differently; a couple of rays in a million, and none in this scene on this machine).
 TEST(Cli, BenchReportsRoundsAndTheSameHitsOneByOneAndInPackets) {
     const std::string scene = std::string(RELIEF_SOURCE_DIR) + "/scenes/bench/flat.json";
     const RunResult r = run("bench '" + scene + "' --width 32 --height 32 --spp 4 --repeats 3");
@@ -130,15 +132,17 @@ TEST(Cli, BenchReportsRoundsAndTheSameHitsOneByOneAndInPackets) {
                              "raw, as packets ", "ratio by round   median "})
         EXPECT_NE(r.output.find(line), std::string::npos) << line << " in " << r.output;
     EXPECT_EQ(r.output.find("bench: round 4:"), std::string::npos) << r.output;
+    // "... (same N rays one by one, H hits)" and "... (the path tracer's packets, H hits)".
     const auto hits_after = [&](const std::string& key) {
         const size_t at = r.output.find(key);
-        if (at == std::string::npos) return std::string("missing");
+        if (at == std::string::npos) return -1.0;
         const size_t open = r.output.find(", ", r.output.find('(', at));
-        const size_t end = r.output.find(" hits)", open);
-        return r.output.substr(open + 2, end - open - 2);
+        return std::stod(r.output.substr(open + 2));
     };
-    EXPECT_NE(hits_after("raw Embree "), "missing") << r.output;
-    EXPECT_EQ(hits_after("raw Embree "), hits_after("raw, as packets ")) << r.output;
+    const double one_by_one = hits_after("raw Embree "),
+                 in_packets = hits_after("raw, as packets ");
+    EXPECT_GT(one_by_one, 1000.0) << r.output;
+    EXPECT_NEAR(one_by_one, in_packets, std::max(2.0, 1e-4 * one_by_one)) << r.output;
 }
 
 // A failing render must leave an existing result untouched.
