@@ -154,10 +154,12 @@ Runner add_bench_command(CLI::App& app) {
         } else {
             std::printf("ratio            %.1f%% of raw traversal\n", 100.0 * pt_rate / raw_rate);
         }
-        if (round_ratios.size() > 1)
+        if (const size_t n = round_ratios.size(); n > 1) {
+            const double median = 0.5 * (round_ratios[(n - 1) / 2] + round_ratios[n / 2]);
             std::printf("ratio by round   median %.1f%%, %.1f-%.1f%% over %zu rounds\n",
-                        100.0 * round_ratios[round_ratios.size() / 2], 100.0 * round_ratios.front(),
-                        100.0 * round_ratios.back(), round_ratios.size());
+                        100.0 * median, 100.0 * round_ratios.front(), 100.0 * round_ratios.back(),
+                        n);
+        }
         return 0;
     };
 }
