@@ -254,9 +254,8 @@ Color LightSet::escaped(const vec3& dir, float& pdf_light) const {
     return total;
 }
 
-bool LightSet::hit_area(const vec3& origin, const vec3& dir, float t_max, float& t, Color& le,
+bool LightSet::hit_rect(const vec3& origin, const vec3& dir, float t_max, float& t, Color& le,
                         float& pdf_light) const {
-    if (!m_has_rect) return false;
     bool found = false;
     const float pick_pdf = m_lights.empty() ? 0.0f : this->pick_pdf();
     for (const Light& l : m_lights) {

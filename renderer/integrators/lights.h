@@ -67,13 +67,19 @@ class LightSet {
     Color escaped(const vec3& dir, float& pdf_light) const;
 
     /// Closest rect light hit by the ray before t_max: radiance and the light-sampling pdf.
+    /// (Inline, so that a scene without rect lights pays no call per ray.)
     bool hit_area(const vec3& origin, const vec3& dir, float t_max, float& t, Color& le,
-                  float& pdf_light) const;
+                  float& pdf_light) const {
+        return m_has_rect && hit_rect(origin, dir, t_max, t, le, pdf_light);
+    }
 
     /// The punctual/directional lights, for the raster integrator: direction towards each.
     const std::vector<Light>& lights() const { return m_lights; }
 
   private:
+    /// hit_area when the scene has rect lights.
+    bool hit_rect(const vec3& origin, const vec3& dir, float t_max, float& t, Color& le,
+                  float& pdf_light) const;
     /// Per-light constants computed once (sun disc cone and frame).
     struct Prepared {
         Frame frame;           ///< z towards the light (directional)

@@ -135,8 +135,9 @@ bool arrive(const IntegratorContext& ctx, PathState& state, bool found, const Hi
     return true;
 }
 
-/// Sets up the BSDF at state.sp, records the AOVs of the first vertex and adds emission.
-/// False when the path has reached its maximum depth.
+/// Sets up the BSDF at state.sp, records the AOVs of the first vertex (`distance`: its
+/// distance from the camera, read at depth 0 only) and adds emission. False when the path has
+/// reached its maximum depth.
 bool begin_vertex(const IntegratorContext& ctx, PathState& state, float distance, int depth,
                   PathVertex& v, SampleRecord& out) {
     state.in_shell = false;
@@ -366,7 +367,6 @@ void continue_paths(const IntegratorContext& ctx, PacketScratch& scratch, bool* 
             any = true;
             PathState& s = state[i];
             const uint32_t key = samplers[i].key();
-            float distance = 0.0f;
             if (!s.in_shell) {
                 const bool visible = shade_found_hit(ctx, s.ray, nullptr, key + uint32_t(depth), ts,
                                                      found[i], hits[i], s.sp);
@@ -374,10 +374,10 @@ void continue_paths(const IntegratorContext& ctx, PacketScratch& scratch, bool* 
                     alive[i] = false;
                     continue;
                 }
-                distance = hits[i].t * glm::length(s.ray.dir);
             }
+            // No camera distance: begin_vertex reads it for the first vertex's AOVs only.
             PathVertex& v = scratch.v[i];
-            alive[i] = begin_vertex(ctx, s, distance, depth, v, out[i]);
+            alive[i] = begin_vertex(ctx, s, 0.0f, depth, v, out[i]);
             if (!alive[i]) continue;
             add_light_samples(ctx, s, v, samplers[i], ts);
             alive[i] = scatter(ctx, s, v, depth, samplers[i]);
