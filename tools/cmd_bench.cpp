@@ -98,6 +98,12 @@ Runner add_bench_command(CLI::App& app) {
             count += tile.size();
             for (const RecordedRay& r : tile) in_packets += r.packet > 1 ? r.packet : 0;
         }
+        // The path tracer's rays/s over raw traversal's, for the same rays (every render
+        // traces the recorded ones, by determinism).
+        const double total_rays = double(record_stats.rays + record_stats.shadow_rays);
+        const auto ratio = [&](double render_seconds, double raw_seconds) {
+            return (total_rays / render_seconds) / (double(count) / raw_seconds);
+        };
         // 2. N rounds, each timing the full path tracer (every run identical by determinism),
         // then raw Embree traversal of exactly the recorded rays: one query per ray, and in
         // the packet queries the path tracer made (when it made any). A round's three runs
@@ -115,16 +121,13 @@ Runner add_bench_command(CLI::App& app) {
             if (in_packets)
                 best_packets = std::min(
                     best_packets, trace_raw(accel, recorded, opts->threads, true, packet_checksum));
-            // Rays/s of the path tracer over rays/s of raw traversal (the same rays).
-            round_ratios.push_back(raw / stats.seconds * double(stats.rays + stats.shadow_rays) /
-                                   double(count));
+            round_ratios.push_back(ratio(stats.seconds, raw));
             if (!opts->quiet)
                 std::fprintf(stderr, "bench: round %d: path tracer %s, raw one by one %s\n", i + 1,
                              format_seconds(stats.seconds).c_str(), format_seconds(raw).c_str());
         }
         std::sort(round_ratios.begin(), round_ratios.end());
 
-        const double total_rays = double(stats.rays + stats.shadow_rays);
         const double pt_rate = total_rays / best_render;
         const double raw_rate = double(count) / best_raw;
         std::printf("scene            %s (%s triangles)\n", scene.source.c_str(),
@@ -150,9 +153,10 @@ Runner add_bench_command(CLI::App& app) {
                 (unsigned long long)packet_checksum);
             std::printf(
                 "ratio            %.1f%% of raw traversal one by one, %.1f%% of it in packets\n",
-                100.0 * pt_rate / raw_rate, 100.0 * pt_rate / packet_rate);
+                100.0 * ratio(best_render, best_raw), 100.0 * ratio(best_render, best_packets));
         } else {
-            std::printf("ratio            %.1f%% of raw traversal\n", 100.0 * pt_rate / raw_rate);
+            std::printf("ratio            %.1f%% of raw traversal\n",
+                        100.0 * ratio(best_render, best_raw));
         }
         if (const size_t n = round_ratios.size(); n > 1) {
             const double median = 0.5 * (round_ratios[(n - 1) / 2] + round_ratios[n / 2]);
