@@ -59,6 +59,16 @@ inline uint32_t laine_karras_permutation(uint32_t x, uint32_t seed) {
     return x;
 }
 
+/// Nested uniform scrambling of an integer read as a base-2 fraction (bit 31 first): output
+/// bit i depends on input bits i..31. On an index below 2^k the low k bits are a permutation
+/// of the index's low k bits, and every output bit, the lowest included, depends on all the
+/// index's bits. (The permutation alone is the other way round: its bit 0 is input bit 0 plus
+/// a seed bit. As an index shuffle, that would give every dimension pair the same lowest
+/// shuffled bit up to a flip, i.e. the same van der Corput half.)
+inline uint32_t nested_uniform_scramble(uint32_t x, uint32_t seed) {
+    return reverse_bits(laine_karras_permutation(reverse_bits(x), seed));
+}
+
 enum class SamplerKind { Sobol, Independent };
 
 /// The sample stream of one pixel sample. Cheap to construct; no allocation.
@@ -94,12 +104,13 @@ class PixelSampler {
             return vec2(u32_to_unit_float(h.x), u32_to_unit_float(h.y));
         }
         const PairSeeds seeds = pair_seeds(m_key, d);
-        // Shuffle the index per dimension pair so that pairs are decorrelated (padding). Bit i
-        // of a Laine-Karras permutation depends only on bits 0..i of its input, so its low k
-        // bits are a permutation of the index's low k bits: the pixel's 2^k samples map onto
-        // one aligned block of the sequence, each pair is then a (0, k, 2)-net, and the Sobol'
+        // Shuffle the index per dimension pair so that pairs are independent (padding; Burley
+        // 2020): a nested uniform scramble of the index, whose low k bits are a permutation of
+        // the index's low k bits. The pixel's 2^k samples map onto the sequence's first 2^k
+        // points (the shuffle's higher bits would only pick another aligned block, a digital
+        // shift the Owen scrambles below absorb), each pair is a (0, k, 2)-net, and the Sobol'
         // loop below runs over k bits only.
-        const uint32_t shuffled = laine_karras_permutation(m_index, seeds.pair) & m_index_mask;
+        const uint32_t shuffled = nested_uniform_scramble(m_index, seeds.pair) & m_index_mask;
         // Both coordinates are made and Owen-scrambled in reversed bit order (there the
         // permutation is a nested uniform scramble) and reversed once at the end: van der
         // Corput reversed is the index itself, Sobol' dimension 2 reversed has reversed
@@ -142,7 +153,7 @@ class PixelSampler {
             const PairSeeds seeds = pair_seeds(pixel_key, d);
             uint32_t shuffled[W], sobol[W];
             for (int i = 0; i < W; ++i) {
-                shuffled[i] = laine_karras_permutation(index[i], seeds.pair) & mask;
+                shuffled[i] = nested_uniform_scramble(index[i], seeds.pair) & mask;
                 sobol[i] = 0;
             }
             uint32_t v = 1U;

@@ -48,6 +48,53 @@ TEST(Sampler, EveryDimensionPairIsA0k2Net) {
     }
 }
 
+// Different dimension pairs of a pixel must be independent of one another (the padding): a
+// path's light sample at one bounce must not know where its BSDF sample went at another. The
+// per-pixel estimate of the integral of f(a, b) = 12 (a - 1/2) (b - 1/2) over two coordinates
+// from different pairs is 0 on average, with a standard deviation of 1/sqrt(N) for N
+// independent samples (Var f = 1); each coordinate's own stratification does not lower it (f
+// has no additive part). The RMS over 256 pixels, times sqrt(N), is measured to about 5 %:
+// - 1.0 for a 2D coordinate against a 1D one (hashed, independent);
+// - 1.2-1.35 for two 2D coordinates: the index shuffle is a nested scramble (Burley 2020),
+//   which keeps a pixel's first 2^j samples a (0, j, 2)-net for every j but flips the
+//   shuffled indices of samples 2m and 2m + 1 together, so those two agree or disagree
+//   together across pairs;
+// - 12 at 256 spp and 25 at 1024 spp with a shuffle whose lowest bit is the index's own bit 0
+//   up to a flip, as this sampler once had: every pair's x then fell in the same half for the
+//   same samples, and per-pixel error stopped falling with N (renders at 1024 spp came out
+//   noisier than with the independent sampler).
+// The bound is 2.
+TEST(Sampler, DimensionPairsAreIndependentOfEachOther) {
+    constexpr int kPairs = 4;
+    for (uint32_t n : {16u, 256u, 1024u, 24u}) {
+        // Coordinates: pair p's x is 2p, its y 2p + 1; one 1D value after the pairs.
+        const int combos[][2] = {{0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 6}, {3, 7}, {0, 8}, {5, 8}};
+        for (const auto& c : combos) {
+            double sum_sq = 0.0;
+            constexpr uint32_t kPixels = 256;
+            for (uint32_t pixel = 0; pixel < kPixels; ++pixel) {
+                double estimate = 0.0;
+                for (uint32_t i = 0; i < n; ++i) {
+                    PixelSampler s(SamplerKind::Sobol, 11, pixel % 16, pixel / 16, i, n);
+                    float u[2 * kPairs + 1];
+                    for (int p = 0; p < kPairs; ++p) {
+                        const vec2 v = s.get_2d();
+                        u[2 * p] = v.x;
+                        u[2 * p + 1] = v.y;
+                    }
+                    u[2 * kPairs] = s.get_1d();
+                    estimate += 12.0 * (u[c[0]] - 0.5) * (u[c[1]] - 0.5);
+                }
+                estimate /= double(n);
+                sum_sq += estimate * estimate;
+            }
+            const double rms = std::sqrt(sum_sq / kPixels);
+            EXPECT_LT(rms, 2.0 / std::sqrt(double(n)))
+                << n << " spp, coordinates " << c[0] << " and " << c[1];
+        }
+    }
+}
+
 // The reversed-order Sobol' dimension 2 the sampler scrambles is the bit reversal of the
 // normal one, whose values in index order are 0, 1/2, 3/4, 1/4, 5/8, 1/8, 3/8, 7/8 (Sobol' 1967).
 TEST(Sampler, ReversedSobolDimensionTwoMatchesTheNormalOne) {
