@@ -83,7 +83,7 @@ class PixelSampler {
     PixelSampler(SamplerKind kind, uint32_t pixel_key, uint32_t index, uint32_t count)
         : m_kind(kind),
           m_key(pixel_key),
-          m_index(index),
+          m_index_reversed(reverse_bits(index)),
           m_index_mask(index_mask(count)),
           m_sample_key(hash_combine(m_key, index)) {}
     static uint32_t pixel_key(uint32_t seed, uint32_t px, uint32_t py) {
@@ -109,8 +109,10 @@ class PixelSampler {
         // the index's low k bits. The pixel's 2^k samples map onto the sequence's first 2^k
         // points (the shuffle's higher bits would only pick another aligned block, a digital
         // shift the Owen scrambles below absorb), each pair is a (0, k, 2)-net, and the Sobol'
-        // loop below runs over k bits only.
-        const uint32_t shuffled = nested_uniform_scramble(m_index, seeds.pair) & m_index_mask;
+        // loop below runs over k bits only. (nested_uniform_scramble, with the index reversed
+        // once, when the sampler is made.)
+        const uint32_t shuffled =
+            reverse_bits(laine_karras_permutation(m_index_reversed, seeds.pair)) & m_index_mask;
         // Both coordinates are made and Owen-scrambled in reversed bit order (there the
         // permutation is a nested uniform scramble) and reversed once at the end: van der
         // Corput reversed is the index itself, Sobol' dimension 2 reversed has reversed
@@ -168,7 +170,7 @@ class PixelSampler {
             PixelSampler& s = out[i];
             s.m_kind = kind;
             s.m_key = pixel_key;
-            s.m_index = index[i];
+            s.m_index_reversed = reverse_bits(index[i]);
             s.m_index_mask = mask;
             s.m_sample_key = sample_key[i];
             s.m_dimension = 2;
@@ -207,7 +209,7 @@ class PixelSampler {
 
     SamplerKind m_kind = SamplerKind::Sobol;
     uint32_t m_key = 0;
-    uint32_t m_index = 0;
+    uint32_t m_index_reversed = 0;  ///< the sample index, bit-reversed once for get_2d's shuffle
     uint32_t m_index_mask = 0;
     uint32_t m_sample_key = 0;  ///< hash of (pixel, index): the seed of 1D and independent values
     uint32_t m_dimension = 0;

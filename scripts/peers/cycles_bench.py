@@ -27,11 +27,16 @@ scene.cycles.device = "CPU"
 scene.cycles.samples = 16
 scene.cycles.use_adaptive_sampling = False
 scene.cycles.use_denoising = False
-scene.cycles.max_bounces = 8
-scene.cycles.diffuse_bounces = 8
-scene.cycles.glossy_bounces = 8
-scene.cycles.transmission_bounces = 8
-scene.cycles.transparent_max_bounces = 8
+# Path depth: Relief's max_depth counts scattering events, 1 = direct light only; Cycles'
+# max_bounces counts bounces after the first hit, 0 = direct light only. Relief's max_depth N
+# is Cycles' max_bounces N - 1 (with N in both, Cycles' image was up to 6 % brighter where
+# light arrives after many bounces, under the sphere of flat.json: scripts/peers/compare_image.sh).
+bounces = 8 - 1  # the bench scenes' max_depth 8
+scene.cycles.max_bounces = bounces
+scene.cycles.diffuse_bounces = bounces
+scene.cycles.glossy_bounces = bounces
+scene.cycles.transmission_bounces = bounces
+scene.cycles.transparent_max_bounces = bounces
 scene.cycles.caustics_reflective = True
 scene.cycles.sample_clamp_indirect = 0.0
 scene.render.threads_mode = "FIXED"

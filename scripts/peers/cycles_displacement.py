@@ -39,7 +39,11 @@ scene.cycles.samples = spp
 scene.cycles.seed = seed
 scene.cycles.use_adaptive_sampling = False
 scene.cycles.use_denoising = False
-bounces = spec["render"]["max_depth"]
+# Path depth: Relief's max_depth counts scattering events, 1 = direct light only; Cycles'
+# max_bounces counts bounces after the first hit, 0 = direct light only. Relief's max_depth N
+# is Cycles' max_bounces N - 1 (with N in both, Cycles' image was up to 6 % brighter where
+# light arrives after many bounces, under the sphere of flat.json: scripts/peers/compare_image.sh).
+bounces = spec["render"]["max_depth"] - 1
 scene.cycles.max_bounces = bounces
 scene.cycles.diffuse_bounces = bounces
 scene.cycles.glossy_bounces = bounces

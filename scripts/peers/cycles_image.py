@@ -1,0 +1,194 @@
+# Renders a Relief scene file made of built-in planes and spheres with diffuse materials, a sun
+# and a constant sky (scenes/bench/flat.json) with Blender Cycles on the CPU, to a linear float
+# EXR, for an image comparison (scripts/peers/compare_image.sh):
+#   blender -b --factory-startup -P scripts/peers/cycles_image.py -- SCENE.json OUT.exr SPP THREADS [SEED]
+# The geometry is Relief's, vertex for vertex: the plane's and the sphere's vertices, triangles
+# and smooth normals are computed here with the formulas of renderer/scene/shapes.cpp, so that
+# the two images differ by how they are rendered, not by what is rendered. Pixel filter: a
+# 1-pixel box in both (Relief renders with --filter box).
+# Relief is +Y up, Blender +Z up: Relief (x, y, z) is Blender (x, -z, y).
+import json
+import math
+import sys
+import time
+
+import bpy
+from mathutils import Vector
+
+args = sys.argv[sys.argv.index("--") + 1:]
+scene_path, out, spp, threads = args[0], args[1], int(args[2]), int(args[3])
+seed = int(args[4]) if len(args) > 4 else 0
+with open(scene_path) as f:
+    spec = json.load(f)
+
+
+def fail(where, message):
+    sys.stderr.write("%s: %s: %s\n" % (scene_path, where, message))
+    sys.exit(2)
+
+
+def to_blender(v):
+    return (v[0], -v[2], v[1])
+
+
+def around(phi):  # shapes.cpp: (-sin phi, 0, -cos phi), phi = 0 at -Z
+    return (-math.sin(phi), 0.0, -math.cos(phi))
+
+
+def plane(size, resolution):
+    """make_plane: a (resolution + 1)^2 grid in XZ facing +Y, quads split as add_grid_quads."""
+    verts, normals = [], []
+    for j in range(resolution + 1):
+        for i in range(resolution + 1):
+            u, v = i / resolution, j / resolution
+            verts.append(((u - 0.5) * size, 0.0, -(0.5 - v) * size))
+            normals.append((0.0, 1.0, 0.0))
+    return verts, normals, grid_quads(0, resolution, resolution)
+
+
+def grid_quads(first, columns, rows):
+    stride = columns + 1
+    tris = []
+    for j in range(rows):
+        for i in range(columns):
+            a = first + j * stride + i
+            b, c = a + 1, a + stride
+            tris += [(a, c, b), (b, c, c + 1)]
+    return tris
+
+
+def sphere(radius, resolution):
+    """make_uv_sphere: one pole vertex per segment, rings - 1 rows of segments + 1 vertices."""
+    segments, rings = resolution, max(2, resolution // 2)
+    verts, normals, tris = [], [], []
+    for i in range(segments):
+        verts.append((0.0, radius, 0.0))
+        normals.append((0.0, 1.0, 0.0))
+    body = len(verts)
+    for j in range(1, rings):
+        theta = math.pi * j / rings
+        for i in range(segments + 1):
+            a = around(2.0 * math.pi * i / segments)
+            n = (a[0] * math.sin(theta), math.cos(theta), a[2] * math.sin(theta))
+            verts.append(tuple(radius * c for c in n))
+            normals.append(n)
+    south = len(verts)
+    for i in range(segments):
+        verts.append((0.0, -radius, 0.0))
+        normals.append((0.0, -1.0, 0.0))
+    stride = segments + 1
+    last_row = body + (rings - 2) * stride
+    for i in range(segments):
+        c = body + i
+        tris.append((i, c, c + 1))
+        a = last_row + i
+        tris.append((a, south + i, a + 1))
+    return verts, normals, tris + grid_quads(body, segments, rings - 2)
+
+
+bpy.ops.wm.read_factory_settings(use_empty=True)
+scene = bpy.context.scene
+scene.render.engine = "CYCLES"
+scene.cycles.device = "CPU"
+scene.cycles.samples = spp
+scene.cycles.seed = seed
+scene.cycles.use_adaptive_sampling = False
+scene.cycles.use_denoising = False
+render = spec.get("render", {})
+# Path depth: Relief's max_depth counts scattering events, 1 = direct light only; Cycles'
+# max_bounces counts bounces after the first hit, 0 = direct light only. Relief's max_depth N
+# is Cycles' max_bounces N - 1 (with N in both, Cycles' image was up to 6 % brighter where
+# light arrives after many bounces, under the sphere of flat.json: scripts/peers/compare_image.sh).
+bounces = render.get("max_depth", 8) - 1
+scene.cycles.max_bounces = bounces
+scene.cycles.diffuse_bounces = bounces
+scene.cycles.glossy_bounces = bounces
+scene.cycles.transparent_max_bounces = bounces
+scene.cycles.sample_clamp_direct = 0.0
+scene.cycles.sample_clamp_indirect = 0.0
+scene.cycles.pixel_filter_type = "BOX"
+scene.cycles.filter_width = 1.0
+scene.render.threads_mode = "FIXED"
+scene.render.threads = threads
+scene.render.resolution_x = render.get("width", 512)
+scene.render.resolution_y = render.get("height", 512)
+scene.render.resolution_percentage = 100
+scene.render.image_settings.file_format = "OPEN_EXR"
+scene.render.image_settings.color_depth = "32"
+scene.view_settings.view_transform = "Standard"
+scene.render.filepath = out
+
+materials = {}
+for name, m in spec.get("materials", {}).items():
+    bsdf = m.get("bsdf", {})
+    if bsdf.get("type") != "diffuse" or m.get("detail"):
+        fail("materials." + name, "only diffuse materials without detail are supported here")
+    r = bsdf.get("reflectance", 0.5)
+    r = r if isinstance(r, list) else [r, r, r]
+    mat = bpy.data.materials.new(name)
+    mat.use_nodes = True
+    nodes, links = mat.node_tree.nodes, mat.node_tree.links
+    nodes.remove(nodes["Principled BSDF"])
+    diffuse = nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = (r[0], r[1], r[2], 1.0)
+    links.new(diffuse.outputs["BSDF"], nodes["Material Output"].inputs["Surface"])
+    materials[name] = mat
+
+for k, o in enumerate(spec.get("objects", [])):
+    where = "objects[%d]" % k
+    shape = o.get("shape")
+    if shape == "plane":
+        verts, normals, tris = plane(o.get("size", 1.0), o.get("resolution", 1))
+    elif shape == "sphere":
+        verts, normals, tris = sphere(o.get("radius", 1.0), o.get("resolution", 32))
+    else:
+        fail(where, "only plane and sphere shapes are supported here, got %r" % shape)
+    t = o.get("transform", {})
+    if set(t) - {"translate"}:
+        fail(where + ".transform", "only translate is supported here")
+    d = t.get("translate", [0, 0, 0])
+    mesh = bpy.data.meshes.new(shape)
+    mesh.from_pydata([to_blender((p[0] + d[0], p[1] + d[1], p[2] + d[2])) for p in verts], [], tris)
+    mesh.polygons.foreach_set("use_smooth", [True] * len(mesh.polygons))
+    mesh.use_auto_smooth = True  # Blender 3.x: custom normals need it
+    mesh.normals_split_custom_set_from_vertices([to_blender(n) for n in normals])
+    mesh.materials.append(materials[o["material"]])
+    obj = bpy.data.objects.new(shape, mesh)
+    # No shadow-terminator offset (Cycles' default moves shadow ray origins of smooth-shaded
+    # meshes 0.1 of the way to the smooth surface): Relief traces from the triangle.
+    obj.cycles.shadow_terminator_geometry_offset = 0.0
+    scene.collection.objects.link(obj)
+
+cam = spec["cameras"][0]
+camera_data = bpy.data.cameras.new("camera")
+camera_data.sensor_fit = "VERTICAL"
+camera_data.angle = math.radians(cam["fov"])
+camera = bpy.data.objects.new("camera", camera_data)
+scene.collection.objects.link(camera)
+camera.location = Vector(to_blender(cam["position"]))
+look = Vector(to_blender(cam["look_at"])) - camera.location
+camera.rotation_euler = look.to_track_quat("-Z", "Y").to_euler()
+scene.camera = camera
+
+for k, light in enumerate(spec.get("lights", [])):
+    if light["type"] == "sun":
+        sun_data = bpy.data.lights.new("sun", "SUN")
+        sun_data.energy = light["irradiance"]
+        sun_data.angle = math.radians(light.get("angular_diameter", 0.0))
+        sun_data.color = light.get("color", [1.0, 1.0, 1.0])
+        sun = bpy.data.objects.new("sun", sun_data)
+        scene.collection.objects.link(sun)
+        sun.rotation_euler = Vector(to_blender(light["direction"])).to_track_quat("-Z", "Y").to_euler()
+    elif light["type"] == "environment" and "file" not in light:
+        c = light.get("color", [1.0, 1.0, 1.0])
+        world = bpy.data.worlds.new("world")
+        world.use_nodes = True
+        world.node_tree.nodes["Background"].inputs["Color"].default_value = (c[0], c[1], c[2], 1)
+        world.node_tree.nodes["Background"].inputs["Strength"].default_value = light["radiance"]
+        scene.world = world
+    else:
+        fail("lights[%d]" % k, "only suns and constant environments are supported here")
+
+start = time.time()
+bpy.ops.render.render(write_still=True)
+print("CYCLES_IMAGE seconds=%.3f" % (time.time() - start))
