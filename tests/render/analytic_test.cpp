@@ -99,6 +99,32 @@ TEST(Analytic, LambertPlaneUnderSunDisc) {
         film, [&](const vec3&) { return want; }, 5e-3f);
 }
 
+// A wide sun (20 degrees across) pins down what `irradiance` means. A disc of uniform radiance L
+// and half-angle a, wholly above the horizon at angle theta from the normal, gives
+// E = L pi sin^2(a) cos(theta) (the projected solid angle of a spherical cap), so with L chosen
+// for E at normal incidence the plane sees E cos(theta) exactly. Normalising by the cap's solid
+// angle 2 pi (1 - cos a) instead would be (1 + cos a) / 2 = 0.9924 of it, 0.76 % dark (Cycles'
+// sun differs from Relief's by about that: docs/testing.md). The mean over 32 x 32 pixels x
+// 64 spp has a relative standard error near 2e-4 (cos varies by +-10 % over the disc): bound 2e-3.
+TEST(Analytic, WideSunDiscGivesItsIrradiance) {
+    Scene scene = lambert_plane_scene(0.8f);
+    scene.settings.spp = 64;
+    Light sun;
+    sun.type = LightType::Directional;
+    sun.intensity = 2.0f;
+    sun.angular_diameter = glm::radians(20.0f);
+    const float elevation = glm::radians(60.0f);
+    sun.direction = -vec3(0.0f, std::sin(elevation), std::cos(elevation));
+    scene.lights.push_back(sun);
+    const Film film = render_scene(scene);
+    const float want = 0.8f * 2.0f * std::sin(elevation) / kPi;
+    double sum = 0.0;
+    int n = 0;
+    for (int y = 0; y < film.height(); ++y)
+        for (int x = 0; x < film.width(); ++x, ++n) sum += film.at(x, y, film_channel("R"));
+    EXPECT_NEAR(sum / n / want, 1.0, 2e-3);
+}
+
 // Inverse-square law: a point light of intensity I (W/sr) at height h gives
 // E(p) = I cos(theta) / d^2 = I h / d^3 on the plane, so L(p) = albedo E / pi.
 TEST(Analytic, PointLightInverseSquare) {
