@@ -69,3 +69,13 @@ add_test(NAME slurm_compare
                  $<TARGET_FILE:relief>)
 set_tests_properties(slurm_compare PROPERTIES LABELS cluster SKIP_RETURN_CODE 77 TIMEOUT 300
                      RUN_SERIAL TRUE)
+
+# The path tracer against Blender Cycles on scenes/bench/flat.json (docs/testing.md, "Against
+# Blender Cycles"): fails when their 8x8-block relMSE exceeds 1.5 times what the noise of both
+# gives (measured 0.9-1.1; one bounce more in Cycles gave about 4). 128 spp, about 40 s.
+# Skipped (exit 77) only where Blender is not installed.
+add_test(NAME peers_cycles_image
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/peers/compare_image.sh 128 2
+                 ${CMAKE_CURRENT_BINARY_DIR}/cycles-image)
+set_tests_properties(peers_cycles_image PROPERTIES LABELS peers SKIP_RETURN_CODE 77 TIMEOUT 600
+                     ENVIRONMENT RELIEF=$<TARGET_FILE:relief>)

@@ -7,7 +7,8 @@
 # (where noise is 64 times smaller and a bias stands out), and each image's mean colour.
 # Without bias, relMSE(Relief, Cycles) is about the mean of the two same-renderer relMSEs.
 # Writes the images, the error heat map and a side-by-side PNG (Relief | Cycles | error) to
-# OUT_DIR. Needs build/tools/relief, blender and oiiotool.
+# OUT_DIR. Needs build/tools/relief (or $RELIEF), blender (exit 77 without it: ctest's skip) and
+# oiiotool. ctest runs it at 128 spp (test peers_cycles_image).
 # Usage: scripts/peers/compare_image.sh [SPP] [THREADS] [OUT_DIR] [SCENE]
 # (RELIEF_ARGS: more options for relief render, e.g. RELIEF_ARGS="--normal-policy leave".)
 set -euo pipefail
@@ -16,8 +17,12 @@ spp=${1:-256}
 threads=${2:-$(nproc)}
 out=${3:-out/cycles-image}
 scene=${4:-scenes/bench/flat.json}
-relief=build/tools/relief
-for tool in "$relief" blender oiiotool; do
+relief=${RELIEF:-build/tools/relief}
+if ! command -v blender >/dev/null; then
+  echo "compare_image.sh: skipped: blender is not installed (apt-get install blender)" >&2
+  exit 77
+fi
+for tool in "$relief" oiiotool; do
   command -v "$tool" >/dev/null || { echo "compare_image.sh: needs $tool" >&2; exit 2; }
 done
 mkdir -p "$out"
