@@ -72,7 +72,8 @@ set_tests_properties(slurm_compare PROPERTIES LABELS cluster SKIP_RETURN_CODE 77
 
 # The path tracer against Blender Cycles on scenes/bench/flat.json (docs/testing.md, "Against
 # Blender Cycles"): fails when their 8x8-block relMSE exceeds 1.5 times what the noise of both
-# gives (measured 0.9-1.1; one bounce more in Cycles gave about 4). 128 spp, about 40 s.
+# gives (measured 0.94 and 1.12; with one scattering event more in Relief, 2.59 and 2.75).
+# 128 spp, about 45 s.
 # Skipped (exit 77) only where Blender is not installed.
 add_test(NAME peers_cycles_image
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/peers/compare_image.sh 128 2
