@@ -7,13 +7,14 @@
 #   blender -b --factory-startup -P scripts/peers/cycles_displacement.py -- OUT.exr SPP THREADS [SEED [DICING_PX]]
 # Relief is +Y up, Blender +Z up: Relief (x, y, z) is Blender (x, -z, y).
 import json
-import math
 import os
 import sys
 import time
 
 import bpy
-from mathutils import Vector
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from relief_blender import add_camera, add_light  # noqa: E402
 
 args = sys.argv[sys.argv.index("--") + 1:]
 out, spp, threads = args[0], int(args[1]), int(args[2])
@@ -24,10 +25,6 @@ with open(os.path.join(root, "scenes", "bench", "bricks_image_plane.json")) as f
     spec = json.load(f)
 detail = spec["materials"]["bricks"]["detail"][0]
 height_path = os.path.normpath(os.path.join(root, "scenes", "bench", detail["height"]["texture"]))
-
-
-def to_blender(v):
-    return Vector((v[0], -v[2], v[1]))
 
 
 bpy.ops.wm.read_factory_settings(use_empty=True)
@@ -96,30 +93,9 @@ modifier = plane.modifiers.new("subdivision", "SUBSURF")
 modifier.subdivision_type = "SIMPLE"
 plane.cycles.use_adaptive_subdivision = True
 
-cam = spec["cameras"][0]
-camera_data = bpy.data.cameras.new("camera")
-camera_data.sensor_fit = "VERTICAL"
-camera_data.angle = math.radians(cam["fov"])
-camera = bpy.data.objects.new("camera", camera_data)
-scene.collection.objects.link(camera)
-camera.location = to_blender(cam["position"])
-camera.rotation_euler = (to_blender(cam["look_at"]) - camera.location).to_track_quat("-Z", "Y").to_euler()
-scene.camera = camera
-
+add_camera(scene, spec["cameras"][0])
 for light in spec["lights"]:
-    if light["type"] == "sun":
-        sun_data = bpy.data.lights.new("sun", "SUN")
-        sun_data.energy = light["irradiance"]
-        sun_data.angle = math.radians(light.get("angular_diameter", 0.0))
-        sun = bpy.data.objects.new("sun", sun_data)
-        scene.collection.objects.link(sun)
-        sun.rotation_euler = to_blender(light["direction"]).to_track_quat("-Z", "Y").to_euler()
-    elif light["type"] == "environment":
-        world = bpy.data.worlds.new("world")
-        world.use_nodes = True
-        world.node_tree.nodes["Background"].inputs["Color"].default_value = (1, 1, 1, 1)
-        world.node_tree.nodes["Background"].inputs["Strength"].default_value = light["radiance"]
-        scene.world = world
+    add_light(scene, light)
 
 start = time.time()
 bpy.ops.render.render(write_still=True)

@@ -9,11 +9,14 @@
 # Relief is +Y up, Blender +Z up: Relief (x, y, z) is Blender (x, -z, y).
 import json
 import math
+import os
 import sys
 import time
 
 import bpy
-from mathutils import Vector
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from relief_blender import add_camera, add_light, to_blender  # noqa: E402
 
 args = sys.argv[sys.argv.index("--") + 1:]
 scene_path, out, spp, threads = args[0], args[1], int(args[2]), int(args[3])
@@ -25,10 +28,6 @@ with open(scene_path) as f:
 def fail(where, message):
     sys.stderr.write("%s: %s: %s\n" % (scene_path, where, message))
     sys.exit(2)
-
-
-def to_blender(v):
-    return (v[0], -v[2], v[1])
 
 
 def around(phi):  # shapes.cpp: (-sin phi, 0, -cos phi), phi = 0 at -Z
@@ -159,34 +158,9 @@ for k, o in enumerate(spec.get("objects", [])):
     obj.cycles.shadow_terminator_geometry_offset = 0.0
     scene.collection.objects.link(obj)
 
-cam = spec["cameras"][0]
-camera_data = bpy.data.cameras.new("camera")
-camera_data.sensor_fit = "VERTICAL"
-camera_data.angle = math.radians(cam["fov"])
-camera = bpy.data.objects.new("camera", camera_data)
-scene.collection.objects.link(camera)
-camera.location = Vector(to_blender(cam["position"]))
-look = Vector(to_blender(cam["look_at"])) - camera.location
-camera.rotation_euler = look.to_track_quat("-Z", "Y").to_euler()
-scene.camera = camera
-
+add_camera(scene, spec["cameras"][0])
 for k, light in enumerate(spec.get("lights", [])):
-    if light["type"] == "sun":
-        sun_data = bpy.data.lights.new("sun", "SUN")
-        sun_data.energy = light["irradiance"]
-        sun_data.angle = math.radians(light.get("angular_diameter", 0.0))
-        sun_data.color = light.get("color", [1.0, 1.0, 1.0])
-        sun = bpy.data.objects.new("sun", sun_data)
-        scene.collection.objects.link(sun)
-        sun.rotation_euler = Vector(to_blender(light["direction"])).to_track_quat("-Z", "Y").to_euler()
-    elif light["type"] == "environment" and "file" not in light:
-        c = light.get("color", [1.0, 1.0, 1.0])
-        world = bpy.data.worlds.new("world")
-        world.use_nodes = True
-        world.node_tree.nodes["Background"].inputs["Color"].default_value = (c[0], c[1], c[2], 1)
-        world.node_tree.nodes["Background"].inputs["Strength"].default_value = light["radiance"]
-        scene.world = world
-    else:
+    if not add_light(scene, light):
         fail("lights[%d]" % k, "only suns and constant environments are supported here")
 
 start = time.time()

@@ -84,17 +84,24 @@ TEST(Analytic, LambertPlaneUnderDeltaSun) {
 // normal incidence; at 60 degrees elevation the disc integrates to E cos(theta) up to the
 // variation of cos over the disc (< 1e-4) plus Monte Carlo noise of the cone samples (which is
 // small because the integrand hardly varies over 0.27 degrees): bound 5e-3.
-TEST(Analytic, LambertPlaneUnderSunDisc) {
+/// The Lambert plane (albedo 0.8) under a sun disc of irradiance 2 at 60 degrees elevation;
+/// `want` is the radiance that gives: albedo E cos(theta) / pi.
+Scene plane_under_sun_disc(float diameter_degrees, float& want) {
     Scene scene = lambert_plane_scene(0.8f);
     Light sun;
     sun.type = LightType::Directional;
     sun.intensity = 2.0f;
-    sun.angular_diameter = glm::radians(0.53f);
+    sun.angular_diameter = glm::radians(diameter_degrees);
     const float elevation = glm::radians(60.0f);
     sun.direction = -vec3(0.0f, std::sin(elevation), std::cos(elevation));
     scene.lights.push_back(sun);
-    const Film film = render_scene(scene);
-    const float want = 0.8f * 2.0f * std::sin(elevation) / kPi;
+    want = 0.8f * 2.0f * std::sin(elevation) / kPi;
+    return scene;
+}
+
+TEST(Analytic, LambertPlaneUnderSunDisc) {
+    float want = 0.0f;
+    const Film film = render_scene(plane_under_sun_disc(0.53f, want));
     expect_radiance(
         film, [&](const vec3&) { return want; }, 5e-3f);
 }
@@ -107,17 +114,10 @@ TEST(Analytic, LambertPlaneUnderSunDisc) {
 // sun differs from Relief's by about that: docs/testing.md). The mean over 32 x 32 pixels x
 // 64 spp has a relative standard error near 2e-4 (cos varies by +-10 % over the disc): bound 2e-3.
 TEST(Analytic, WideSunDiscGivesItsIrradiance) {
-    Scene scene = lambert_plane_scene(0.8f);
+    float want = 0.0f;
+    Scene scene = plane_under_sun_disc(20.0f, want);
     scene.settings.spp = 64;
-    Light sun;
-    sun.type = LightType::Directional;
-    sun.intensity = 2.0f;
-    sun.angular_diameter = glm::radians(20.0f);
-    const float elevation = glm::radians(60.0f);
-    sun.direction = -vec3(0.0f, std::sin(elevation), std::cos(elevation));
-    scene.lights.push_back(sun);
     const Film film = render_scene(scene);
-    const float want = 0.8f * 2.0f * std::sin(elevation) / kPi;
     double sum = 0.0;
     int n = 0;
     for (int y = 0; y < film.height(); ++y)
