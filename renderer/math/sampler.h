@@ -59,16 +59,6 @@ inline uint32_t laine_karras_permutation(uint32_t x, uint32_t seed) {
     return x;
 }
 
-/// Nested uniform scrambling of an integer read as a base-2 fraction (bit 31 first): output
-/// bit i depends on input bits i..31. On an index below 2^k the low k bits are a permutation
-/// of the index's low k bits, and every output bit, the lowest included, depends on all the
-/// index's bits. (The permutation alone is the other way round: its bit 0 is input bit 0 plus
-/// a seed bit. As an index shuffle, that would give every dimension pair the same lowest
-/// shuffled bit up to a flip, i.e. the same van der Corput half.)
-inline uint32_t nested_uniform_scramble(uint32_t x, uint32_t seed) {
-    return reverse_bits(laine_karras_permutation(reverse_bits(x), seed));
-}
-
 enum class SamplerKind { Sobol, Independent };
 
 /// The sample stream of one pixel sample. Cheap to construct; no allocation.
@@ -105,12 +95,16 @@ class PixelSampler {
         }
         const PairSeeds seeds = pair_seeds(m_key, d);
         // Shuffle the index per dimension pair so that pairs are independent (padding; Burley
-        // 2020): a nested uniform scramble of the index, whose low k bits are a permutation of
-        // the index's low k bits. The pixel's 2^k samples map onto the sequence's first 2^k
-        // points (the shuffle's higher bits would only pick another aligned block, a digital
-        // shift the Owen scrambles below absorb), each pair is a (0, k, 2)-net, and the Sobol'
-        // loop below runs over k bits only. (nested_uniform_scramble, with the index reversed
-        // once, when the sampler is made.)
+        // 2020): a nested uniform scramble of the index read as a base-2 fraction, i.e. the
+        // permutation applied to the bit-reversed index (reversed once, when the sampler is
+        // made) and reversed back. Output bit i then depends on index bits i..31, so the low k
+        // bits are a permutation of the index's low k bits: the pixel's 2^k samples map onto
+        // the sequence's first 2^k points (the higher bits would only pick another aligned
+        // block, a digital shift the Owen scrambles below absorb), each pair is a (0, k, 2)-net,
+        // and the Sobol' loop below runs over k bits only. (The permutation on the index itself
+        // would be the other way round: its bit 0 is index bit 0 plus a seed bit, which would
+        // give every pair the same lowest shuffled bit up to a flip, the same van der Corput
+        // half for the same samples.)
         const uint32_t shuffled =
             reverse_bits(laine_karras_permutation(m_index_reversed, seeds.pair)) & m_index_mask;
         // Both coordinates are made and Owen-scrambled in reversed bit order (there the
@@ -136,9 +130,10 @@ class PixelSampler {
     static void start_batch(SamplerKind kind, uint32_t pixel_key, uint32_t first, int count,
                             uint32_t spp, PixelSampler* out, vec2* u) {
         constexpr int W = kBatch;
-        uint32_t index[W], sample_key[W], bx[W], by[W];
+        uint32_t index[W], reversed[W], sample_key[W], bx[W], by[W];
         for (int i = 0; i < W; ++i) {
             index[i] = first + uint32_t(i);
+            reversed[i] = reverse_bits(index[i]);
             sample_key[i] = hash_combine(pixel_key, index[i]);
         }
         constexpr uint32_t d = 0;  // get_2d's dimension pair: the first one
@@ -155,7 +150,8 @@ class PixelSampler {
             const PairSeeds seeds = pair_seeds(pixel_key, d);
             uint32_t shuffled[W], sobol[W];
             for (int i = 0; i < W; ++i) {
-                shuffled[i] = nested_uniform_scramble(index[i], seeds.pair) & mask;
+                shuffled[i] =
+                    reverse_bits(laine_karras_permutation(reversed[i], seeds.pair)) & mask;
                 sobol[i] = 0;
             }
             uint32_t v = 1U;
@@ -170,7 +166,7 @@ class PixelSampler {
             PixelSampler& s = out[i];
             s.m_kind = kind;
             s.m_key = pixel_key;
-            s.m_index_reversed = reverse_bits(index[i]);
+            s.m_index_reversed = reversed[i];
             s.m_index_mask = mask;
             s.m_sample_key = sample_key[i];
             s.m_dimension = 2;
