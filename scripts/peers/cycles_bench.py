@@ -2,23 +2,23 @@
 # the CPU, same geometry, camera, lights, resolution, samples and path depth, and prints the
 # render time. Run: blender -b --factory-startup -P scripts/peers/cycles_bench.py -- dense
 # Relief is +Y up, Blender +Z up: Relief (x, y, z) is Blender (x, -z, y).
-import math
+import json
 import os
 import sys
 import tempfile
 import time
 
 import bpy
-from mathutils import Vector
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from relief_blender import add_camera, add_light, to_blender  # noqa: E402
 
 kind = sys.argv[sys.argv.index("--") + 1] if "--" in sys.argv else "dense"
 threads = int(sys.argv[sys.argv.index("--") + 2]) if len(sys.argv) > sys.argv.index("--") + 2 else 2
 resolution = 1000 if kind == "dense" else 1
-
-
-def to_blender(v):
-    return Vector((v[0], -v[2], v[1]))
-
+root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+with open(os.path.join(root, "scenes", "bench", kind + ".json")) as f:
+    spec = json.load(f)  # its camera, lights and path depth
 
 bpy.ops.wm.read_factory_settings(use_empty=True)
 scene = bpy.context.scene
@@ -31,7 +31,7 @@ scene.cycles.use_denoising = False
 # max_bounces counts bounces after the first hit, 0 = direct light only. Relief's max_depth N
 # is Cycles' max_bounces N - 1 (with N in both, Cycles' image was up to 6 % brighter where
 # light arrives after many bounces, under the sphere of flat.json: scripts/peers/compare_image.sh).
-bounces = 8 - 1  # the bench scenes' max_depth 8
+bounces = spec["render"]["max_depth"] - 1
 scene.cycles.max_bounces = bounces
 scene.cycles.diffuse_bounces = bounces
 scene.cycles.glossy_bounces = bounces
@@ -69,27 +69,9 @@ sphere = bpy.context.active_object
 bpy.ops.object.shade_smooth()
 sphere.data.materials.append(material)
 
-camera_data = bpy.data.cameras.new("camera")
-camera_data.sensor_fit = "VERTICAL"
-camera_data.angle = math.radians(40.0)
-camera = bpy.data.objects.new("camera", camera_data)
-scene.collection.objects.link(camera)
-camera.location = to_blender((0, 2, 5))
-camera.rotation_euler = (to_blender((0, 0.5, 0)) - camera.location).to_track_quat("-Z", "Y").to_euler()
-scene.camera = camera
-
-sun_data = bpy.data.lights.new("sun", "SUN")
-sun_data.energy = 3.0
-sun_data.angle = 0.0
-sun = bpy.data.objects.new("sun", sun_data)
-scene.collection.objects.link(sun)
-sun.rotation_euler = to_blender((-1, -1, -1)).to_track_quat("-Z", "Y").to_euler()
-
-world = bpy.data.worlds.new("world")
-world.use_nodes = True
-world.node_tree.nodes["Background"].inputs["Color"].default_value = (1, 1, 1, 1)
-world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.5
-scene.world = world
+add_camera(scene, spec["cameras"][0])
+for light in spec["lights"]:
+    add_light(scene, light)
 
 triangles = sum(len(p.vertices) - 2 for o in (floor, sphere) for p in o.data.polygons)
 start = time.time()

@@ -66,32 +66,34 @@ TEST(Sampler, EveryDimensionPairIsA0k2Net) {
 // The bound is 2.
 TEST(Sampler, DimensionPairsAreIndependentOfEachOther) {
     constexpr int kPairs = 4;
+    // Coordinates: pair p's x is 2p, its y 2p + 1; one 1D value after the pairs.
+    constexpr int kCombos = 8;
+    const int combos[kCombos][2] = {{0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 6}, {3, 7}, {0, 8}, {5, 8}};
+    constexpr uint32_t kPixels = 256;
     for (uint32_t n : {16u, 256u, 1024u, 24u}) {
-        // Coordinates: pair p's x is 2p, its y 2p + 1; one 1D value after the pairs.
-        const int combos[][2] = {{0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 6}, {3, 7}, {0, 8}, {5, 8}};
-        for (const auto& c : combos) {
-            double sum_sq = 0.0;
-            constexpr uint32_t kPixels = 256;
-            for (uint32_t pixel = 0; pixel < kPixels; ++pixel) {
-                double estimate = 0.0;
-                for (uint32_t i = 0; i < n; ++i) {
-                    PixelSampler s(SamplerKind::Sobol, 11, pixel % 16, pixel / 16, i, n);
-                    float u[2 * kPairs + 1];
-                    for (int p = 0; p < kPairs; ++p) {
-                        const vec2 v = s.get_2d();
-                        u[2 * p] = v.x;
-                        u[2 * p + 1] = v.y;
-                    }
-                    u[2 * kPairs] = s.get_1d();
-                    estimate += 12.0 * (u[c[0]] - 0.5) * (u[c[1]] - 0.5);
+        double sum_sq[kCombos] = {};
+        for (uint32_t pixel = 0; pixel < kPixels; ++pixel) {
+            double estimate[kCombos] = {};
+            for (uint32_t i = 0; i < n; ++i) {
+                PixelSampler s(SamplerKind::Sobol, 11, pixel % 16, pixel / 16, i, n);
+                float u[2 * kPairs + 1];
+                for (int p = 0; p < kPairs; ++p) {
+                    const vec2 v = s.get_2d();
+                    u[2 * p] = v.x;
+                    u[2 * p + 1] = v.y;
                 }
-                estimate /= double(n);
-                sum_sq += estimate * estimate;
+                u[2 * kPairs] = s.get_1d();
+                for (int c = 0; c < kCombos; ++c)
+                    estimate[c] += 12.0 * (u[combos[c][0]] - 0.5) * (u[combos[c][1]] - 0.5);
             }
-            const double rms = std::sqrt(sum_sq / kPixels);
-            EXPECT_LT(rms, 2.0 / std::sqrt(double(n)))
-                << n << " spp, coordinates " << c[0] << " and " << c[1];
+            for (int c = 0; c < kCombos; ++c) {
+                const double mean = estimate[c] / double(n);
+                sum_sq[c] += mean * mean;
+            }
         }
+        for (int c = 0; c < kCombos; ++c)
+            EXPECT_LT(std::sqrt(sum_sq[c] / kPixels), 2.0 / std::sqrt(double(n)))
+                << n << " spp, coordinates " << combos[c][0] << " and " << combos[c][1];
     }
 }
 
