@@ -30,9 +30,16 @@ mkdir -p "$out"
 for seed in 1 2; do
   "$relief" render "$scene" -o "$out/relief-$seed.exr" --spp "$spp" --seed "$seed" \
     --filter box --float --threads "$threads" -q ${RELIEF_ARGS:-}
+  rc=0
   blender -b --factory-startup -P scripts/peers/cycles_image.py -- "$scene" \
-    "$out/cycles-$seed.exr" "$spp" "$threads" "$seed" >"$out/cycles-$seed.log" 2>&1 ||
-    { echo "compare_image.sh: Cycles failed, see $out/cycles-$seed.log" >&2; exit 1; }
+    "$out/cycles-$seed.exr" "$spp" "$threads" "$seed" >"$out/cycles-$seed.log" 2>&1 || rc=$?
+  if [ "$rc" -eq 2 ]; then  # a scene cycles_image.py cannot build: its message names the place
+    grep -m1 "^$scene: " "$out/cycles-$seed.log" >&2
+    exit 2
+  elif [ "$rc" -ne 0 ]; then
+    echo "compare_image.sh: Cycles failed, see $out/cycles-$seed.log" >&2
+    exit 1
+  fi
   for who in relief cycles; do
     # 8x8 block means: a box filter one output pixel wide averages each block.
     oiiotool "$out/$who-$seed.exr" --ch R,G,B --resize:filter=box 64x64 -o "$out/$who-$seed-blocks.exr"
