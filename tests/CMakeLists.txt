@@ -80,3 +80,12 @@ add_test(NAME peers_cycles_image
                  ${CMAKE_CURRENT_BINARY_DIR}/cycles-image)
 set_tests_properties(peers_cycles_image PROPERTIES LABELS peers SKIP_RETURN_CODE 77 TIMEOUT 600
                      ENVIRONMENT RELIEF=$<TARGET_FILE:relief>)
+# The same check with a point light, a tilted rect light and a dim sky (scenes/peers/lamps.json):
+# Cycles' light units (relief_blender.py), the rect light's sampling and MIS, and that a ray
+# passes through a rect light as shadow rays do (until the seventh session the path ended at
+# one, which hid the sky behind it from BSDF-sampled rays: verdict 1.60 and 1.65).
+add_test(NAME peers_cycles_lamps
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/peers/compare_image.sh 128 2
+                 ${CMAKE_CURRENT_BINARY_DIR}/cycles-lamps ${PROJECT_SOURCE_DIR}/scenes/peers/lamps.json)
+set_tests_properties(peers_cycles_lamps PROPERTIES LABELS peers SKIP_RETURN_CODE 77 TIMEOUT 600
+                     ENVIRONMENT RELIEF=$<TARGET_FILE:relief>)

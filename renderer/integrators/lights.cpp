@@ -254,9 +254,9 @@ Color LightSet::escaped(const vec3& dir, float& pdf_light) const {
     return total;
 }
 
-bool LightSet::hit_rect(const vec3& origin, const vec3& dir, float t_max, float& t, Color& le,
-                        float& pdf_light) const {
-    bool found = false;
+Color LightSet::rect_emission(const vec3& origin, const vec3& dir, float t_max, bool specular,
+                              float bsdf_pdf) const {
+    Color total(0.0f);
     const float pick_pdf = m_lights.empty() ? 0.0f : this->pick_pdf();
     for (const Light& l : m_lights) {
         if (l.type != LightType::Rect) continue;
@@ -267,25 +267,24 @@ bool LightSet::hit_rect(const vec3& origin, const vec3& dir, float t_max, float&
         const float den = glm::dot(n, dir);
         if (std::abs(den) < 1e-12f) continue;
         const float th = glm::dot(n, l.position - origin) / den;
-        if (!(th > 0.0f) || th >= t_max || (found && th >= t)) continue;
+        if (!(th > 0.0f) || th >= t_max) continue;
         const vec3 q = origin + th * dir - l.position;
         const float a = glm::dot(q, l.edge_u) / glm::dot(l.edge_u, l.edge_u);
         const float b = glm::dot(q, l.edge_v) / glm::dot(l.edge_v, l.edge_v);
         if (std::abs(a) > 0.5f || std::abs(b) > 0.5f) continue;
         const float dir_len = glm::length(dir);
         const float cos_light = -den / dir_len;
-        t = th;
-        found = true;
-        if (cos_light <= 0.0f && !l.two_sided) {
-            le = Color(0.0f);
-            pdf_light = 0.0f;
+        if (cos_light <= 0.0f && !l.two_sided) continue;  // its back: nothing to add
+        const Color le = l.color * l.intensity;
+        if (specular) {
+            total += le;
             continue;
         }
         const float dist = th * dir_len;
-        le = l.color * l.intensity;
-        pdf_light = pick_pdf * dist * dist / (area * std::abs(cos_light));
+        const float pdf_light = pick_pdf * dist * dist / (area * std::abs(cos_light));
+        total += le * power_heuristic(bsdf_pdf, pdf_light);
     }
-    return found;
+    return total;
 }
 
 }  // namespace relief

@@ -66,20 +66,25 @@ class LightSet {
     /// light sampling having produced that direction (including the light choice).
     Color escaped(const vec3& dir, float& pdf_light) const;
 
-    /// Closest rect light hit by the ray before t_max: radiance and the light-sampling pdf.
+    /// What the ray sees of the rect lights it crosses before t_max. A rect light is an emitter
+    /// without a surface: every ray passes through it (shadow rays too, they do not see it), so
+    /// the ray adds the radiance of each one it crosses from the front (or of a two-sided one)
+    /// and goes on. Each light's radiance is weighted against light sampling with the power
+    /// heuristic and bsdf_pdf, the solid-angle pdf of the BSDF sample that made the ray, unless
+    /// `specular` (a camera ray or a delta lobe: no light sample could have made it).
     /// (Inline, so that a scene without rect lights pays no call per ray.)
-    bool hit_area(const vec3& origin, const vec3& dir, float t_max, float& t, Color& le,
-                  float& pdf_light) const {
-        return m_has_rect && hit_rect(origin, dir, t_max, t, le, pdf_light);
+    Color area_emission(const vec3& origin, const vec3& dir, float t_max, bool specular,
+                        float bsdf_pdf) const {
+        return m_has_rect ? rect_emission(origin, dir, t_max, specular, bsdf_pdf) : Color(0.0f);
     }
 
     /// The punctual/directional lights, for the raster integrator: direction towards each.
     const std::vector<Light>& lights() const { return m_lights; }
 
   private:
-    /// hit_area when the scene has rect lights.
-    bool hit_rect(const vec3& origin, const vec3& dir, float t_max, float& t, Color& le,
-                  float& pdf_light) const;
+    /// area_emission when the scene has rect lights.
+    Color rect_emission(const vec3& origin, const vec3& dir, float t_max, bool specular,
+                        float bsdf_pdf) const;
     /// Per-light constants computed once (sun disc cone and frame).
     struct Prepared {
         Frame frame;           ///< z towards the light (directional)
@@ -101,7 +106,7 @@ class LightSet {
 
     std::vector<Light> m_lights;
     bool m_sample_all = true;
-    bool m_has_rect = false;           ///< any rectangular area light (hit_area has work to do)
+    bool m_has_rect = false;           ///< any rectangular area light (area_emission has work)
     std::vector<Env> m_envs;           ///< one per light (empty for non-environment lights)
     std::vector<Prepared> m_prepared;  ///< one per light
     std::vector<char> m_delta;         ///< one per light: a point, spot or zero-diameter sun

@@ -111,21 +111,15 @@ PacketScratch& packet_scratch() {
 
 /// Where a ray arrived (`found`: at state.sp, `hit` its Embree hit): adds what it sees of rect
 /// lights and the environment. False when the path ends there.
-bool arrive(const IntegratorContext& ctx, PathState& state, bool found, const Hit& hit, int depth,
-            SampleRecord& out) {
+bool arrive(const IntegratorContext& ctx, PathState& state, bool found, const Hit& hit) {
     const Ray& ray = state.ray;
-    const float t_surface = found ? hit.t : kInfinity;
-    // Rect area lights are analytic: hit them before the surface?
-    float t_light, pdf_light;
-    Color le;
-    if (ctx.lights.hit_area(ray.origin, ray.dir, t_surface, t_light, le, pdf_light)) {
-        const float w =
-            state.prev_specular ? 1.0f : power_heuristic(state.prev_bsdf_pdf, pdf_light);
-        state.radiance += state.throughput * le * w;
-        if (depth == 0) out.coverage = 0.0f;
-        return false;
-    }
+    // Rect area lights are analytic emitters without a surface: the ray passes through those
+    // before the surface (or the sky), as shadow rays do.
+    state.radiance +=
+        state.throughput * ctx.lights.area_emission(ray.origin, ray.dir, found ? hit.t : kInfinity,
+                                                    state.prev_specular, state.prev_bsdf_pdf);
     if (!found) {
+        float pdf_light;
         const Color l_env = ctx.lights.escaped(glm::normalize(ray.dir), pdf_light);
         const float w =
             state.prev_specular ? 1.0f : power_heuristic(state.prev_bsdf_pdf, pdf_light);
@@ -272,7 +266,7 @@ void continue_path(const IntegratorContext& ctx, PathState& state, int depth,
             const bool found =
                 find_shading_point(ctx, state.ray, depth == 0 ? differentials : nullptr,
                                    key + uint32_t(depth), ts, hit, state.sp);
-            if (!arrive(ctx, state, found, hit, depth, out)) break;
+            if (!arrive(ctx, state, found, hit)) break;
             distance = hit.t * glm::length(state.ray.dir);
         }
         PathVertex v;
@@ -370,7 +364,7 @@ void continue_paths(const IntegratorContext& ctx, PacketScratch& scratch, bool* 
             if (!s.in_shell) {
                 const bool visible = shade_found_hit(ctx, s.ray, nullptr, key + uint32_t(depth), ts,
                                                      found[i], hits[i], s.sp);
-                if (!arrive(ctx, s, visible, hits[i], depth, out[i])) {
+                if (!arrive(ctx, s, visible, hits[i])) {
                     alive[i] = false;
                     continue;
                 }
@@ -429,7 +423,7 @@ void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_ray
         if (unfinished[i]) finish_shading_point(ctx.settings.normal_policy, state[i].sp);
     for (int i = 0; i < count; ++i) {
         PathState& s = state[i];
-        alive[i] = arrive(ctx, s, visible[i], hits[i], 0, out[i]) &&
+        alive[i] = arrive(ctx, s, visible[i], hits[i]) &&
                    begin_vertex(ctx, s, hits[i].t * glm::length(s.ray.dir), 0, v[i], out[i]);
     }
     // Light samples, light by light: rays towards one light from the points one pixel sees

@@ -42,7 +42,8 @@ for seed in 1 2; do
   fi
   for who in relief cycles; do
     # 8x8 block means: a box filter one output pixel wide averages each block.
-    oiiotool "$out/$who-$seed.exr" --ch R,G,B --resize:filter=box 64x64 -o "$out/$who-$seed-blocks.exr"
+    oiiotool "$out/$who-$seed.exr" --ch R,G,B --resize:filter=box "{TOP.width/8}x{TOP.height/8}" \
+      -o "$out/$who-$seed-blocks.exr"
   done
 done
 

@@ -17,7 +17,8 @@ kind = sys.argv[sys.argv.index("--") + 1] if "--" in sys.argv else "dense"
 threads = int(sys.argv[sys.argv.index("--") + 2]) if len(sys.argv) > sys.argv.index("--") + 2 else 2
 resolution = 1000 if kind == "dense" else 1
 root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-with open(os.path.join(root, "scenes", "bench", kind + ".json")) as f:
+scene_path = os.path.join("scenes", "bench", kind + ".json")
+with open(os.path.join(root, scene_path)) as f:
     spec = json.load(f)  # its camera, lights and path depth
 
 bpy.ops.wm.read_factory_settings(use_empty=True)
@@ -70,8 +71,10 @@ bpy.ops.object.shade_smooth()
 sphere.data.materials.append(material)
 
 add_camera(scene, spec["cameras"][0])
-for light in spec["lights"]:
-    add_light(scene, light)
+for k, light in enumerate(spec["lights"]):
+    error = add_light(scene, light)
+    if error:
+        sys.exit("%s: lights[%d]: %s" % (scene_path, k, error))
 
 triangles = sum(len(p.vertices) - 2 for o in (floor, sphere) for p in o.data.polygons)
 start = time.time()

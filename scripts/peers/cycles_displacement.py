@@ -21,7 +21,8 @@ out, spp, threads = args[0], int(args[1]), int(args[2])
 seed = int(args[3]) if len(args) > 3 else 0
 dicing = float(args[4]) if len(args) > 4 else 1.0  # Cycles' dicing rate in pixels
 root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-with open(os.path.join(root, "scenes", "bench", "bricks_image_plane.json")) as f:
+scene_path = os.path.join("scenes", "bench", "bricks_image_plane.json")
+with open(os.path.join(root, scene_path)) as f:
     spec = json.load(f)
 detail = spec["materials"]["bricks"]["detail"][0]
 height_path = os.path.normpath(os.path.join(root, "scenes", "bench", detail["height"]["texture"]))
@@ -94,8 +95,10 @@ modifier.subdivision_type = "SIMPLE"
 plane.cycles.use_adaptive_subdivision = True
 
 add_camera(scene, spec["cameras"][0])
-for light in spec["lights"]:
-    add_light(scene, light)
+for k, light in enumerate(spec["lights"]):
+    error = add_light(scene, light)
+    if error:
+        sys.exit("%s: lights[%d]: %s" % (scene_path, k, error))
 
 start = time.time()
 bpy.ops.render.render(write_still=True)

@@ -1,6 +1,7 @@
-# Renders a Relief scene file made of built-in planes and spheres with diffuse materials, a sun
-# and a constant sky (scenes/bench/flat.json) with Blender Cycles on the CPU, to a linear float
-# EXR, for an image comparison (scripts/peers/compare_image.sh):
+# Renders a Relief scene file made of built-in planes and spheres with diffuse materials, suns,
+# point and rect lights and a constant sky (scenes/bench/flat.json, scenes/peers/lamps.json) with
+# Blender Cycles on the CPU, to a linear float EXR, for an image comparison
+# (scripts/peers/compare_image.sh):
 #   blender -b --factory-startup -P scripts/peers/cycles_image.py -- SCENE.json OUT.exr SPP THREADS [SEED]
 # The geometry is Relief's, vertex for vertex: the plane's and the sphere's vertices, triangles
 # and smooth normals are computed here with the formulas of renderer/scene/shapes.cpp, so that
@@ -160,8 +161,9 @@ for k, o in enumerate(spec.get("objects", [])):
 
 add_camera(scene, spec["cameras"][0])
 for k, light in enumerate(spec.get("lights", [])):
-    if not add_light(scene, light):
-        fail("lights[%d]" % k, "only suns and constant environments are supported here")
+    error = add_light(scene, light)
+    if error:
+        fail("lights[%d]" % k, error)
 
 start = time.time()
 bpy.ops.render.render(write_still=True)

@@ -1,10 +1,10 @@
-# Shared by the Blender scripts in scripts/peers: a Relief scene file's camera, suns and constant
-# environments in a Blender scene (Cycles). Relief is +Y up, Blender +Z up: Relief (x, y, z) is
+# Shared by the Blender scripts in scripts/peers: a Relief scene file's camera and lights (suns,
+# point and rect lights, constant environments) in a Blender scene (Cycles). Relief is +Y up, Blender +Z up: Relief (x, y, z) is
 # Blender (x, -z, y).
 import math
 
 import bpy
-from mathutils import Vector
+from mathutils import Matrix, Vector
 
 
 def to_blender(v):
@@ -25,9 +25,55 @@ def add_camera(scene, cam):
 
 
 def add_light(scene, light):
-    """A sun (irradiance, angular diameter in degrees, colour) or a constant environment
-    (radiance, colour). Returns False for any other light."""
+    """A sun (irradiance, angular diameter in degrees, colour), a point light (intensity), a
+    one-sided rect light with perpendicular edges (radiance) or a constant environment
+    (radiance, colour). Returns an error message for any other light, None when it was added.
+
+    Blender gives point and area lights a power P in watts. Cycles' point light of power P has
+    radiant intensity P / (4 pi) W/sr, so Relief's intensity I is P = 4 pi I. Its area light of
+    power P and area A has radiance P / (4 A) W/(m^2 sr), not the P / (pi A) of a Lambertian
+    emitter radiating P: Cycles scales area lights by 1/4 per unit area, as point lights by
+    1 / (4 pi). So Relief's radiance L is P = 4 A L. Both were measured with
+    scripts/peers/compare_image.sh on one light at a time of scenes/peers/lamps.json: with
+    P = 4 pi I the point light's image means agree to 4 digits; with P = pi A L the rect light's
+    image came out pi / 4 as bright in Cycles (0.0174 against 0.0222 in red)."""
     color = light.get("color", [1.0, 1.0, 1.0])
+    if light["type"] == "point":
+        if light.get("range", 0.0) > 0.0:
+            return "a point light with a range is not supported here"
+        point_data = bpy.data.lights.new("point", "POINT")
+        point_data.energy = 4.0 * math.pi * light.get("intensity", 1.0)
+        point_data.shadow_soft_size = 0.0  # a point, not a sphere
+        point_data.color = color
+        point = bpy.data.objects.new("point", point_data)
+        scene.collection.objects.link(point)
+        point.location = to_blender(light["position"])
+        return None
+    if light["type"] == "rect":
+        u = to_blender(light.get("u", [1.0, 0.0, 0.0]))
+        v = to_blender(light.get("v", [0.0, 0.0, 1.0]))
+        if light.get("two_sided", False):
+            return "two-sided rect lights are not supported here (Blender's are one-sided)"
+        if abs(u.dot(v)) > 1e-6 * u.length * v.length:
+            return "rect lights with edges u, v not perpendicular are not supported here"
+        area_data = bpy.data.lights.new("rect", "AREA")
+        area_data.shape = "RECTANGLE"
+        area_data.size = u.length
+        area_data.size_y = v.length
+        area_data.energy = 4.0 * u.length * v.length * light.get("radiance", 1.0)
+        area_data.color = color
+        rect = bpy.data.objects.new("rect", area_data)
+        scene.collection.objects.link(rect)
+        # A Blender area light emits along its local -Z. Relief's emits along cross(u, v):
+        # local X along u and Y along -v make -Z = -(u x -v) = u x v.
+        x, y = u.normalized(), -v.normalized()
+        rect.matrix_world = Matrix((
+            (x[0], y[0], x.cross(y)[0], 0.0),
+            (x[1], y[1], x.cross(y)[1], 0.0),
+            (x[2], y[2], x.cross(y)[2], 0.0),
+            (0.0, 0.0, 0.0, 1.0)))
+        rect.location = to_blender(light["position"])
+        return None
     if light["type"] == "sun":
         sun_data = bpy.data.lights.new("sun", "SUN")
         sun_data.energy = light["irradiance"]
@@ -36,7 +82,7 @@ def add_light(scene, light):
         sun = bpy.data.objects.new("sun", sun_data)
         scene.collection.objects.link(sun)
         sun.rotation_euler = to_blender(light["direction"]).to_track_quat("-Z", "Y").to_euler()
-        return True
+        return None
     if light["type"] == "environment" and "file" not in light:
         world = bpy.data.worlds.new("world")
         world.use_nodes = True
@@ -44,5 +90,5 @@ def add_light(scene, light):
         background.inputs["Color"].default_value = (color[0], color[1], color[2], 1.0)
         background.inputs["Strength"].default_value = light["radiance"]
         scene.world = world
-        return True
-    return False
+        return None
+    return "only suns, point lights, rect lights and constant environments are supported here"

@@ -160,10 +160,28 @@ float rect_irradiance(const Light& l, const vec3& p, const vec3& n) {
     return std::abs(0.5f * l.intensity * sum);
 }
 
-// A rect area light over a Lambert plane exercises light sampling, BSDF sampling and their MIS
-// weights together. 256 spp: the per-pixel estimate's relative standard error is below 1%, so
-// the mean over all pixels of the relative error must be within 1% and every pixel within 6%.
-TEST(Analytic, RectLightMatchesLambertPolygonFormula) {
+/// The mean and the worst over all pixels of the relative error of `channel` against
+/// expected(position).
+template <class Expected>
+std::pair<double, double> relative_errors(const Film& film, const char* channel,
+                                          Expected expected) {
+    double sum = 0.0, worst = 0.0;
+    const int px = film_channel("position.X"), c = film_channel(channel);
+    for (int y = 0; y < film.height(); ++y)
+        for (int x = 0; x < film.width(); ++x) {
+            const vec3 p(film.at(x, y, px), film.at(x, y, px + 1), film.at(x, y, px + 2));
+            const float want = expected(p);
+            const double e = std::abs(film.at(x, y, c) - want) / want;
+            sum += e;
+            worst = std::max(worst, e);
+        }
+    return {sum / (film.width() * film.height()), worst};
+}
+
+/// The Lambert plane (albedo 0.5) under a rect light of radiance 4, 0.8 x 0.5 m, facing down
+/// 1 m above it (scene.lights[0]), 16 x 16 pixels at 256 spp. The camera looks down from just
+/// below the light's plane, so that it sees the plane and not the light.
+Scene plane_under_rect_scene() {
     Scene scene = lambert_plane_scene(0.5f);
     scene.settings.spp = 256;
     scene.settings.width = scene.settings.height = 16;
@@ -174,23 +192,50 @@ TEST(Analytic, RectLightMatchesLambertPolygonFormula) {
     rect.edge_v = vec3(0.0f, 0.0f, 0.5f);  // cross(+X, +Z) = -Y: emits downwards
     rect.intensity = 4.0f;
     scene.lights.push_back(rect);
-    // The camera sits above the light's plane; hide the light from it by looking from below it.
     scene.cameras[0] = look_at(vec3(0, 0.9f, 0), vec3(0, 0, 0), 60.0f, vec3(0, 0, -1));
-    const Film film = render_scene(scene);
-    double mean_error = 0.0, worst = 0.0;
-    int n = 0;
-    const int px = film_channel("position.X");
-    for (int y = 0; y < film.height(); ++y)
-        for (int x = 0; x < film.width(); ++x) {
-            const vec3 p(film.at(x, y, px), film.at(x, y, px + 1), film.at(x, y, px + 2));
-            const float want = 0.5f * rect_irradiance(rect, p, vec3(0, 1, 0)) / kPi;
-            const float got = film.at(x, y, film_channel("G"));
-            const double e = std::abs(got - want) / want;
-            mean_error += e;
-            worst = std::max(worst, e);
-            ++n;
-        }
-    EXPECT_LT(mean_error / n, 0.01);
+    return scene;
+}
+
+// A rect area light over a Lambert plane exercises light sampling, BSDF sampling and their MIS
+// weights together. 256 spp: the per-pixel estimate's relative standard error is below 1%, so
+// the mean over all pixels of the relative error must be within 1% and every pixel within 6%.
+TEST(Analytic, RectLightMatchesLambertPolygonFormula) {
+    const Scene scene = plane_under_rect_scene();
+    const Light& rect = scene.lights[0];
+    const auto [mean_error, worst] = relative_errors(render_scene(scene), "G", [&](const vec3& p) {
+        return 0.5f * rect_irradiance(rect, p, vec3(0, 1, 0)) / kPi;
+    });
+    EXPECT_LT(mean_error, 0.01);
+    EXPECT_LT(worst, 0.06);
+}
+
+// A rect light is an emitter without a surface: shadow rays pass through it, and so must
+// every other ray, or light sampling and BSDF sampling see different skies. A Lambert plane
+// under a uniform sky (radiance 0.5) and two rect lights: one facing down over it, one above
+// that facing up (its back towards the plane, overlapping the first in part). The plane
+// reflects albedo * (L_sky + E_rect / pi), E_rect that of the downward light alone; the upward
+// one adds nothing and hides nothing. Direct light only (max depth 1), 256 spp: bounds as in
+// RectLightMatchesLambertPolygonFormula. When a ray stopped at the first light it met, the
+// lights hid part of the sky from BSDF-sampled rays: mean error 6.9 %, worst 8.8 %.
+TEST(Analytic, RectLightsAreTransparentToEveryRay) {
+    Scene scene = plane_under_rect_scene();
+    scene.settings.max_depth = 1;
+    const Light down = scene.lights[0];
+    Light up = down;
+    up.position = vec3(-0.2f, 1.3f, 0.2f);
+    up.edge_u = vec3(0.0f, 0.0f, 0.7f);
+    up.edge_v = vec3(0.7f, 0.0f, 0.0f);  // cross(+Z, +X) = +Y: emits upwards
+    scene.lights.push_back(up);
+    Light env;
+    env.type = LightType::Environment;
+    env.intensity = 0.5f;
+    scene.lights.push_back(env);
+    const auto [mean_error, worst] = relative_errors(render_scene(scene), "G", [&](const vec3& p) {
+        return 0.5f * (0.5f + rect_irradiance(down, p, vec3(0, 1, 0)) / kPi);
+    });
+    RecordProperty("mean_error", std::to_string(mean_error));
+    RecordProperty("worst_error", std::to_string(worst));
+    EXPECT_LT(mean_error, 0.01);
     EXPECT_LT(worst, 0.06);
 }
 
