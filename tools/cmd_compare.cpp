@@ -60,6 +60,8 @@ Threshold parse_threshold(const std::string& text, bool above) {
     } catch (const std::exception&) {
         throw InputError(std::string(option) + " " + text + ": the value is not a number");
     }
+    if (!std::isfinite(t.value))  // a NaN threshold never fails
+        throw InputError(std::string(option) + " " + text + ": the value must be finite");
     return t;
 }
 

@@ -1,4 +1,5 @@
 // tools/cmd_diff.cpp: `relief diff TEST REFERENCE` - metrics, error image, threshold.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -61,6 +62,16 @@ Runner add_diff_command(CLI::App& app) {
         "Exit 1 when the metric exceeds this value (for psnr-below: when PSNR is below)");
     cmd->add_flag("--json", o->json, "Print the metrics as JSON");
     return [o]() {
+        if (o->fail_above && !std::isfinite(*o->fail_above))
+            throw InputError("--fail-above must be a finite number (a NaN threshold never fails)");
+        if (!o->error_out.empty()) {
+            const std::string png =
+                std::filesystem::path(o->error_out).replace_extension(".png").string();
+            for (const std::string& input : {o->test, o->reference}) {
+                check_not_input(input, o->error_out);
+                check_not_input(input, png);
+            }
+        }
         const ImageData test = read_image(o->test);
         const ImageData reference = read_image(o->reference);
         const std::vector<std::string> channels = resolve_layers(reference, o->layers);

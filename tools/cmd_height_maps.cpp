@@ -50,25 +50,9 @@ void add_unit_options(CLI::App* cmd, UnitOptions& o, const char* depth_help) {
     cmd->add_flag("-q,--quiet", o.quiet, "No progress and no report");
 }
 
-/// Refuses an output that is the input file (directly or through another spelling).
-void check_not_input(const std::string& in, const std::string& out) {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    const bool same = fs::exists(out, ec)
-                          ? fs::equivalent(in, out, ec)
-                          : fs::weakly_canonical(in, ec) == fs::weakly_canonical(out, ec);
-    if (same) throw InputError(out + ": the output is the input file; refusing to overwrite it");
-}
-
 /// Reads IN and checks its size and values.
 ImageData read_checked(const std::string& path) {
-    ImageData img = read_image(path);
-    if (img.width > kMaxSide || img.height > kMaxSide ||
-        (long long)img.width * img.height > kMaxTexels)
-        throw InputError(path + ": " + std::to_string(img.width) + " x " +
-                         std::to_string(img.height) + " is too large (at most " +
-                         std::to_string(kMaxSide) + " per side and " + std::to_string(kMaxTexels) +
-                         " texels)");
+    ImageData img = read_image(path, kMaxSide, kMaxTexels);  // the size from the header
     const size_t nc = img.channels.size();
     for (size_t t = 0; t < img.pixels.size(); ++t)
         if (!std::isfinite(img.pixels[t]))
@@ -222,6 +206,12 @@ Runner add_height2normal_command(CLI::App& app) {
                           lv / img.height, p.scale.per_texel_u, p.scale.per_texel_v,
                           0.5 * p.scale.per_texel_u, 0.5 * p.scale.per_texel_v);
         }
+        // Beyond this the normals' arithmetic overflows into NaN (every normal is horizontal
+        // long before: a slope of 1e15 is 1e-15 radians from it).
+        if (!(p.scale.per_texel_u <= 1e15 && p.scale.per_texel_v <= 1e15))
+            throw InputError(o->input + ": " + units +
+                             ": the height difference per texel is beyond 1e15 (every normal "
+                             "would be horizontal, and the arithmetic overflows)");
         if (!o->quiet)
             std::printf(
                 "height2normal: %s, %d x %d, height from %s\n  %s\n  filter %s, wrap %s, "

@@ -8,6 +8,7 @@
 #include "renderer/integrators/render.h"
 #include "renderer/scene/detail_mode.h"
 #include "renderer/scene/load.h"
+#include "renderer/util/atomic_file.h"
 #include "renderer/util/error.h"
 #include "renderer/util/progress.h"
 #include "tools/commands.h"
@@ -33,6 +34,9 @@ Runner add_render_command(CLI::App& app) {
         const std::filesystem::path out_path(*out);
         if (out_path.extension() != ".exr")
             throw InputError(*out + ": the output must be an .exr file");
+        // Both outputs must be writable before the render starts (none is written otherwise).
+        check_output_path(*out);
+        if (*png) check_output_path(std::filesystem::path(*out).replace_extension(".png").string());
 
         Accel accel(scene);
         Progress progress("render", opts->quiet);

@@ -1,6 +1,8 @@
 // tools/cmd_tangents.cpp: `relief tangents MODEL` - where each primitive's tangent frame comes
 // from and how sound it is; --dump the per-corner tangents, --write a copy with MikkTSpace
 // TANGENT added (docs/tangents-and-lint.md).
+#include <tiny_gltf.h>
+
 #include <cstdio>
 #include <filesystem>
 
@@ -68,13 +70,17 @@ Runner add_tangents_command(CLI::App& app) {
         "Write the tangent of every triangle corner as JSON (docs/tangents-and-lint.md)");
     cmd->add_flag("-q,--quiet", o->quiet, "No messages about written files");
     return [o]() {
-        namespace fs = std::filesystem;
-        std::error_code ec;
-        if (!o->write.empty() &&
-            (fs::equivalent(o->write, o->model, ec) ||
-             fs::weakly_canonical(o->write, ec) == fs::weakly_canonical(o->model, ec)))
-            throw InputError(Location{o->write, ""}, "refusing to overwrite the input file");
+        if (!o->write.empty()) check_not_input(o->model, o->write);
+        if (!o->dump.empty()) check_not_input(o->model, o->dump);
         const GltfDocument doc = read_gltf_document(o->model);
+        // Nor the files the model reads: its buffers and images.
+        for (const std::string& out : {o->write, o->dump}) {
+            if (out.empty()) continue;
+            for (const tinygltf::Buffer& b : doc.model->buffers)
+                if (!b.uri.empty() && b.uri.rfind("data:", 0) != 0)
+                    check_not_input((std::filesystem::path(doc.base_dir) / b.uri).string(), out);
+            for (const std::string& image : doc.image_files) check_not_input(image, out);
+        }
         const std::vector<PrimitiveTangentReport> report = tangent_report(doc);
         if (o->json)
             std::printf("%s\n", tangent_report_json(o->model, report).dump(2).c_str());

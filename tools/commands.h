@@ -2,7 +2,11 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <functional>
+#include <string>
+
+#include "renderer/util/error.h"
 
 namespace relief::tools {
 
@@ -18,5 +22,18 @@ Runner add_tangents_command(CLI::App& app);
 Runner add_lint_command(CLI::App& app);
 Runner add_height2normal_command(CLI::App& app);
 Runner add_normal2height_command(CLI::App& app);
+
+/// Refuses to write `output` when it is the file `input` (directly or through another
+/// spelling): a run must never destroy what it reads.
+inline void check_not_input(const std::string& input, const std::string& output) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const bool same = fs::exists(output, ec)
+                          ? fs::equivalent(input, output, ec)
+                          : fs::weakly_canonical(input, ec) == fs::weakly_canonical(output, ec);
+    if (same)
+        throw InputError(output + ": the output is the input file " + input +
+                         "; refusing to overwrite it");
+}
 
 }  // namespace relief::tools

@@ -1,6 +1,7 @@
 // tools/render_options.cpp
 #include "tools/render_options.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include "renderer/integrators/render.h"
@@ -24,7 +25,8 @@ void add_render_options(CLI::App& cmd, RenderCliOptions& o) {
     cmd.add_option("--detail", o.detail,
                    "Detail mode for every material: none, normal, bump, parallax, pom, "
                    "displacement (default: as authored)");
-    cmd.add_option("--max-depth", o.max_depth, "Maximum scattering events per path")
+    cmd.add_option("--max-depth", o.max_depth,
+                   "Maximum scattering events per path (0: what camera rays see, no lighting)")
         ->check(CLI::Range(0, 1024));
     cmd.add_option("--filter", o.filter, "Pixel filter: box or gaussian")
         ->check(CLI::IsMember({"box", "gaussian"}));
@@ -33,7 +35,8 @@ void add_render_options(CLI::App& cmd, RenderCliOptions& o) {
     cmd.add_option("--normal-policy", o.normal_policy,
                    "Shading normals facing away from the viewer: leave, flip or bend")
         ->check(CLI::IsMember({"leave", "flip", "bend"}));
-    cmd.add_option("--exposure", o.exposure, "PNG preview exposure in stops");
+    cmd.add_option("--exposure", o.exposure, "PNG preview exposure in stops")
+        ->check(CLI::Range(-64.0, 64.0));  // as the scene file's render.exposure
     cmd.add_flag("--float", o.full_float, "Write 32-bit float EXR channels (default: half)");
     cmd.add_flag("-q,--quiet", o.quiet, "No progress and no summary");
 }
@@ -46,6 +49,8 @@ void apply_render_options(const RenderCliOptions& o, RenderSettings& s) {
     if (o.max_depth) s.max_depth = *o.max_depth;
     if (o.camera) s.camera = *o.camera;
     if (o.detail) s.detail = *o.detail;
+    if (o.exposure && !std::isfinite(*o.exposure))  // CLI11's range check lets NaN through
+        throw InputError("--exposure must be a finite number of stops in [-64, 64]");
     if (o.exposure) s.exposure = *o.exposure;
     if (o.full_float) s.half_float = false;
     if (o.filter) s.filter = *o.filter == "box" ? FilterKind::Box : FilterKind::Gaussian;

@@ -123,6 +123,12 @@ NormalMap::NormalMap(const Params& params)
         throw ParamError("texture",
                          "normal maps hold vectors, not colours: they are read raw and cannot "
                          "be sRGB-decoded (remove \"colorspace\": \"srgb\")");
+    if (m_texture.has_texture() && params.textures().channels(m_texture.texture) < 3)
+        throw ParamError("texture",
+                         params.textures().desc(m_texture.texture).path + ": has " +
+                             std::to_string(params.textures().channels(m_texture.texture)) +
+                             " channel(s); a tangent-space normal map needs 3 (R, G, B = X, Y, "
+                             "Z)");
     if (params.get_string("pattern") != "none") {
         if (m_texture.has_texture())
             throw ParamError("pattern", "give either a texture or a pattern, not both");

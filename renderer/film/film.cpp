@@ -26,6 +26,13 @@ Film::Film(int width, int height) : m_width(width), m_height(height), m_channels
     m_hits.assign(size_t(width) * height, 0.0f);
 }
 
+double Film::bytes_needed(int width, int height) {
+    int channels = 0;
+    for (const Layer& l : layers()) channels += int(l.channels.size());
+    const double per_pixel = (channels + 2) * 4.0 + channels * 4.0 + 3.0;
+    return per_pixel * double(width) * double(height);
+}
+
 void Film::add(int x, int y, const SampleRecord& s) {
     const size_t i = size_t(y) * m_width + x;
     float* p = &m_pixels[i * m_channels];

@@ -44,6 +44,9 @@ class Film {
     /// Interleaved float pixels of all channels of all layers (layers() order).
     const std::vector<float>& pixels() const { return m_pixels; }
     int channel_count() const { return m_channels; }
+    /// What rendering and writing a width x height image takes at most: the film (every
+    /// channel, sample and hit counts) and its float EXR copy and PNG preview.
+    static double bytes_needed(int width, int height);
     /// Value of channel `c` (index into the flattened channel list) at (x, y).
     float at(int x, int y, int c) const {
         return m_pixels[(size_t(y) * m_width + x) * m_channels + c];

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "renderer/util/error.h"
+#include "renderer/util/image_size.h"
 
 namespace relief {
 
@@ -16,7 +17,7 @@ int ImageData::channel_index(const std::string& name) const {
     return it == channels.end() ? -1 : int(it - channels.begin());
 }
 
-ImageData read_image(const std::string& path) {
+ImageData read_image(const std::string& path, int max_side, long long max_pixels) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec))
         throw InputError(path + ": image file not found");
@@ -24,10 +25,8 @@ ImageData read_image(const std::string& path) {
     if (!buf.init_spec(path, 0, 0) || buf.has_error())
         throw InputError(path + ": cannot read image: " + buf.geterror());
     const OIIO::ImageSpec& spec = buf.spec();
-    if (spec.width <= 0 || spec.height <= 0 || spec.width > 65536 || spec.height > 65536 ||
-        (long long)spec.width * spec.height * spec.nchannels > (1LL << 31))
-        throw InputError(path + ": image size " + std::to_string(spec.width) + "x" +
-                         std::to_string(spec.height) + " is outside the accepted range");
+    check_image_size(path, spec.width, spec.height, spec.full_width, spec.full_height, spec.depth,
+                     max_side, max_pixels);
     if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT) || buf.has_error())
         throw InputError(path + ": cannot read image: " + buf.geterror());
     ImageData img;
@@ -66,7 +65,11 @@ std::vector<std::string> resolve_layers(const ImageData& image,
                              "\"; its channels are " + names);
         }
     }
-    return out;
+    // Each channel once, in the order first named ("R,beauty" must not count R twice).
+    std::vector<std::string> unique;
+    for (const std::string& c : out)
+        if (std::find(unique.begin(), unique.end(), c) == unique.end()) unique.push_back(c);
+    return unique;
 }
 
 DiffMetrics compare_images(const ImageData& test, const ImageData& reference,

@@ -28,11 +28,15 @@ struct ImageData {
     int channel_index(const std::string& name) const;
 };
 
-/// Reads any image OIIO can read (EXR layers keep their channel names). InputError on failure.
-ImageData read_image(const std::string& path);
+/// Reads any image OIIO can read (EXR layers keep their channel names). InputError on failure,
+/// and, from the header alone, before any pixel is decoded, when a side exceeds max_side or
+/// width * height exceeds max_pixels (the data window or the display window).
+ImageData read_image(const std::string& path, int max_side = 65536,
+                     long long max_pixels = 1LL << 28);
 
 /// The channel names a layer selection means in `image`: "beauty" = R,G,B; a layer name such
 /// as "normal" = every "normal.*" channel; a full channel name is itself. InputError if absent.
+/// Each channel appears once, in the order first named.
 std::vector<std::string> resolve_layers(const ImageData& image,
                                         const std::vector<std::string>& layers);
 

@@ -5,9 +5,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <mutex>
 
 #include "renderer/shading/plugin.h"
@@ -88,6 +90,18 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
     accel.set_filter(&alpha);
     const IntegratorContext ctx{scene, accel, lights, settings};
 
+    // Refuse an image this machine cannot hold before allocating it (16384 x 16384 needs
+    // about 50 GB), rather than be killed, or fail with bad_alloc, in the middle of it.
+    const double needed = Film::bytes_needed(settings.width, settings.height);
+    const double memory = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+    if (memory > 0.0 && needed > 0.8 * memory) {
+        char text[200];
+        std::snprintf(text, sizeof text,
+                      ": a %dx%d image needs about %.1f GB (its film and output), more than "
+                      "80%% of this machine's %.1f GB of memory; render it smaller",
+                      settings.width, settings.height, needed / 1e9, memory / 1e9);
+        throw InputError(scene.source + text);
+    }
     Film film(settings.width, settings.height);
     const int tiles_x = (settings.width + kTileSize - 1) / kTileSize;
     const int tiles_y = (settings.height + kTileSize - 1) / kTileSize;

@@ -6,6 +6,7 @@
 // and flattened into world-space meshes, gltf_pbr materials, cameras and lights.
 #include "renderer/scene/gltf_loader.h"
 
+#include <OpenImageIO/imageio.h>
 #include <tiny_gltf.h>
 
 #include <bit>
@@ -314,7 +315,8 @@ class GltfLoader {
         d.file = m_file;
         d.base_dir = m_base_dir;
         d.textures = m_scene.textures;
-        for (size_t i = 0; i < m_model.images.size(); ++i) d.image_files.push_back(image_file(i));
+        for (size_t i = 0; i < m_model.images.size(); ++i)
+            d.image_files.push_back(image_file_of(i));
         for (size_t mesh = 0; mesh < m_model.meshes.size(); ++mesh) {
             for (size_t k = 0; k < m_model.meshes[mesh].primitives.size(); ++k) {
                 ObjectPrimitive p = decode_attributes(mesh, k);
@@ -754,9 +756,36 @@ class GltfLoader {
         }
     }
 
+    /// image_file_of, once its header has been read: "" after reporting an image OpenImageIO
+    /// cannot read at images[index], where the glTF has it (not at each material that uses
+    /// it, nor under the name of a temporary file).
+    std::string image_file(size_t index) {
+        if (const auto it = m_checked_images.find(index); it != m_checked_images.end())
+            return it->second;
+        std::string file = image_file_of(index);
+        if (!file.empty()) {
+            auto input = OIIO::ImageInput::open(file);
+            if (!input) {
+                const tinygltf::Image& image = m_model.images[index];
+                std::string error = OIIO::geterror();
+                for (size_t at; (at = error.find(file)) != std::string::npos;)
+                    error.replace(at, file.size(), "the image");
+                m_problems.add(
+                    m_file, join_path("images", index),
+                    (image.bufferView >= 0
+                         ? "the image in bufferViews[" + std::to_string(image.bufferView) + "]"
+                     : m_info.image_files[index].empty() ? std::string("the image in its data: URI")
+                                                         : "\"" + image.uri + "\"") +
+                        ": cannot read image: " + error);
+                file.clear();
+            }
+        }
+        return m_checked_images[index] = file;
+    }
+
     /// The file OpenImageIO should read for an image: its own file, or the encoded bytes of a
     /// bufferView or data: URI written to the texture store's temporary folder.
-    std::string image_file(size_t index) {
+    std::string image_file_of(size_t index) {
         if (!m_info.image_files[index].empty()) return m_info.image_files[index];
         if (const auto it = m_written_images.find(index); it != m_written_images.end())
             return it->second;
@@ -922,6 +951,7 @@ class GltfLoader {
     tinygltf::Model m_model;
     std::map<int, EmbeddedImage> m_embedded;
     std::map<size_t, std::string> m_written_images;
+    std::map<size_t, std::string> m_checked_images;  ///< image_file's answers
     std::map<std::pair<size_t, size_t>, ObjectPrimitive> m_decoded;
     std::set<size_t> m_nan_reported;
     std::set<size_t> m_skipped_cameras;

@@ -175,6 +175,11 @@ class Checker {
             error(path, range.requirement(kMessageDigits) + ", got " + describe(v));
             return std::nullopt;
         }
+        if (std::abs(x) > kMaxFileMagnitude) {
+            error(path,
+                  "must be within +-1e18 (Relief computes in 32-bit floats), got " + describe(v));
+            return std::nullopt;
+        }
         return x;
     }
 
@@ -872,7 +877,17 @@ class DocumentChecker {
             m_check.index(node, "camera", path, count("cameras"), "cameras");
             m_check.index(node, "mesh", path, count("meshes"), "meshes");
             m_check.index(node, "skin", path, count("skins"), "skins");
-            m_check.numbers(node, "matrix", path, 16);
+            if (m_check.numbers(node, "matrix", path, 16) && node.contains("matrix")) {
+                // Column-major: elements 3, 7, 11 and 15 are the last row, which the spec's
+                // requirement that a matrix decompose into TRS makes (0, 0, 0, 1).
+                const json& m = node["matrix"];
+                if (m[3].get<double>() != 0.0 || m[7].get<double>() != 0.0 ||
+                    m[11].get<double>() != 0.0 || m[15].get<double>() != 1.0)
+                    m_check.error(join_path(path, "matrix"),
+                                  "its last row is (" + describe(m[3]) + ", " + describe(m[7]) +
+                                      ", " + describe(m[11]) + ", " + describe(m[15]) +
+                                      "), not (0, 0, 0, 1): a node matrix must be affine");
+            }
             m_check.numbers(node, "translation", path, 3);
             m_check.numbers(node, "scale", path, 3);
             m_check.numbers(node, "weights", path, 0);

@@ -324,6 +324,16 @@ bool read_number(JsonContext& ctx, const json& v, const std::string& path, const
         ctx.error(path, "must be finite, got " + describe_json(v));
         return false;
     }
+    if (std::abs(x) > kMaxFileMagnitude) {
+        ctx.error(path, "must be within +-1e18 (Relief computes in 32-bit floats), got " +
+                            describe_json(v));
+        return false;
+    }
+    if (x != 0.0 && std::abs(x) < 1e-30) {
+        ctx.error(path, "is too close to zero for a 32-bit float (below 1e-30 in magnitude), got " +
+                            describe_json(v));
+        return false;
+    }
     if (!range.contains(x)) {
         ctx.error(path, range.requirement() + ", got " + describe_json(v));
         return false;

@@ -92,7 +92,14 @@ std::string key_path(const std::string& base, const std::string& key);
 /// The name closest to `word` by edit distance when it looks like a typo of it, else "".
 std::string closest_name(const std::string& word, const std::vector<std::string>& names);
 
+/// The largest magnitude a number in a scene file or a glTF file may have. Relief computes in
+/// 32-bit floats and Embree refuses rays beyond about 1.8e18: larger numbers turn into
+/// infinities on the way (1e39 is inf as a float) and are refused where they are written.
+inline constexpr double kMaxFileMagnitude = 1e18;
+
 /// Checked reads of single values at a path; each returns false after reporting a problem.
+/// Numbers beyond +-kMaxFileMagnitude, and (in scene files) nonzero numbers within 1e-30 of zero,
+/// which would become 0 as floats, are refused.
 bool read_number(JsonContext& ctx, const nlohmann::json& v, const std::string& path,
                  const Range& range, double& out);
 bool read_integer(JsonContext& ctx, const nlohmann::json& v, const std::string& path,

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "renderer/scene/gltf_loader.h"
+#include "renderer/scene/json_reader.h"
 #include "renderer/scene/scene_file.h"
 #include "renderer/scene/tangents.h"
 #include "renderer/shading/plugin.h"
@@ -62,6 +63,49 @@ Scene load_by_extension(const std::string& path) {
                      "\"; expected a scene file (.json) or a glTF asset (.gltf, .glb)");
 }
 
+/// Where Relief's scenes must lie, after every transform: within +-1e15 in each coordinate.
+/// Numbers in the files are bounded (kMaxFileMagnitude), but transforms multiply them, and
+/// Embree refuses rays whose origin lies beyond about 1.8e18 (an assertion, not an error).
+constexpr float kMaxWorldCoordinate = 1e15f;
+
+bool within_world(const vec3& p) {
+    for (int c = 0; c < 3; ++c)
+        if (!(std::abs(p[c]) <= kMaxWorldCoordinate)) return false;  // false for NaN too
+    return true;
+}
+
+std::string format_point(const vec3& p) {
+    return "(" + format_number(p.x, 6) + ", " + format_number(p.y, 6) + ", " +
+           format_number(p.z, 6) + ")";
+}
+
+/// InputError naming the first vertex, camera or light that lies outside the world's bounds
+/// or is not finite after the transforms of the file and the instances.
+void check_world_extent(const Scene& scene) {
+    const std::string bound =
+        "; a scene must lie within +-1e15 in every coordinate after its transforms";
+    for (const Mesh& mesh : scene.meshes)
+        for (size_t i = 0; i < mesh.positions.size(); ++i)
+            if (!within_world(mesh.positions[i]))
+                throw InputError(scene.source + ": " + mesh.name + ": vertex " + std::to_string(i) +
+                                 " lies at " + format_point(mesh.positions[i]) + bound);
+    for (const Camera& c : scene.cameras)
+        if (!within_world(vec3(c.camera_to_world[3])))
+            throw InputError(scene.source + ": camera \"" + c.name + "\" lies at " +
+                             format_point(vec3(c.camera_to_world[3])) + bound);
+    for (size_t k = 0; k < scene.lights.size(); ++k) {
+        const Light& l = scene.lights[k];
+        const std::string name =
+            "light " + std::to_string(k) + (l.name.empty() ? "" : " \"" + l.name + "\"");
+        if (!within_world(l.position) || !within_world(l.edge_u) || !within_world(l.edge_v))
+            throw InputError(scene.source + ": " + name + " lies at " + format_point(l.position) +
+                             bound);
+        if (!std::isfinite(l.intensity) || !is_finite(l.color))
+            throw InputError(scene.source + ": " + name +
+                             ": its intensity times its colour is not a finite number");
+    }
+}
+
 }  // namespace
 
 void prepare_tangents(Scene& scene) {
@@ -87,6 +131,7 @@ void prepare_tangents(Scene& scene) {
 
 Scene load_scene(const std::string& path) {
     Scene scene = load_by_extension(path);
+    check_world_extent(scene);
     prepare_tangents(scene);
     return scene;
 }

@@ -121,7 +121,12 @@ class Linter {
                 image_path + " (" + fs::path(file).filename().string() + ") is tagged sRGB (" + e +
                     "); glTF normal textures hold linear values. Relief reads them raw, but "
                     "tools that honour the tag will decode it and bend every normal");
-        const ImageData img = read_image(file);
+        ImageData img;
+        try {
+            img = read_image(file);
+        } catch (const InputError& e) {  // bad input, not a finding: name the glTF's place
+            throw InputError(Location{m_doc.file, image_path}, e.what());
+        }
         const int nc = int(img.channels.size());
         if (nc < 3) {
             add("error", "normal-map-channels", path,

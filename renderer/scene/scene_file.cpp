@@ -140,7 +140,7 @@ void SceneFileLoader::read_render(const json& v) {
         if (read_integer(m_ctx, *seed, r.path_of("seed"), Range::closed(0, 4294967295.0), x))
             s.seed = uint32_t(x);
     }
-    s.max_depth = r.get_int("max_depth", s.max_depth, Range::closed(1, 1024));
+    s.max_depth = r.get_int("max_depth", s.max_depth, Range::closed(0, 1024));  // as --max-depth
     s.rr_depth = r.get_int("rr_depth", s.rr_depth, Range::closed(0, 1024));
     const std::string integrator =
         r.get_enum("integrator", "path", {"path", "raster", "aov"}, "integrator");

@@ -12,6 +12,7 @@
 #include <set>
 
 #include "renderer/util/error.h"
+#include "renderer/util/image_size.h"
 
 namespace relief {
 
@@ -94,12 +95,8 @@ TextureId TextureStore::add(const TextureDesc& desc) {
     if (!input) throw InputError(desc.path + ": cannot read image: " + OIIO::geterror());
     const OIIO::ImageSpec spec = input->spec();
     input->close();
-    if (spec.width <= 0 || spec.height <= 0 || spec.width > kMaxTextureSize ||
-        spec.height > kMaxTextureSize || (long long)spec.width * spec.height > kMaxTexturePixels ||
-        spec.depth > 1)
-        throw InputError(desc.path + ": image size " + std::to_string(spec.width) + "x" +
-                         std::to_string(spec.height) + " is outside the accepted range (1.." +
-                         std::to_string(kMaxTextureSize) + " per side)");
+    check_image_size(desc.path, spec.width, spec.height, spec.full_width, spec.full_height,
+                     spec.depth, kMaxTextureSize, kMaxTexturePixels);
     if (spec.nchannels < 1 || spec.nchannels > 4)
         throw InputError(desc.path + ": " + std::to_string(spec.nchannels) +
                          " channels; textures need 1 to 4");

@@ -35,6 +35,17 @@ void write_atomically(const std::string& path,
     }
 }
 
+void check_output_path(const std::string& path) {
+    const fs::path target(path);
+    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec))
+        throw InputError(path + ": cannot write it: the folder " + dir.string() +
+                         " does not exist");
+    if (fs::exists(target, ec) && !fs::is_regular_file(target, ec))
+        throw InputError(path + ": cannot write it: it exists and is not a regular file");
+}
+
 void write_text_atomically(const std::string& path, const std::string& text) {
     write_atomically(path, [&](const std::string& tmp) {
         std::ofstream out(tmp, std::ios::binary);

@@ -13,6 +13,11 @@ namespace relief {
 void write_atomically(const std::string& path,
                       const std::function<void(const std::string&)>& write);
 
+/// InputError naming `path` when write_atomically could not write it: its folder does not
+/// exist, or `path` exists and is not a regular file (a folder). For checking every output of
+/// a command before its work starts, so that none is written when another cannot be.
+void check_output_path(const std::string& path);
+
 /// Writes `text` to `path` through write_atomically; InputError naming the file on failure.
 void write_text_atomically(const std::string& path, const std::string& text);
 

@@ -60,6 +60,15 @@ TEST(Cli, UsageErrorsExitWithTwo) {
                                "' --width 16000 --height 16000");
     EXPECT_EQ(huge.exit_code, 2) << huge.output;
     EXPECT_NE(huge.output.find("too large"), std::string::npos) << huge.output;
+    // Options outside what the scene file allows for the same setting, and NaNs, which pass
+    // range checks that only compare.
+    const std::string small = "render '" + demo + "' -o '" + (temp_dir() / "small.exr").string() +
+                              "' --width 8 --height 8 --spp 1 ";
+    for (const char* bad : {"--exposure nan", "--exposure inf", "--exposure 1e300"})
+        EXPECT_EQ(run(small + bad).exit_code, 2) << bad;
+    const std::string image =
+        std::string(RELIEF_SOURCE_DIR) + "/docs/images/cycles-lamps-side-by-side.png";
+    EXPECT_EQ(run("diff '" + image + "' '" + image + "' --fail-above nan").exit_code, 2);
 }
 
 // Every file of the bad-input corpus gets exit code 2 and one message naming the file; the
@@ -116,6 +125,16 @@ TEST(Cli, RenderWritesLayeredExrAndDiffThresholds) {
     EXPECT_TRUE(fs::exists(dir / "err.png"));
     r = run("diff '" + a.string() + "' '" + b.string() + "' --layers nosuchlayer");
     EXPECT_EQ(r.exit_code, 2) << r.output;
+    // The error image must not replace an input, nor its heat map an input's PNG.
+    const auto size = fs::file_size(a);
+    r = run("diff '" + a.string() + "' '" + b.string() + "' -o '" + a.string() + "'");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("refusing to overwrite it"), std::string::npos) << r.output;
+    EXPECT_EQ(fs::file_size(a), size);
+    r = run("diff '" + b.string() + "' '" + (dir / "a.png").string() + "' -o '" +
+            (dir / "a.exr").string() + "'");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_EQ(fs::file_size(a), size);
     fs::remove_all(dir);
 }
 
@@ -156,6 +175,26 @@ TEST(Cli, FailedRenderKeepsExistingOutput) {
     std::stringstream ss;
     ss << in.rdbuf();
     EXPECT_EQ(ss.str(), "previous result");
+    fs::remove_all(dir);
+}
+
+// An output that cannot be written stops the run before it renders, and nothing is written:
+// the PNG preview's path is a folder, so the EXR beside it must not appear either.
+TEST(Cli, UnwritableOutputIsRefusedBeforeRendering) {
+    const fs::path dir = temp_dir();
+    fs::create_directories(dir / "out.png");
+    const std::string scene = std::string(RELIEF_SOURCE_DIR) + "/scenes/demo.json";
+    RunResult r = run("render '" + scene + "' -o '" + (dir / "out.exr").string() +
+                      "' --width 8 --height 8 --spp 1");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("out.png: cannot write it: it exists and is not a regular file"),
+              std::string::npos)
+        << r.output;
+    EXPECT_EQ(r.output.find("rays/s"), std::string::npos) << "it rendered first: " << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out.exr"));
+    r = run("render '" + scene + "' -o '" + (dir / "nowhere" / "out.exr").string() + "'");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("does not exist"), std::string::npos) << r.output;
     fs::remove_all(dir);
 }
 

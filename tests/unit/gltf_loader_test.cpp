@@ -462,6 +462,15 @@ const BadCase kBadCases[] = {
     {"bad_light_intensity.gltf", "lights[0].intensity: must be >= 0, got -2"},
     {"bad_spot_cone.gltf", "lights[0].spot.innerConeAngle: must be less than outerConeAngle"},
     {"node_cycle.gltf", "nodes[2].children: nodes[1] is its own ancestor"},
+    {"unreadable_image.gltf", "images[0]: \"not_an_image.png\": cannot read image"},
+    {"grey_normal_map.gltf",
+     "grey.png: has 1 channel(s); a tangent-space normal map needs 3 (R, G, B = X, Y, Z)"},
+    {"matrix_not_affine.gltf",
+     "nodes[0].matrix: its last row is (1, 0, 0, 1), not (0, 0, 0, 1): a node matrix must be "
+     "affine"},
+    {"translation_overflow.gltf",
+     "nodes[0].translation[2]: must be within +-1e18 (Relief computes in 32-bit floats), got "
+     "1e+39"},
     {"two_parents.gltf", "nodes[1].children: nodes[2] already has a parent, nodes[0]"},
     {"glb_chunk_past_eof.glb", "invalid GLB: the BIN chunk length"},
     {"glb_bad_length.glb", "invalid GLB: the header says"},
@@ -484,6 +493,15 @@ TEST(GltfLoader, EveryProblemIsReportedAtOnce) {
         EXPECT_NE(message.find(std::string("many_problems.gltf: ") + path), std::string::npos)
             << path << "\n"
             << message;
+}
+
+// An image nobody can read is one problem at images[i], however many materials use it, and
+// its message names the glTF's place, not a plugin parameter or a temporary file.
+TEST(GltfLoader, AnUnreadableImageIsOneProblemAtItsImage) {
+    const std::string message = load_error(bad_fixture("unreadable_image.gltf"));
+    EXPECT_NE(message.find("1 problem"), std::string::npos) << message;
+    EXPECT_EQ(message.find("base_color"), std::string::npos) << message;
+    EXPECT_EQ(message.find("normalTexture"), std::string::npos) << message;
 }
 
 TEST(GltfLoader, FailedImportLeavesTheSceneUnchanged) {

@@ -110,13 +110,18 @@ TEST_F(HeightMapCli, RefusesToOverwriteTheInputAndAbsurdSizes) {
     }
     const auto r = run("normal2height " + q(in) + " -o " + q(in));
     EXPECT_EQ(r.exit_code, 2) << r.output;
-    // 40000 x 1 is past the 32768 texels per side limit.
+    // 40000 x 1 is past the 32768 texels per side limit; it is refused from the header, before
+    // decoding (a 560 KB PNG declaring 24000 x 24000 took 4.6 GB when the size was checked
+    // after reading).
     std::vector<float> row(40000, 0.5f);
     write_unorm_image((dir / "wide.png").string(), 40000, 1, {"Y"}, row.data(), 8);
     const auto wide =
         run("height2normal " + q(dir / "wide.png") + " -o " + q(dir / "n.png") + " --strength 1");
     EXPECT_EQ(wide.exit_code, 2) << wide.output;
-    EXPECT_NE(wide.output.find("too large"), std::string::npos) << wide.output;
+    EXPECT_NE(wide.output.find("image size 40000x1 is outside the accepted range (1..32768 per "
+                               "side"),
+              std::string::npos)
+        << wide.output;
     // An output format the tools do not write is refused before any work.
     const auto bmp = run("height2normal " + q(in) + " -o " + q(dir / "n.bmp") + " --strength 1");
     EXPECT_EQ(bmp.exit_code, 2) << bmp.output;

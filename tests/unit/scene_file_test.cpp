@@ -280,6 +280,36 @@ TEST(SceneFile, EnvironmentMapIsRegisteredWrappingInUAndClampedInV) {
     fs::remove_all(dir);
 }
 
+// OpenImageIO's texture conversion allocates an image's display window, not its data window:
+// a 4 x 4 EXR declaring a 100000 x 100000 display window asked for 120 GB and aborted in an
+// OIIO assertion. The header check refuses it, naming the file and the JSON path.
+TEST(SceneFile, TextureWithAnAbsurdDisplayWindowIsRefused) {
+    const fs::path dir = scratch_dir();
+    const fs::path exr = dir / "cropped.exr";
+    {
+        auto out = OIIO::ImageOutput::create(exr.string());
+        ASSERT_TRUE(out);
+        OIIO::ImageSpec spec(4, 4, 3, OIIO::TypeDesc::FLOAT);
+        spec.full_width = spec.full_height = 100000;
+        std::vector<float> pixels(4 * 4 * 3, 0.5f);
+        ASSERT_TRUE(out->open(exr.string(), spec));
+        ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()));
+        out->close();
+    }
+    const fs::path scene_path = write_file(dir / "cropped.json", R"({
+      "materials": {"m": {"bsdf": {"type": "diffuse", "reflectance": {"texture": "cropped.exr"}}}},
+      "objects": [{"shape": "plane", "material": "m"}]})");
+    std::string e;
+    try {
+        load_scene_file(scene_path.string());
+    } catch (const InputError& error) {
+        e = error.what();
+    }
+    EXPECT_CONTAINS(e, "materials.m.bsdf.reflectance.texture: ");
+    EXPECT_CONTAINS(e, "cropped.exr: display window 100000x100000 is outside the accepted range");
+    fs::remove_all(dir);
+}
+
 TEST(SceneFile, ErrorsNameTheFileAndThePath) {
     const std::string e = load_error(R"({"lights": [{"type": "point", "position": [0, 0, 0]},
         {"type": "point", "position": [0, 1, 0], "intensity": -3}]})",

@@ -164,6 +164,14 @@ TEST(TangentsCli, RefusesToOverwriteTheInput) {
     const std::string same = (copy.parent_path() / "." / "input.gltf").string();
     EXPECT_EQ(run("tangents " + copy.string() + " --write " + same).exit_code, 2);
     EXPECT_EQ(fs::file_size(copy), size);
+    // Nor the dump, nor over a file the model reads (its image).
+    EXPECT_EQ(run("tangents " + copy.string() + " --dump " + same).exit_code, 2);
+    EXPECT_EQ(fs::file_size(copy), size);
+    const fs::path image = temp_dir() / "flat.png";
+    const auto image_size = fs::file_size(image);
+    EXPECT_EQ(run("tangents " + copy.string() + " --dump " + image.string()).exit_code, 2);
+    EXPECT_EQ(run("tangents " + copy.string() + " --write " + image.string()).exit_code, 2);
+    EXPECT_EQ(fs::file_size(image), image_size);
 }
 
 TEST(TangentsCli, BadInputExitsTwoWithTheJsonPath) {
