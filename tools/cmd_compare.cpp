@@ -124,6 +124,8 @@ Runner add_compare_command(CLI::App& app) {
     cmd->add_flag("-q,--quiet", co.quiet, "No progress or summary");
     return [o]() {
         CompareOptions c = o->compare;
+        if (c.out_dir.empty())  // "" would scatter the report's files in the working folder
+            throw InputError("-o: the output folder must not be empty");
         if (!o->size.empty()) {
             int w = 0, h = 0;
             char extra = 0;

@@ -83,6 +83,25 @@ void write_exr(const Film& film, const std::string& path, bool half,
     for (const Layer& l : Film::layers())
         for (const std::string& c : l.channels)
             spec.channelnames.push_back(l.name.empty() ? c : l.name + "." + c);
+    if (half) {
+        // A layer with a value beyond half's range (65504: a position or depth 70 km away, a
+        // very bright light) would turn into infinities: that layer is written as float.
+        const std::vector<float>& px = film.pixels();
+        const size_t nc = size_t(film.channel_count()), count = px.size() / nc;
+        spec.channelformats.assign(nc, OIIO::TypeDesc::HALF);
+        size_t first = 0;
+        for (const Layer& l : Film::layers()) {
+            const size_t n = l.channels.size();
+            bool fits = true;
+            for (size_t i = 0; i < count && fits; ++i)
+                for (size_t c = first; c < first + n; ++c)
+                    fits = fits && std::abs(px[i * nc + c]) <= 65504.0f;
+            if (!fits)
+                for (size_t c = first; c < first + n; ++c)
+                    spec.channelformats[c] = OIIO::TypeDesc::FLOAT;
+            first += n;
+        }
+    }
     spec.alpha_channel = 3;
     spec.z_channel = -1;
     spec.attribute("compression", "zip");

@@ -60,7 +60,8 @@ class Film {
 };
 
 /// Writes the film as one layered EXR (temporary file then rename), with `metadata` as string
-/// attributes in the header ("relief:scene", ...). `half` selects the pixel type.
+/// attributes in the header ("relief:scene", ...). `half` selects the pixel type; with it, a
+/// layer holding a value beyond half's range (65504) is written as float, not as infinities.
 void write_exr(const Film& film, const std::string& path, bool half,
                const std::map<std::string, std::string>& metadata);
 

@@ -3,6 +3,7 @@
 
 #include "renderer/math/sampling.h"
 #include "renderer/shading/texture.h"
+#include "renderer/util/error.h"
 
 namespace relief {
 
@@ -112,6 +113,16 @@ LightSet::LightSet(const Scene& scene)
         env.constant = l.color * l.intensity;
         if (l.env_map == kNoTexture) continue;
         scene.textures->read_rgb(l.env_map, env.width, env.height, env.rgb);
+        // Radiance is finite and not negative; beyond 1e18 the map's sums overflow a float.
+        for (size_t k = 0; k < env.rgb.size(); ++k)
+            if (!(env.rgb[k] >= 0.0f && env.rgb[k] <= 1e18f)) {
+                const size_t texel = k / 3;
+                throw InputError(scene.textures->desc(l.env_map).path + ": environment texel (" +
+                                 std::to_string(texel % size_t(env.width)) + ", " +
+                                 std::to_string(texel / size_t(env.width)) + ") has " +
+                                 std::to_string(env.rgb[k]) + " in channel " + "RGB"[k % 3] +
+                                 "; radiance must be a finite number in [0, 1e18]");
+            }
         for (float& v : env.rgb) v *= l.intensity;
         for (size_t k = 0; k < env.rgb.size(); ++k) env.rgb[k] *= l.color[int(k % 3)];
         // Weights: luminance times sin(theta), the lat-long area element.

@@ -109,7 +109,11 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
     if (options.record) options.record->assign(size_t(tile_count), {});
 
     std::atomic<uint64_t> rays{0}, shadow_rays{0}, bad{0};
-    std::atomic<int> tiles_done{0};
+    // Progress counts pixels: a tile reports after each 2^16 samples and when it is done, so
+    // that a render of few tiles and many samples per pixel still shows progress.
+    std::atomic<uint64_t> pixels_done{0};
+    const uint64_t pixel_count = uint64_t(settings.width) * uint64_t(settings.height);
+    constexpr uint64_t kReportSamples = 1 << 16;
     std::mutex report_mutex;
     int bad_x = -1, bad_y = -1;
     const PixelFilter filter(settings.filter, settings.filter_radius);
@@ -131,8 +135,19 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
             }
             film.add(x, y, rec);
         };
+        uint64_t unreported_pixels = 0;  // finished since this tile's last progress report
+        auto report_progress = [&] {
+            std::lock_guard<std::mutex> lock(report_mutex);  // reports in order: never backwards
+            const uint64_t done = pixels_done += unreported_pixels;
+            unreported_pixels = 0;
+            if (options.progress) options.progress(double(done) / double(pixel_count));
+        };
+        auto pixel_finished = [&] {
+            if (++unreported_pixels * uint64_t(settings.spp) >= kReportSamples) report_progress();
+        };
         for (int y = y0; y < y1; ++y)
-            for (int x = x0; x < x1; ++x) {
+            // (pixel_finished in the increment: it runs after a `continue` too.)
+            for (int x = x0; x < x1; ++x, pixel_finished()) {
                 const uint32_t pixel_key =
                     PixelSampler::pixel_key(settings.seed, uint32_t(x), uint32_t(y));
                 if (settings.integrator == IntegratorKind::Path && options.packets) {
@@ -175,10 +190,11 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
         rays += ts.rays;
         shadow_rays += ts.shadow_rays;
         bad += tile_bad;
-        const int done = ++tiles_done;
-        std::lock_guard<std::mutex> lock(report_mutex);
-        if (tile_bad && bad_x < 0) bad_x = first_bad_x, bad_y = first_bad_y;
-        if (options.progress) options.progress(double(done) / double(tile_count));
+        {
+            std::lock_guard<std::mutex> lock(report_mutex);
+            if (tile_bad && bad_x < 0) bad_x = first_bad_x, bad_y = first_bad_y;
+        }
+        if (unreported_pixels) report_progress();
     };
 
     const int threads =

@@ -196,6 +196,16 @@ HeightSource::HeightSource(const Params& params)
                                                std::to_string(i % size_t(w)) + ", " +
                                                std::to_string(i / size_t(w)) + ")");
             texels[i] = v * height.factor.x;
+            // Heights are fractions of the relief's depth: the shell of parallax, POM and
+            // displacement spans [0, 1], and a float image's 1e20 sent rays Embree aborts on.
+            // (1e-3 of slack for a baker's rounding.)
+            if (!(texels[i] >= -1e-3f && texels[i] <= 1.001f))
+                throw ParamError("height", "the height image's texel at (" +
+                                               std::to_string(i % size_t(w)) + ", " +
+                                               std::to_string(i / size_t(w)) + ") is " +
+                                               std::to_string(texels[i]) +
+                                               ", outside [0, 1] (heights are fractions of the "
+                                               "relief depth: rescale the image, or the depth)");
         }
         const TextureDesc& desc = params.textures().desc(height.texture);
         m_image = HeightImage(w, h, std::move(texels), desc.wrap_s, desc.wrap_t);

@@ -1,4 +1,5 @@
 // tests/unit/cli_test.cpp: the `relief` program end to end: exit codes, messages, outputs.
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -195,6 +196,75 @@ TEST(Cli, UnwritableOutputIsRefusedBeforeRendering) {
     r = run("render '" + scene + "' -o '" + (dir / "nowhere" / "out.exr").string() + "'");
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find("does not exist"), std::string::npos) << r.output;
+    fs::remove_all(dir);
+}
+
+namespace {
+/// A small float EXR of `channels` channels, every value `value` but the first, `first`.
+void write_test_exr(const fs::path& path, int channels, float value, float first) {
+    auto out = OIIO::ImageOutput::create(path.string());
+    ASSERT_TRUE(out);
+    std::vector<float> pixels(8 * 4 * size_t(channels), value);
+    pixels[0] = first;
+    ASSERT_TRUE(out->open(path.string(), OIIO::ImageSpec(8, 4, channels, OIIO::TypeDesc::FLOAT)));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()));
+    out->close();
+}
+}  // namespace
+
+// Found by a second fuzzing pass: values no image layer, height map or environment can hold.
+TEST(Cli, ValuesOutOfTheirRangeInImagesAreRefusedOrKept) {
+    const fs::path dir = temp_dir();
+    const std::string head = R"({"cameras": [{"position": [0, 1.5, 2.5], "look_at": [0, 0, 0]}],
+        "materials": {"m": {"bsdf": {"type": "diffuse"}DETAIL}},
+        "objects": [{"shape": "plane", "size": 2, "material": "m"}], "lights": [LIGHT]})";
+    auto scene = [&](const std::string& name, const std::string& detail, const std::string& light) {
+        std::string text = head;
+        text.replace(text.find("DETAIL"), 6, detail);
+        text.replace(text.find("LIGHT"), 5, light);
+        std::ofstream(dir / name) << text;
+        return "render '" + (dir / name).string() + "' -o '" + (dir / "out.exr").string() +
+               "' --width 8 --height 8 --spp 1 -q";
+    };
+    // A float height map's 1e20 sent parallax rays Embree aborts on: heights are in [0, 1].
+    write_test_exr(dir / "height.exr", 1, 0.5f, 1e20f);
+    RunResult r =
+        run(scene("parallax.json",
+                  R"(, "detail": [{"type": "parallax", "height": {"texture": "height.exr"}}])",
+                  R"({"type": "sun", "direction": [0, -1, 0]})"));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("texel at (0, 0) is 100000002004087734272"), std::string::npos)
+        << r.output;
+    // Negative or NaN radiance in an environment map was rendered (NaN samples, negative
+    // pixels): refused with the texel.
+    for (const float bad : {-5.0f, std::numeric_limits<float>::quiet_NaN()}) {
+        write_test_exr(dir / "sky.exr", 3, 0.5f, bad);
+        r = run(scene("sky.json", "", R"({"type": "environment", "file": "sky.exr"})"));
+        EXPECT_EQ(r.exit_code, 2) << r.output;
+        EXPECT_NE(r.output.find("sky.exr: environment texel (0, 0) has"), std::string::npos)
+            << r.output;
+    }
+    // Half floats end at 65504: a depth of 99 km was written as infinity. Such a layer is
+    // written as float, the others stay half.
+    std::ofstream(dir / "far.json") << R"({"cameras": [{"position": [0, 70000, 70000],
+        "look_at": [0, 0, 0]}], "materials": {"m": {"bsdf": {"type": "diffuse"}}},
+        "objects": [{"shape": "plane", "size": 400000, "material": "m"}],
+        "lights": [{"type": "sun", "direction": [0, -1, 0]}]})";
+    r = run("render '" + (dir / "far.json").string() + "' -o '" + (dir / "far.exr").string() +
+            "' --width 8 --height 8 --spp 1 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    auto in = OIIO::ImageInput::open((dir / "far.exr").string());
+    ASSERT_TRUE(in);
+    const OIIO::ImageSpec spec = in->spec();
+    std::vector<float> pixels(size_t(spec.image_pixels()) * spec.nchannels);
+    ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()));
+    const int depth = spec.channelindex("depth.Z");
+    ASSERT_GE(depth, 0);
+    EXPECT_EQ(spec.channelformat(depth), OIIO::TypeDesc::FLOAT);
+    EXPECT_EQ(spec.channelformat(0), OIIO::TypeDesc::HALF);  // beauty R
+    for (size_t i = 0; i < size_t(spec.image_pixels()); ++i)
+        EXPECT_TRUE(std::isfinite(pixels[i * spec.nchannels + size_t(depth)])) << i;
+    EXPECT_GT(pixels[size_t(depth)], 65504.0f);
     fs::remove_all(dir);
 }
 
