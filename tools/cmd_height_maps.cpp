@@ -268,6 +268,15 @@ Runner add_normal2height_command(CLI::App& app) {
         std::vector<float> normals(size_t(img.width) * img.height * 3);
         for (size_t t = 0; t < normals.size() / 3; ++t) {
             const float* c = &img.pixels[t * nc];
+            // rgb = 0.5 n + 0.5 lies in [0, 1]; far outside it (a float map's 3e38) the solve
+            // overflowed into NaN. A little slack for a float map's rounding.
+            for (size_t k = 0; k < std::min<size_t>(nc, 3); ++k)
+                if (!(c[k] >= -0.01f && c[k] <= 1.01f))
+                    throw InputError(o->input + ": channel " + img.channels[k] + " at pixel (" +
+                                     std::to_string(t % size_t(img.width)) + ", " +
+                                     std::to_string(t / size_t(img.width)) + ") is " +
+                                     std::to_string(c[k]) +
+                                     ", outside [0, 1]: a normal map stores 0.5 n + 0.5");
             const float x = 2.0f * c[0] - 1.0f, y = 2.0f * c[1] - 1.0f;
             normals[t * 3 + 0] = x;
             normals[t * 3 + 1] = y;

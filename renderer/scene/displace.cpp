@@ -23,11 +23,13 @@
 #include "renderer/scene/displace.h"
 
 #include <tbb/parallel_for.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <climits>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <sstream>
@@ -324,6 +326,23 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
                          std::to_string(micro_count) + " micro-triangles (more than " +
                          std::to_string(kMaxMicroTriangles) +
                          "); lower `level`, `max_level` or raise `edge_length`");
+    // What they take at the peak, Relief's arrays and Embree's BVH build together, against
+    // this machine's memory (docs/displacement.md: 112 bytes per micro-triangle as a triangle
+    // mesh once built, 23 as grids; a uniform level 4096 plane, 50 M micro-triangles, peaked
+    // at 7.0 GB, 140 bytes each): 200 M micro-triangles as a mesh are 28 GB.
+    const double bytes = double(micro_count) * (as_grids ? 30.0 : 140.0);
+    const double memory = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+    if (memory > 0.0 && bytes > 0.5 * memory) {
+        char text[320];
+        std::snprintf(
+            text, sizeof text,
+            "\": displacement would build %zu micro-triangles, about %.1f GB as %s, "
+            "more than half of this machine's %.1f GB of memory; lower `level`, "
+            "`max_level` or raise `edge_length`%s",
+            micro_count, bytes / 1e9, as_grids ? "grids" : "a triangle mesh", memory / 1e9,
+            as_grids ? "" : ", or use `method: embree_grid` (about 30 bytes each, not 140)");
+        throw InputError("mesh \"" + base.name + text);
+    }
 
     Mesh out;
     out.name = base.name + " (displaced)";

@@ -577,6 +577,16 @@ void SceneFileLoader::read_cameras(const json& v) {
         }
         if (ok && std::find(names.begin(), names.end(), cam.name) != names.end())
             m_ctx.error(r.path_of("name"), "another camera is already named \"" + cam.name + "\"");
+        // --camera takes a name, an index or "framing": a camera named "0" or "framing" would
+        // make `--camera 0` or `--camera framing` mean two cameras.
+        const bool numeric =
+            !cam.name.empty() && cam.name.find_first_not_of("0123456789") == std::string::npos;
+        if (ok && (numeric || cam.name == "framing"))
+            m_ctx.error(r.path_of("name"),
+                        "\"" + cam.name + "\" is reserved: --camera reads " +
+                            (numeric ? "a number as a camera's index"
+                                     : "\"framing\" as the automatic framing camera") +
+                            "; choose another name");
         names.push_back(cam.name);
         r.finish();
         if (ok) m_scene.cameras.push_back(cam);

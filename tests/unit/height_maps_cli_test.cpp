@@ -97,6 +97,15 @@ TEST_F(HeightMapCli, UnreadableMissingAndNanInputsExitWithTwo) {
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find("pixel (5, 7) is not a finite number"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir / "n.exr"));
+    // A float normal map far outside [0, 1] (3e38) made normal2height's solve overflow into an
+    // all-NaN height map, with exit 0.
+    std::vector<float> normals(size_t(kW) * kH * 3, 0.5f);
+    normals[2] = 3e38f;
+    write_float_image((dir / "huge.exr").string(), kW, kH, {"R", "G", "B"}, normals.data());
+    const auto huge = run("normal2height " + q(dir / "huge.exr") + " -o " + q(dir / "h.exr"));
+    EXPECT_EQ(huge.exit_code, 2) << huge.output;
+    EXPECT_NE(huge.output.find("channel B at pixel (0, 0) is"), std::string::npos) << huge.output;
+    EXPECT_FALSE(fs::exists(dir / "h.exr"));
 }
 
 TEST_F(HeightMapCli, RefusesToOverwriteTheInputAndAbsurdSizes) {

@@ -321,6 +321,19 @@ TEST(SceneFile, ErrorsNameTheFileAndThePath) {
                     "cube, sphere, cylinder");
 }
 
+// `--camera` reads a number as an index and "framing" as the automatic camera: a scene camera
+// named either would make the option mean two cameras.
+TEST(SceneFile, CameraNamesThatCameraOptionsReadOtherwiseAreRefused) {
+    const std::string e = load_error(R"({"cameras": [
+        {"position": [0, 0, 5], "look_at": [0, 0, 0]},
+        {"name": "0", "position": [0, 0, 5], "look_at": [0, 0, 0]},
+        {"name": "framing", "position": [0, 0, 5], "look_at": [0, 0, 0]},
+        {"name": "cam2", "position": [0, 0, 5], "look_at": [0, 0, 0]}]})");
+    EXPECT_CONTAINS(e, "cameras[1].name: \"0\" is reserved");
+    EXPECT_CONTAINS(e, "cameras[2].name: \"framing\" is reserved");
+    EXPECT_CONTAINS(e, "2 problems");
+}
+
 TEST(SceneFile, UnknownKeysListTheValidOnesAndSuggestTheClosest) {
     const std::string e = load_error(R"({"lights": [{"type": "sun", "direction": [0, -1, 0],
                                                      "colour": [1, 1, 1]}]})");
