@@ -5,7 +5,6 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -14,6 +13,7 @@
 
 #include "renderer/shading/plugin.h"
 #include "renderer/util/error.h"
+#include "renderer/util/memory.h"
 
 namespace relief {
 
@@ -93,7 +93,7 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
     // Refuse an image this machine cannot hold before allocating it (16384 x 16384 needs
     // about 50 GB), rather than be killed, or fail with bad_alloc, in the middle of it.
     const double needed = Film::bytes_needed(settings.width, settings.height);
-    const double memory = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+    const double memory = physical_memory_bytes();
     if (memory > 0.0 && needed > 0.8 * memory) {
         char text[200];
         std::snprintf(text, sizeof text,

@@ -23,7 +23,6 @@
 #include "renderer/scene/displace.h"
 
 #include <tbb/parallel_for.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -38,6 +37,7 @@
 #include "renderer/shading/height_source.h"
 #include "renderer/shading/plugin.h"
 #include "renderer/util/error.h"
+#include "renderer/util/memory.h"
 
 namespace relief {
 
@@ -331,7 +331,7 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
     // mesh once built, 23 as grids; a uniform level 4096 plane, 50 M micro-triangles, peaked
     // at 7.0 GB, 140 bytes each): 200 M micro-triangles as a mesh are 28 GB.
     const double bytes = double(micro_count) * (as_grids ? 30.0 : 140.0);
-    const double memory = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+    const double memory = physical_memory_bytes();
     if (memory > 0.0 && bytes > 0.5 * memory) {
         char text[320];
         std::snprintf(
