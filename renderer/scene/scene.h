@@ -116,6 +116,10 @@ struct Material {
     bool double_sided = false;
     AlphaMode alpha_mode = AlphaMode::Opaque;
     float alpha_cutoff = 0.5f;
+    /// The uv sets its plugins' textures read, with the parameters' JSON paths (scene-file
+    /// materials; a glTF file's own are checked by its validator): a mesh given the material
+    /// must have each of them.
+    std::vector<UvRead> uv_reads;
 };
 
 /// Pinhole perspective camera; looks down its local -Z with +Y up (glTF camera convention).

@@ -81,7 +81,10 @@ class SceneFileLoader {
   private:
     void read_render(const json& v);
     void read_materials(const json& v);
-    std::shared_ptr<Plugin> read_plugin(const json& v, const std::string& path, PluginKind kind);
+    std::shared_ptr<Plugin> read_plugin(const json& v, const std::string& path, PluginKind kind,
+                                        std::vector<UvRead>& uv_reads);
+    bool check_uv_sets(const Mesh& mesh, int material, const std::string& path,
+                       const std::string& what);
     void read_objects(const json& v);
     void read_shape(ObjectReader& r, const std::optional<mat4>& transform);
     void read_gltf(ObjectReader& r, const std::optional<mat4>& transform);
@@ -220,7 +223,7 @@ void SceneFileLoader::read_materials(const json& v) {
         if (name.empty()) m_ctx.error(path, "a material name must not be empty");
         if (const json* bsdf = r.require("bsdf")) {
             m.bsdf = std::dynamic_pointer_cast<const BsdfPlugin>(
-                read_plugin(*bsdf, r.path_of("bsdf"), PluginKind::Bsdf));
+                read_plugin(*bsdf, r.path_of("bsdf"), PluginKind::Bsdf, m.uv_reads));
         }
         if (const json* detail = r.find("detail")) {
             const std::string dpath = r.path_of("detail");
@@ -229,8 +232,8 @@ void SceneFileLoader::read_materials(const json& v) {
                             "expected an array of detail plugins, got " + describe_json(*detail));
             } else {
                 for (size_t i = 0; i < detail->size(); ++i) {
-                    auto d = std::dynamic_pointer_cast<const DetailPlugin>(
-                        read_plugin((*detail)[i], join_path(dpath, i), PluginKind::Detail));
+                    auto d = std::dynamic_pointer_cast<const DetailPlugin>(read_plugin(
+                        (*detail)[i], join_path(dpath, i), PluginKind::Detail, m.uv_reads));
                     if (d) m.detail.push_back(d);
                 }
                 // Point-moving techniques (parallax, POM) first: the maps after them are read
@@ -252,7 +255,8 @@ void SceneFileLoader::read_materials(const json& v) {
 }
 
 std::shared_ptr<Plugin> SceneFileLoader::read_plugin(const json& v, const std::string& path,
-                                                     PluginKind kind) {
+                                                     PluginKind kind,
+                                                     std::vector<UvRead>& uv_reads) {
     if (!v.is_object()) {
         m_ctx.error(path, "expected an object {\"type\": plugin name, parameters...}, got " +
                               describe_json(v));
@@ -269,10 +273,28 @@ std::shared_ptr<Plugin> SceneFileLoader::read_plugin(const json& v, const std::s
     params.erase("type");
     params.erase("comment");
     ProblemList local;
-    auto plugin =
-        create_plugin(name, kind, params, m_ctx.file(), path, m_base_dir, *m_scene.textures, local);
+    auto plugin = create_plugin(name, kind, params, m_ctx.file(), path, m_base_dir,
+                                *m_scene.textures, local, &uv_reads);
     m_ctx.absorb(local);
     return plugin;
+}
+
+bool SceneFileLoader::check_uv_sets(const Mesh& mesh, int material, const std::string& path,
+                                    const std::string& what) {
+    if (material < 0) return true;
+    const Material& m = m_scene.materials[size_t(material)];
+    size_t sets = 0;  // the mesh's sets are 0 .. sets - 1
+    while (sets < mesh.uvs.size() && !mesh.uvs[sets].empty()) ++sets;
+    for (const UvRead& read : m.uv_reads) {
+        if (size_t(read.set) < sets) continue;
+        m_ctx.error(path, "material \"" + m.name + "\" reads uv set " + std::to_string(read.set) +
+                              " (" + read.path + "), but " + what +
+                              (sets == 0   ? " has no uv set"
+                               : sets == 1 ? " has uv set 0 only"
+                                           : " has uv sets 0 to " + std::to_string(sets - 1)));
+        return false;  // one problem per mesh and material
+    }
+    return true;
 }
 
 int SceneFileLoader::material_ref(const json* v, const std::string& path) {
@@ -456,6 +478,7 @@ void SceneFileLoader::read_shape(ObjectReader& r, const std::optional<mat4>& tra
                                    2, glm::value_ptr(uv_scale));
     for (vec2& uv : mesh.uvs[0]) uv *= uv_scale;
     mesh.material = material_ref(r.require("material"), r.path_of("material"));
+    check_uv_sets(mesh, mesh.material, r.path_of("material"), "the " + shape);
     if (transform) transform_mesh(mesh, *transform);
     m_scene.meshes.push_back(std::move(mesh));
 }
@@ -513,12 +536,18 @@ void SceneFileLoader::read_gltf(ObjectReader& r, const std::optional<mat4>& tran
         }
         if (target < 0) continue;
         const size_t first = import.first_material, end = first + import.material_count;
+        bool reported = false;
         for (size_t k = 0; k < import.mesh_count; ++k) {
             Mesh& mesh = m_scene.meshes[import.first_mesh + k];
             const size_t m = size_t(mesh.material);
             if (mesh.material >= 0 && m >= first && m < end &&
-                m_scene.materials[m].name == gltf_name)
+                m_scene.materials[m].name == gltf_name) {
                 mesh.material = target;
+                // The first mesh that lacks a set the material reads is reported.
+                if (!reported)
+                    reported =
+                        !check_uv_sets(mesh, target, path, "mesh \"" + mesh.name + "\" of " + file);
+            }
         }
     }
 }

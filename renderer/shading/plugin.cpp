@@ -34,7 +34,8 @@ std::vector<std::string> PluginRegistry::names(PluginKind kind) const {
 std::shared_ptr<Plugin> create_plugin(const std::string& name, PluginKind kind,
                                       const nlohmann::json& params, const std::string& file,
                                       const std::string& path, const std::string& base_dir,
-                                      TextureStore& textures, ProblemList& problems) {
+                                      TextureStore& textures, ProblemList& problems,
+                                      std::vector<UvRead>* uv_reads) {
     const PluginRegistry& registry = PluginRegistry::instance();
     const PluginEntry* entry = registry.find(name);
     const char* kind_name = kind == PluginKind::Bsdf ? "BSDF" : "detail";
@@ -48,6 +49,12 @@ std::shared_ptr<Plugin> create_plugin(const std::string& name, PluginKind kind,
     const size_t before = problems.size();
     const Params p(info, params, file, path, base_dir, textures, problems);
     if (problems.size() != before) return nullptr;
+    if (uv_reads)
+        for (const ParamSpec& spec : info.params)
+            if ((spec.type == ParamType::FloatTexture || spec.type == ParamType::ColorTexture) &&
+                p.get_texture(spec.name).has_texture())
+                uv_reads->push_back(
+                    {p.get_texture(spec.name).uv_set, join_path(join_path(path, spec.name), "uv")});
     try {
         return entry->create(p);
     } catch (const ParamError& e) {

@@ -129,11 +129,13 @@ class PluginRegistry {
 
 /// Creates a plugin instance of the given kind from JSON parameters. Problems (unknown plugin,
 /// wrong kind, bad parameters, a ParamError thrown by the constructor) go to `problems` with
-/// the location; returns nullptr then.
+/// the location; returns nullptr then. With `uv_reads`, appends the uv set of every texture
+/// parameter given a texture, so that the loader can check it against the meshes.
 std::shared_ptr<Plugin> create_plugin(const std::string& name, PluginKind kind,
                                       const nlohmann::json& params, const std::string& file,
                                       const std::string& path, const std::string& base_dir,
-                                      TextureStore& textures, ProblemList& problems);
+                                      TextureStore& textures, ProblemList& problems,
+                                      std::vector<UvRead>* uv_reads = nullptr);
 
 namespace detail {
 struct PluginRegistrar {

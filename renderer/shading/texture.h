@@ -14,6 +14,12 @@
 
 namespace relief {
 
+/// A texture parameter's uv set and where the parameter was given (its JSON path).
+struct UvRead {
+    int set = 0;
+    std::string path;
+};
+
 using TextureId = int;
 inline constexpr TextureId kNoTexture = -1;
 

@@ -9,7 +9,9 @@ namespace relief {
 
 /// RGBA value of a ColorTexture parameter: factor * texture(uv), or the factor alone when the
 /// parameter has no texture (or the shading point has no texture store). The lookup uses the
-/// parameter's uv set (set 0 when the mesh lacks it) and that set's ray-differential footprint.
+/// parameter's uv set and that set's ray-differential footprint. (The loaders refuse a set the
+/// mesh lacks: a scene file's materials in load_scene, a glTF file's in its validator. Set 0
+/// here only keeps a mesh made otherwise from reading past its sets.)
 inline vec4 eval_texture(const TextureParam& param, const ShadingPoint& sp) {
     if (!param.has_texture() || sp.textures == nullptr) return param.factor;
     const int set = param.uv_set < sp.uv_count ? param.uv_set : 0;

@@ -445,6 +445,44 @@ TEST(SceneFile, GltfObjectsAreImportedAndTheirMaterialsOverriddenByName) {
     fs::remove_all(dir);
 }
 
+// A texture's uv set must exist on every mesh given its material (tests/fixtures/bad/scene/
+// missing_uv_set.json for the refusals); a mesh with the set takes it.
+TEST(SceneFile, MaterialsReadingASecondUvSetNeedMeshesThatHaveIt) {
+    const fs::path dir = scratch_dir();
+    for (const char* f : {"materials.gltf", "checker.png"})
+        fs::copy_file(kFixtures / "gltf" / f, dir / f, fs::copy_options::overwrite_existing);
+    const fs::path path = write_file(dir / "second_set.json", R"({
+      "materials": {"second": {"bsdf": {"type": "diffuse",
+                                         "reflectance": {"texture": "checker.png", "uv": 1}}}},
+      "objects": [{"gltf": "materials.gltf", "materials": {"textured": "second"}}]})");
+    const Scene scene = load_scene_file(path.string());
+    const int second = material_named(scene, "second");
+    int given = 0;
+    for (const Mesh& m : scene.meshes)
+        if (m.material == second) {
+            ++given;
+            EXPECT_GE(m.uvs.size(), 2u);
+        }
+    EXPECT_GE(given, 1);
+    ASSERT_EQ(scene.materials.at(size_t(second)).uv_reads.size(), 1u);
+    EXPECT_EQ(scene.materials.at(size_t(second)).uv_reads[0].set, 1);
+    EXPECT_EQ(scene.materials.at(size_t(second)).uv_reads[0].path,
+              "materials.second.bsdf.reflectance.uv");
+    // The same material on a plane, which has uv set 0 only.
+    const fs::path plane = write_file(dir / "plane.json", R"({
+      "materials": {"second": {"bsdf": {"type": "diffuse",
+                                         "reflectance": {"texture": "checker.png", "uv": 1}}}},
+      "objects": [{"shape": "plane", "material": "second"}]})");
+    std::string e;
+    try {
+        load_scene_file(plane.string());
+    } catch (const InputError& error) {
+        e = error.what();
+    }
+    EXPECT_CONTAINS(e, "objects[0].material: material \"second\" reads uv set 1");
+    fs::remove_all(dir);
+}
+
 TEST(SceneFile, DemoSceneLoads) {
     const Scene scene = load_scene_file((kScenes / "demo.json").string());
     EXPECT_GE(scene.meshes.size(), 3u);
