@@ -84,6 +84,7 @@ Runner add_bench_command(CLI::App& app) {
         const std::string displacement = prepare_detail(scene);
         Accel accel(scene);
         RenderOptions ro;
+        opts->threads = resolve_threads(opts->threads, false);
         ro.threads = opts->threads;
         ro.packets = !*no_packets;
 

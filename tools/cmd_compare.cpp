@@ -11,6 +11,7 @@
 #include "renderer/util/error.h"
 #include "renderer/util/progress.h"
 #include "tools/commands.h"
+#include "tools/render_options.h"
 
 namespace relief::tools {
 
@@ -147,6 +148,7 @@ Runner add_compare_command(CLI::App& app) {
         std::vector<Threshold> thresholds;
         for (const std::string& t : o->fail_above) thresholds.push_back(parse_threshold(t, true));
         for (const std::string& t : o->fail_below) thresholds.push_back(parse_threshold(t, false));
+        c.threads = resolve_threads(c.threads, c.quiet);
         Progress progress("compare", c.quiet);
         c.progress = [&progress](double f) { progress.update(f); };
         const bool quiet = c.quiet;

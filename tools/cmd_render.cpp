@@ -41,7 +41,7 @@ Runner add_render_command(CLI::App& app) {
         Accel accel(scene);
         Progress progress("render", opts->quiet);
         RenderOptions ro;
-        ro.threads = opts->threads;
+        ro.threads = resolve_threads(opts->threads, opts->quiet);
         ro.progress = [&progress](double f) { progress.update(f); };
         RenderStats stats;
         Film film = render(scene, accel, scene.settings, ro, stats);

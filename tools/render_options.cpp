@@ -1,6 +1,8 @@
 // tools/render_options.cpp
 #include "tools/render_options.h"
 
+#include <tbb/task_arena.h>
+
 #include <cmath>
 #include <cstdio>
 
@@ -39,6 +41,18 @@ void add_render_options(CLI::App& cmd, RenderCliOptions& o) {
         ->check(CLI::Range(-64.0, 64.0));  // as the scene file's render.exposure
     cmd.add_flag("--float", o.full_float, "Write 32-bit float EXR channels (default: half)");
     cmd.add_flag("-q,--quiet", o.quiet, "No progress and no summary");
+}
+
+int resolve_threads(int requested, bool quiet) {
+    const int available = tbb::this_task_arena::max_concurrency();
+    if (requested <= 0) return available;
+    if (requested <= available) return requested;
+    if (!quiet)
+        std::fprintf(stderr,
+                     "relief: note: --threads %d is more than the %d this machine runs at once; "
+                     "using %d\n",
+                     requested, available, available);
+    return available;
 }
 
 void apply_render_options(const RenderCliOptions& o, RenderSettings& s) {

@@ -26,6 +26,10 @@ struct RenderCliOptions {
 void add_render_options(CLI::App& cmd, RenderCliOptions& opts);
 /// Applies the given options over `settings`; InputError on bad values.
 void apply_render_options(const RenderCliOptions& opts, RenderSettings& settings);
+/// The worker threads for `--threads requested` (0: every core): at most the threads this
+/// machine runs at once, which TBB would cap the render to anyway, with a warning of its own.
+/// A request above that is noted on stderr (unless `quiet`).
+int resolve_threads(int requested, bool quiet);
 /// EXR header attributes recording what made the image.
 std::map<std::string, std::string> render_metadata(const Scene& scene, const RenderStats& stats);
 /// Applies --detail (its notes go to stderr) and builds the displaced geometry of the

@@ -144,6 +144,24 @@ TEST(Cli, RenderWritesLayeredExrAndDiffThresholds) {
 // median and range of the rounds' ratios. The raw replays must find the same hits one by one as
 // in packets, up to the rays that graze a triangle edge (Embree's packet and single-ray tests
 // round differently; a couple of rays in a million, and none in this scene on this machine).
+// More threads than the machine runs at once: Relief says how many it uses, and TBB (which
+// would cap the arena anyway) has nothing to warn about. 1024 is the option's maximum.
+TEST(Cli, MoreThreadsThanTheMachineRunsAreCappedWithANote) {
+    const fs::path dir = temp_dir();
+    const std::string scene = std::string(RELIEF_SOURCE_DIR) + "/scenes/demo.json";
+    const std::string out = (dir / "threads.exr").string();
+    RunResult r = run("render '" + scene + "' -o '" + out +
+                      "' --width 16 --height 16 --spp 1 --threads 1024");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("--threads 1024 is more than the "), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("TBB"), std::string::npos) << r.output;
+    r = run("render '" + scene + "' -o '" + out +
+            "' --width 16 --height 16 --spp 1 --threads 1024 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_TRUE(r.output.empty()) << "--quiet prints nothing: " << r.output;
+    fs::remove_all(dir);
+}
+
 TEST(Cli, BenchReportsRoundsAndTheSameHitsOneByOneAndInPackets) {
     const std::string scene = std::string(RELIEF_SOURCE_DIR) + "/scenes/bench/flat.json";
     const RunResult r = run("bench '" + scene + "' --width 32 --height 32 --spp 4 --repeats 3");
