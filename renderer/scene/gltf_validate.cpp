@@ -555,6 +555,42 @@ class DocumentChecker {
                                      std::to_string(a.count) + " elements but POSITION has " +
                                      std::to_string(*position_count));
         }
+        check_attribute_sets(attributes, path);
+    }
+
+    /// Indexed semantics (TEXCOORD_n, COLOR_n, JOINTS_n, WEIGHTS_n) number their sets from 0
+    /// without gaps (spec 3.7.2.1): a mesh with TEXCOORD_1 alone has no set 0 to read.
+    void check_attribute_sets(const json& attributes, const std::string& path) {
+        for (const std::string prefix : {"TEXCOORD_", "COLOR_", "JOINTS_", "WEIGHTS_"}) {
+            std::set<uint64_t> sets;
+            for (const auto& [semantic, value] : attributes.items()) {
+                if (semantic.rfind(prefix, 0) != 0) continue;
+                const std::string digits = semantic.substr(prefix.size());
+                const bool number = !digits.empty() && digits.size() <= 9 &&
+                                    std::all_of(digits.begin(), digits.end(),
+                                                [](char c) { return c >= '0' && c <= '9'; }) &&
+                                    (digits == "0" || digits[0] != '0');
+                if (!number) {
+                    m_check.error(join_path(path, semantic), "not a glTF attribute: " + prefix +
+                                                                 "n needs a set number n "
+                                                                 "(0, 1, 2, ...)");
+                    continue;
+                }
+                sets.insert(std::stoull(digits));
+            }
+            uint64_t expected = 0;
+            for (const uint64_t set : sets) {
+                if (set != expected) {
+                    m_check.error(join_path(path, prefix + std::to_string(set)),
+                                  "is given without " + prefix + std::to_string(expected) +
+                                      "; a primitive's " + prefix +
+                                      "n sets start at 0 and have no "
+                                      "gaps (glTF 2.0, 3.7.2.1)");
+                    break;
+                }
+                ++expected;
+            }
+        }
     }
 
     void check_primitive(const json& prim, const std::string& path) {

@@ -74,4 +74,22 @@ TEST(GltfValidator, TheValidatorFindsErrors) {
     EXPECT_GT(report["errors"].get<int>(), 0);
 }
 
+// Relief refuses uv sets that do not start at 0 or are not numbered (GltfLoader's bad corpus);
+// the Khronos validator calls both errors too, with these codes.
+TEST(GltfValidator, AgreesThatAttributeSetsStartAtZeroAndAreNumbered) {
+    const fs::path bad = fs::path(RELIEF_FIXTURES_DIR) / "bad" / "gltf";
+    const std::pair<const char*, const char*> cases[] = {
+        {"texcoord_gap.gltf", "MESH_PRIMITIVE_INDEXED_SEMANTIC_CONTINUITY"},
+        {"texcoord_not_a_number.gltf", "MESH_PRIMITIVE_INVALID_ATTRIBUTE"}};
+    for (const auto& [file, code] : cases) {
+        const nlohmann::json report = validate(bad / file);
+        ASSERT_TRUE(report.is_object()) << file;
+        EXPECT_GT(report["errors"].get<int>(), 0) << file;
+        bool found = false;
+        for (const auto& m : report["messages"])
+            found = found || m.get<std::string>().find(code) != std::string::npos;
+        EXPECT_TRUE(found) << file << ": no " << code << " in " << report.dump();
+    }
+}
+
 }  // namespace

@@ -447,6 +447,11 @@ const BadCase kBadCases[] = {
     {"texture_transform_required.gltf",
      "extensionsRequired[0]: extension \"KHR_texture_transform\""},
     {"missing_position.gltf", "meshes[0].primitives[0].attributes: POSITION is missing"},
+    {"texcoord_gap.gltf",
+     "meshes[0].primitives[0].attributes.TEXCOORD_1: is given without TEXCOORD_0; a "
+     "primitive's TEXCOORD_n sets start at 0 and have no gaps"},
+    {"texcoord_not_a_number.gltf",
+     "meshes[0].primitives[0].attributes.TEXCOORD_01: not a glTF attribute"},
     {"missing_texture.gltf", "images[0].uri: file not found"},
     {"missing_texcoord.gltf",
      "meshes[0].primitives[0].attributes: TEXCOORD_1 is missing but "
