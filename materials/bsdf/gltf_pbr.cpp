@@ -35,13 +35,12 @@ namespace relief {
 
 namespace {
 
-// BsdfInstance::data layout; kOcclusion is read by the raster integrator.
+// BsdfInstance::data layout.
 constexpr int kBaseColor = 0;  // [0..2] base colour, linear RGB in [0, 1]
 constexpr int kMetallic = 3;   // metallic in [0, 1]
 constexpr int kAlpha = 4;      // GGX alpha = roughness^2, clamped to >= kMinGgxAlpha
 constexpr int kF0 = 5;         // dielectric normal-incidence reflectance from ior
 constexpr int kEmission = 6;   // [6..8] emitted radiance = emissive * emissive_strength
-constexpr int kOcclusion = 9;  // 1 + occlusion_strength * (occlusion - 1)
 
 /// Probability of sampling the specular lobe for the given instance and wo.z > 0.
 float specular_probability(const float* d, float cos_o) {
@@ -117,9 +116,10 @@ PluginInfo GltfPbr::info() {
         "Perceptual roughness; GGX alpha = roughness^2, clamped below at 1e-3 (glTF "
         "roughnessFactor; the metallicRoughnessTexture holds it in channel 1, green).");
     add("occlusion", ParamType::FloatTexture, 1.0, 0.0, 1.0, false,
-        "Baked ambient occlusion (glTF occlusionTexture, channel 0, red). The path tracer "
-        "ignores it; the raster integrator reads 1 + occlusion_strength * (occlusion - 1) from "
-        "BsdfInstance::data[9] for its ambient term.");
+        "Baked ambient occlusion (glTF occlusionTexture, channel 0, red). The raster "
+        "integrator multiplies its ambient term (the article shader's 0.2) by 1 + "
+        "occlusion_strength * (occlusion - 1), as a game engine does; the path tracer traces "
+        "occlusion itself and ignores it.");
     add("occlusion_strength", ParamType::Float, 1.0, 0.0, 1.0, false,
         "How much of the occlusion applies (glTF occlusionTexture.strength).");
     add("emissive", ParamType::ColorTexture, nlohmann::json::array({0.0, 0.0, 0.0}), 0.0, 1.0, true,
@@ -160,7 +160,7 @@ void GltfPbr::setup(const ShadingPoint& sp, BsdfInstance& out) const {
     d[kEmission] = emission.x;
     d[kEmission + 1] = emission.y;
     d[kEmission + 2] = emission.z;
-    d[kOcclusion] = 1.0f + m_occlusion_strength * (occlusion - 1.0f);
+    out.ambient_occlusion = 1.0f + m_occlusion_strength * (occlusion - 1.0f);
     out.albedo = Color(base);
     out.opacity = base.w;
 }

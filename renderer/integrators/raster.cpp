@@ -42,7 +42,9 @@ void trace_raster(const IntegratorContext& ctx, const CameraRay& camera_ray, uin
         any = true;
     }
     if (!any) diffuse = std::max(glm::dot(sp.n_shading, sp.wo), 0.0f);
-    out.radiance = bsdf.albedo * (diffuse * 0.8f + 0.2f);
+    // The ambient term is dimmed by a material's baked occlusion (glTF occlusionTexture), as in
+    // a game engine; without one it is 1 and this is the article's expression exactly.
+    out.radiance = bsdf.albedo * (diffuse * 0.8f + 0.2f * bsdf.ambient_occlusion);
 }
 
 void trace_aov(const IntegratorContext& ctx, const CameraRay& camera_ray, uint32_t sample_key,

@@ -28,6 +28,10 @@ struct BsdfInstance {
     float data[kMaxFloats];  ///< uninitialised: setup() writes what it uses (one per hit)
     Color albedo{0.0f};      ///< for the albedo AOV and the raster integrator
     float opacity = 1.0f;    ///< coverage in [0,1] (glTF alpha)
+    /// Baked ambient occlusion in [0, 1] (glTF occlusionTexture): the raster integrator scales
+    /// its ambient term by it, as a game engine does; the path tracer traces occlusion itself
+    /// and ignores it. setup() writes it (1 when the material has none).
+    float ambient_occlusion = 1.0f;
 };
 
 class Plugin {

@@ -279,6 +279,27 @@ TEST(Analytic, RasterIntegratorIsTheArticleShader) {
         film, [&](const vec3&) { return want; }, 1e-5f);
 }
 
+// A material's baked ambient occlusion (glTF occlusionTexture, here a constant 0.25 at strength
+// 0.8) dims the ambient term only, as in a game engine: 0.2 * (1 + 0.8 * (0.25 - 1)).
+TEST(Analytic, RasterIntegratorDimsItsAmbientTermByBakedOcclusion) {
+    Scene scene = lambert_plane_scene(0.5f);
+    scene.meshes[0].material = add_material(scene, "gltf_pbr",
+                                            {{"base_color", {0.5, 0.5, 0.5, 1.0}},
+                                             {"metallic", 0.0},
+                                             {"occlusion", 0.25},
+                                             {"occlusion_strength", 0.8}});
+    scene.settings.integrator = IntegratorKind::Raster;
+    Light sun;
+    sun.type = LightType::Directional;
+    const float elevation = glm::radians(30.0f);
+    sun.direction = -vec3(std::cos(elevation), std::sin(elevation), 0.0f);
+    scene.lights.push_back(sun);
+    const float ambient = 1.0f + 0.8f * (0.25f - 1.0f);
+    const float want = 0.5f * (std::sin(elevation) * 0.8f + 0.2f * ambient);
+    expect_radiance(
+        render_scene(scene), [&](const vec3&) { return want; }, 1e-5f);
+}
+
 // Same seed, same image, whatever the thread count: bit-identical films.
 TEST(Determinism, OneAndTwoThreadsGiveIdenticalImages) {
     Scene scene = sphere_on_plane_scene();
