@@ -108,6 +108,41 @@ TEST(Cli, RenderWritesLayeredExrAndDiffThresholds) {
     EXPECT_NE(r.output.find("rays/s"), std::string::npos) << "summary line: " << r.output;
     EXPECT_TRUE(fs::exists(a));
     EXPECT_TRUE(fs::exists(dir / "a.png"));
+    {
+        // The layers issue 2 asks for, and a header recording what made the image.
+        auto in = OIIO::ImageInput::open(a.string());
+        ASSERT_TRUE(in) << OIIO::geterror();
+        const OIIO::ImageSpec& spec = in->spec();
+        EXPECT_EQ(spec.width, 48);
+        EXPECT_EQ(spec.height, 32);
+        for (const char* c :
+             {"R",          "G",           "B",           "A",           "normal.X",   "normal.Y",
+              "normal.Z",   "geonormal.X", "geonormal.Y", "geonormal.Z", "tangent.X",  "tangent.Y",
+              "tangent.Z",  "uv.U",        "uv.V",        "depth.Z",     "position.X", "position.Y",
+              "position.Z", "albedo.R",    "albedo.G",    "albedo.B"})
+            EXPECT_NE(std::find(spec.channelnames.begin(), spec.channelnames.end(), c),
+                      spec.channelnames.end())
+                << "no channel " << c;
+        EXPECT_EQ(spec.get_string_attribute("relief:scene"), scene);
+        EXPECT_EQ(spec.get_string_attribute("relief:detail"), "as-authored");
+        EXPECT_EQ(spec.get_string_attribute("relief:integrator"), "path");
+        EXPECT_EQ(spec.get_string_attribute("relief:spp"), "2");
+        EXPECT_EQ(spec.get_string_attribute("relief:seed"), "1");
+        EXPECT_EQ(spec.get_string_attribute("relief:resolution"), "48x32");
+        EXPECT_GE(std::stod(spec.get_string_attribute("relief:render_seconds", "-1")), 0.0);
+        EXPECT_FALSE(spec.get_string_attribute("relief:version").empty());
+        EXPECT_EQ(spec.format, OIIO::TypeDesc::HALF);  // half by default
+    }
+    {
+        const fs::path f = dir / "float.exr";
+        ASSERT_EQ(run("render '" + scene + "' -o '" + f.string() +
+                      "' --width 8 --height 8 --spp 1 --float -q")
+                      .exit_code,
+                  0);
+        auto in = OIIO::ImageInput::open(f.string());
+        ASSERT_TRUE(in) << OIIO::geterror();
+        EXPECT_EQ(in->spec().format, OIIO::TypeDesc::FLOAT);
+    }
     r = run("render '" + scene + "' -o '" + b.string() +
             "' --width 48 --height 32 --spp 2 --seed 2 -q");
     ASSERT_EQ(r.exit_code, 0) << r.output;
