@@ -3,9 +3,13 @@
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
+#include <string>
+#include <vector>
 
+#include "renderer/scene/json_reader.h"
 #include "renderer/util/error.h"
 #include "tools/commands.h"
 
@@ -33,6 +37,20 @@ int main(int argc, char** argv) {
     add(relief::tools::add_lint_command);
     add(relief::tools::add_height2normal_command);
     add(relief::tools::add_normal2height_command);
+    // A first word that names no command: say so (CLI11 would only say one is required).
+    if (argc >= 2 && argv[1][0] != '-') {
+        std::vector<std::string> names;
+        for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+        if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+            std::string msg = std::string("unknown command \"") + argv[1] + "\"; expected one of " +
+                              relief::join_names(names);
+            const std::string guess = relief::closest_name(argv[1], names);
+            if (!guess.empty()) msg += " (did you mean \"" + guess + "\"?)";
+            std::fprintf(stderr, "relief: error: %s\nRun with --help for more information.\n",
+                         msg.c_str());
+            return 2;
+        }
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

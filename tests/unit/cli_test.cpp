@@ -53,6 +53,11 @@ TEST(Cli, HelpOnEverySubcommand) {
 TEST(Cli, UsageErrorsExitWithTwo) {
     EXPECT_EQ(run("").exit_code, 2);
     EXPECT_EQ(run("no-such-command").exit_code, 2);
+    const RunResult typo = run("rendr x.json");
+    EXPECT_EQ(typo.exit_code, 2);
+    EXPECT_NE(typo.output.find("unknown command \"rendr\"; expected one of "), std::string::npos)
+        << typo.output;
+    EXPECT_NE(typo.output.find("did you mean \"render\"?"), std::string::npos) << typo.output;
     EXPECT_EQ(run("render").exit_code, 2);  // scene and -o are required
     EXPECT_EQ(run("render x.json -o y.exr --spp 0").exit_code, 2);
     EXPECT_EQ(run("render x.json -o y.exr --integrator magic").exit_code, 2);
