@@ -9,7 +9,7 @@ packages=(
   libglm-dev libtbb-dev libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   libfmt-dev python3 clang-format git chromium fonts-dejavu-core
   slurmctld slurmd slurm-client munge
-  blender
+  blender embree-tools
 )
 
 missing=()
