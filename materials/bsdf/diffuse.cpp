@@ -57,7 +57,6 @@ void Diffuse::setup(const ShadingPoint& sp, BsdfInstance& out) const {
     out.data[2] = r.z;
     out.albedo = Color(r);
     out.opacity = 1.0f;
-    out.ambient_occlusion = 1.0f;
 }
 
 Color Diffuse::eval(const BsdfInstance& b, const vec3& wo, const vec3& wi) const {

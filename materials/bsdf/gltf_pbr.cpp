@@ -70,6 +70,10 @@ class GltfPbr final : public BsdfPlugin {
     BsdfSample sample(const BsdfInstance& b, const vec3& wo, float u_lobe,
                       const vec2& u) const override;
     Color emitted(const BsdfInstance& b, const vec3& wo) const override;
+    float ambient_occlusion(const ShadingPoint& sp) const override {
+        const float occlusion = std::clamp(eval_float_texture(m_occlusion, sp), 0.0f, 1.0f);
+        return 1.0f + m_occlusion_strength * (occlusion - 1.0f);
+    }
     bool reads_textures() const override {
         return m_base_color.has_texture() || m_metallic.has_texture() ||
                m_roughness.has_texture() || m_occlusion.has_texture() || m_emissive.has_texture();
@@ -147,7 +151,6 @@ void GltfPbr::setup(const ShadingPoint& sp, BsdfInstance& out) const {
     const vec4 base = glm::clamp(eval_texture(m_base_color, sp), vec4(0.0f), vec4(1.0f));
     const float metallic = std::clamp(eval_float_texture(m_metallic, sp), 0.0f, 1.0f);
     const float roughness = eval_float_texture(m_roughness, sp);
-    const float occlusion = std::clamp(eval_float_texture(m_occlusion, sp), 0.0f, 1.0f);
     const Color emission =
         glm::max(Color(eval_texture(m_emissive, sp)), Color(0.0f)) * m_emissive_strength;
     float* d = out.data;
@@ -160,7 +163,6 @@ void GltfPbr::setup(const ShadingPoint& sp, BsdfInstance& out) const {
     d[kEmission] = emission.x;
     d[kEmission + 1] = emission.y;
     d[kEmission + 2] = emission.z;
-    out.ambient_occlusion = 1.0f + m_occlusion_strength * (occlusion - 1.0f);
     out.albedo = Color(base);
     out.opacity = base.w;
 }

@@ -44,7 +44,7 @@ void trace_raster(const IntegratorContext& ctx, const CameraRay& camera_ray, uin
     if (!any) diffuse = std::max(glm::dot(sp.n_shading, sp.wo), 0.0f);
     // The ambient term is dimmed by a material's baked occlusion (glTF occlusionTexture), as in
     // a game engine; without one it is 1 and this is the article's expression exactly.
-    out.radiance = bsdf.albedo * (diffuse * 0.8f + 0.2f * bsdf.ambient_occlusion);
+    out.radiance = bsdf.albedo * (diffuse * 0.8f + 0.2f * sp.material->bsdf->ambient_occlusion(sp));
 }
 
 void trace_aov(const IntegratorContext& ctx, const CameraRay& camera_ray, uint32_t sample_key,

@@ -28,10 +28,6 @@ struct BsdfInstance {
     float data[kMaxFloats];  ///< uninitialised: setup() writes what it uses (one per hit)
     Color albedo{0.0f};      ///< for the albedo AOV and the raster integrator
     float opacity = 1.0f;    ///< coverage in [0,1] (glTF alpha)
-    /// Baked ambient occlusion in [0, 1] (glTF occlusionTexture): the raster integrator scales
-    /// its ambient term by it, as a game engine does; the path tracer traces occlusion itself
-    /// and ignores it. setup() writes it (1 when the material has none).
-    float ambient_occlusion = 1.0f;
 };
 
 class Plugin {
@@ -50,6 +46,11 @@ class BsdfPlugin : public Plugin {
     /// `u_lobe` picks a lobe, `u` warps to a direction. Returns pdf == 0 on failure.
     virtual BsdfSample sample(const BsdfInstance& b, const vec3& wo, float u_lobe,
                               const vec2& u) const = 0;
+    /// Baked ambient occlusion in [0, 1] at the shading point (glTF occlusionTexture): the
+    /// raster integrator dims its ambient term by it, as a game engine does. The path tracer
+    /// traces occlusion itself and never asks, so the lookup is not part of setup(). 1 unless
+    /// the plugin has one.
+    virtual float ambient_occlusion(const ShadingPoint&) const { return 1.0f; }
     /// Radiance the surface emits towards wo (local frame); black unless the plugin emits.
     virtual Color emitted(const BsdfInstance&, const vec3&) const { return Color(0.0f); }
     /// Whether setup() reads a texture: camera hits then need uv differentials for filtered

@@ -246,7 +246,7 @@ TEST(GltfPbr, EmissionFrontSideOnlyAndOpacityFromAlpha) {
     EXPECT_EQ(b.plugin->emitted(b.instance, vec3(up.x, up.y, -up.z)), Color(0.0f));
     EXPECT_FLOAT_EQ(b.instance.opacity, 0.25f);
     // What the raster integrator dims its ambient term by: 1 + strength * (occlusion - 1).
-    EXPECT_FLOAT_EQ(b.instance.ambient_occlusion, 0.75f);
+    EXPECT_FLOAT_EQ(b.plugin->ambient_occlusion(flat_shading_point()), 0.75f);
     const BsdfUnderTest plain = gltf_bsdf(0.5f, 0.0f, kTestBaseColor);
     EXPECT_EQ(plain.plugin->emitted(plain.instance, up), Color(0.0f));
 }
@@ -281,7 +281,7 @@ TEST(GltfPbr, ReadsTexturesChannelsAndFactors) {
     EXPECT_NEAR(b.instance.opacity, 0.4f, 1e-3f);
     EXPECT_NEAR(b.instance.data[3], 0.25f, 1e-3f);             // metallic = 0.5 * B
     EXPECT_NEAR(b.instance.data[4], sqr(0.5f * 0.6f), 1e-3f);  // alpha = (0.5 * G)^2
-    EXPECT_NEAR(b.instance.ambient_occlusion, 0.9f, 1e-3f);    // occlusion = R
+    EXPECT_NEAR(b.plugin->ambient_occlusion(flat_shading_point()), 0.9f, 1e-3f);  // R
 }
 
 TEST(GltfPbr, FiniteAtExtremes) {
