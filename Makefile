@@ -35,7 +35,7 @@ sanitize: deps
 	@cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DRELIEF_SANITIZE=address,undefined >/dev/null
 	@cmake --build build-asan -j $(JOBS)
-	@cd build-asan && ASAN_OPTIONS=detect_leaks=0:new_delete_type_mismatch=0 ctest --output-on-failure -j 2
+	@cd build-asan && ASAN_OPTIONS=new_delete_type_mismatch=0 ctest --output-on-failure -j 2
 
 bench: build
 	$(BUILD)/tools/relief bench scenes/demo.json --width 512 --height 512 --spp 16
