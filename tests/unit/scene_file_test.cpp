@@ -47,6 +47,16 @@ std::string load_error(const std::string& text, const std::string& name = "test.
     return "";
 }
 
+/// The InputError message of loading the scene file at `path` ("" when it loads).
+std::string load_file_error(const fs::path& path) {
+    try {
+        load_scene_file(path.string());
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "";
+}
+
 #define EXPECT_CONTAINS(haystack, needle) \
     EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "in:\n" << (haystack)
 
@@ -299,12 +309,7 @@ TEST(SceneFile, TextureWithAnAbsurdDisplayWindowIsRefused) {
     const fs::path scene_path = write_file(dir / "cropped.json", R"({
       "materials": {"m": {"bsdf": {"type": "diffuse", "reflectance": {"texture": "cropped.exr"}}}},
       "objects": [{"shape": "plane", "material": "m"}]})");
-    std::string e;
-    try {
-        load_scene_file(scene_path.string());
-    } catch (const InputError& error) {
-        e = error.what();
-    }
+    const std::string e = load_file_error(scene_path);
     EXPECT_CONTAINS(e, "materials.m.bsdf.reflectance.texture: ");
     EXPECT_CONTAINS(e, "cropped.exr: display window 100000x100000 is outside the accepted range");
     fs::remove_all(dir);
@@ -473,13 +478,8 @@ TEST(SceneFile, MaterialsReadingASecondUvSetNeedMeshesThatHaveIt) {
       "materials": {"second": {"bsdf": {"type": "diffuse",
                                          "reflectance": {"texture": "checker.png", "uv": 1}}}},
       "objects": [{"shape": "plane", "material": "second"}]})");
-    std::string e;
-    try {
-        load_scene_file(plane.string());
-    } catch (const InputError& error) {
-        e = error.what();
-    }
-    EXPECT_CONTAINS(e, "objects[0].material: material \"second\" reads uv set 1");
+    EXPECT_CONTAINS(load_file_error(plane),
+                    "objects[0].material: material \"second\" reads uv set 1");
     fs::remove_all(dir);
 }
 
