@@ -593,6 +593,42 @@ class DocumentChecker {
         }
     }
 
+    /// A morph target's attribute (spec 3.7.2.2): displacements of the base attribute, one per
+    /// vertex (POSITION, NORMAL and TANGENT as VEC3, TEXCOORD_n as VEC2, COLOR_n as VEC3 or
+    /// VEC4). Relief renders the base mesh, but `tangents --write` copies targets per vertex.
+    void check_target_accessor(size_t index, const std::string& semantic, const json* attributes,
+                               const std::string& path) {
+        const AccessorInfo& a = m_accessors[index];
+        const std::string what = "accessors[" + std::to_string(index) + "]";
+        std::vector<std::string> types;
+        if (semantic == "POSITION" || semantic == "NORMAL" || semantic == "TANGENT")
+            types = {"VEC3"};
+        else if (semantic.rfind("TEXCOORD_", 0) == 0)
+            types = {"VEC2"};
+        else if (semantic.rfind("COLOR_", 0) == 0)
+            types = {"VEC3", "VEC4"};
+        else {
+            m_check.error(path,
+                          "is not a morph target attribute (POSITION, NORMAL, TANGENT, "
+                          "TEXCOORD_n, COLOR_n)");
+            return;
+        }
+        if (std::find(types.begin(), types.end(), a.type) == types.end()) {
+            m_check.error(path, what + " has type " + a.type + "; a " + semantic +
+                                    " morph target needs " + types[0]);
+            return;
+        }
+        if (!attributes) return;
+        const auto pos = attributes->find("POSITION");
+        if (pos == attributes->end() || !pos->is_number_unsigned() ||
+            pos->get<uint64_t>() >= count("accessors") || !m_accessors[pos->get<uint64_t>()].ok)
+            return;
+        const uint64_t vertices = m_accessors[pos->get<uint64_t>()].count;
+        if (a.count != vertices)
+            m_check.error(path, what + " has " + std::to_string(a.count) +
+                                    " elements but POSITION has " + std::to_string(vertices));
+    }
+
     void check_primitive(const json& prim, const std::string& path) {
         const json* attributes = m_check.object(prim, "attributes", path, true);
         const auto indices = m_check.index(prim, "indices", path, count("accessors"), "accessors");
@@ -606,9 +642,15 @@ class DocumentChecker {
                     m_check.error(tp, "expected an object, got " + describe((*targets)[t]));
                     continue;
                 }
-                for (const auto& [semantic, value] : (*targets)[t].items())
-                    m_check.index_value(value, join_path(tp, semantic), count("accessors"),
-                                        "accessors");
+                if ((*targets)[t].empty())
+                    m_check.error(tp, "a morph target names at least one attribute");
+                for (const auto& [semantic, value] : (*targets)[t].items()) {
+                    const std::string sp = join_path(tp, semantic);
+                    const auto index =
+                        m_check.index_value(value, sp, count("accessors"), "accessors");
+                    if (index && m_accessors[*index].ok)
+                        check_target_accessor(*index, semantic, attributes, sp);
+                }
             }
         }
         if (!attributes) return;
@@ -651,6 +693,30 @@ class DocumentChecker {
                 else
                     check_primitive((*primitives)[j], pp);
             }
+            // Every primitive has as many morph targets as the mesh has weights (3.7.2.2).
+            std::optional<size_t> targets;
+            for (size_t j = 0; j < primitives->size(); ++j) {
+                const json& prim = (*primitives)[j];
+                const auto it = prim.is_object() ? prim.find("targets") : prim.end();
+                const size_t n = it != prim.end() && it->is_array() ? it->size() : 0;
+                if (!targets) {
+                    targets = n;
+                } else if (n != *targets) {
+                    m_check.error(join_path(join_path(path, "primitives"), j),
+                                  "has " + std::to_string(n) +
+                                      " morph targets but primitive 0 has " +
+                                      std::to_string(*targets) +
+                                      "; every primitive of a mesh has the same number");
+                    break;
+                }
+            }
+            const auto weights = mesh.find("weights");
+            if (targets && weights != mesh.end() && weights->is_array() &&
+                weights->size() != *targets)
+                m_check.error(join_path(path, "weights"), "has " + std::to_string(weights->size()) +
+                                                              " values but the mesh has " +
+                                                              std::to_string(*targets) +
+                                                              " morph targets");
         });
     }
 

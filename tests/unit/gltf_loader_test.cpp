@@ -452,6 +452,12 @@ const BadCase kBadCases[] = {
      "primitive's TEXCOORD_n sets start at 0 and have no gaps"},
     {"texcoord_not_a_number.gltf",
      "meshes[0].primitives[0].attributes.TEXCOORD_01: not a glTF attribute"},
+    {"morph_target_short.gltf",
+     "meshes[0].primitives[0].targets[0].POSITION: accessors[3] has 1 elements but POSITION "
+     "has 3"},
+    {"morph_target_type.gltf",
+     "meshes[0].primitives[0].targets[0].NORMAL: accessors[1] has type VEC2; a NORMAL morph "
+     "target needs VEC3"},
     {"missing_texture.gltf", "images[0].uri: file not found"},
     {"missing_texcoord.gltf",
      "meshes[0].primitives[0].attributes: TEXCOORD_1 is missing but "
