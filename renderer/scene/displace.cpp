@@ -141,6 +141,15 @@ struct VertexPlace {
     float t = 0.0f;           ///< position along wa -> wb
 };
 
+/// Refuses a displacement of more than kMaxMicroTriangles micro-triangles on one mesh.
+void check_micro_count(const Mesh& base, size_t micro_count) {
+    if (micro_count > kMaxMicroTriangles)
+        throw InputError("mesh \"" + base.name + "\": displacement would build " +
+                         std::to_string(micro_count) + " micro-triangles (more than " +
+                         std::to_string(kMaxMicroTriangles) +
+                         "); lower `level`, `max_level` or raise `edge_length`");
+}
+
 /// `embree_subdiv`: the base mesh as Embree subdivision geometry with the same edge levels; Embree
 /// tessellates and calls back for the displacement (renderer/accel/accel.cpp).
 template <class EdgeOf>
@@ -150,6 +159,7 @@ Mesh subdiv_mesh(const Mesh& base, const DisplacementSpec& spec, const std::vect
     auto sd = std::make_shared<SubdivDisplacement>();
     sd->height = spec.height;
     const size_t tri_count = base.triangle_count();
+    size_t micro_count = 0;
     sd->welded.resize(base.indices.size());
     sd->welded_normals.assign(base.positions.size(), vec3(0.0f));
     sd->edge_levels.resize(base.indices.size());
@@ -171,8 +181,12 @@ Mesh subdiv_mesh(const Mesh& base, const DisplacementSpec& spec, const std::vect
             sd->edge_levels[3 * t + size_t(k)] = float(2 * half);
             n_tri = std::max(n_tri, half);
         }
-        stats.micro_triangles += 6 * size_t(n_tri) * size_t(n_tri);  // as Relief would dice
+        micro_count += 6 * size_t(n_tri) * size_t(n_tri);  // as Relief would dice
     }
+    // Embree dices as finely: the same bound as Relief's own tessellation (a uniform level
+    // 16384 cube, 805 M micro-triangles, took minutes in Embree's build).
+    check_micro_count(base, micro_count);
+    stats.micro_triangles += micro_count;
     for (vec3& n : sd->welded_normals) {
         const float len = glm::length(n);
         if (len > 0.0f) n /= len;
@@ -321,11 +335,7 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
     }
     const size_t vertex_count = first_vertex[tri_count];
     const size_t micro_count = first_triangle[tri_count];
-    if (micro_count > kMaxMicroTriangles)
-        throw InputError("mesh \"" + base.name + "\": displacement would build " +
-                         std::to_string(micro_count) + " micro-triangles (more than " +
-                         std::to_string(kMaxMicroTriangles) +
-                         "); lower `level`, `max_level` or raise `edge_length`");
+    check_micro_count(base, micro_count);
     // What they take at the peak, Relief's arrays and Embree's BVH build together, against
     // this machine's memory (docs/displacement.md: 112 bytes per micro-triangle as a triangle
     // mesh once built, 23 as grids; a uniform level 4096 plane, 50 M micro-triangles, peaked

@@ -399,5 +399,22 @@ TEST(Displacement, MeshWithoutUvsIsAClearError) {
     }
 }
 
+// More than 200 M micro-triangles on one mesh are refused before anything is built, by every
+// method: `embree_subdiv` once skipped the bound (a uniform level 16384 plane, 805 M
+// micro-triangles, spent 52 s in Embree's build; a cube more than a minute).
+TEST(Displacement, TooManyMicroTrianglesAreRefusedByEveryMethod) {
+    for (const char* method : {"tessellate", "embree_grid", "embree_subdiv"}) {
+        Scene scene = displaced_plane_scene(bricks(method, 16384));
+        try {
+            displace(scene);
+            FAIL() << method << ": no error";
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find("805306368 micro-triangles (more than 200000000)"),
+                      std::string::npos)
+                << method << ": " << e.what();
+        }
+    }
+}
+
 }  // namespace
 }  // namespace relief::test
