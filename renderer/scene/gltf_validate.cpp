@@ -154,7 +154,8 @@ class DocumentChecker {
         check_lights();
         check_nodes();
         check_scenes();
-        for (const char* name : {"animations", "skins"}) for_each(name, [](const json&, auto&) {});
+        check_skins();
+        for_each("animations", [](const json&, auto&) {});
     }
 
   private:
@@ -886,6 +887,32 @@ class DocumentChecker {
             }
         });
         m_check.index(m_doc, "scene", "", count("scenes"), "scenes");
+        m_check.array(m_doc, "scenes", "", false, 1);  // defined, then not empty
+    }
+
+    /// Skins are not rendered (Relief draws the bind pose), but their references must hold:
+    /// joints and skeleton are nodes, inverseBindMatrices a MAT4 accessor with one per joint.
+    void check_skins() {
+        for_each("skins", [&](const json& skin, const std::string& path) {
+            const json* joints = m_check.array(skin, "joints", path, true, 1);
+            if (joints)
+                for (size_t k = 0; k < joints->size(); ++k)
+                    m_check.index_value((*joints)[k], join_path(join_path(path, "joints"), k),
+                                        count("nodes"), "nodes");
+            m_check.index(skin, "skeleton", path, count("nodes"), "nodes");
+            const auto ibm =
+                m_check.index(skin, "inverseBindMatrices", path, count("accessors"), "accessors");
+            if (!ibm || !m_accessors[*ibm].ok) return;
+            const AccessorInfo& a = m_accessors[*ibm];
+            const std::string ip = join_path(path, "inverseBindMatrices");
+            if (a.type != "MAT4" || a.component_type != kFloat)
+                m_check.error(ip, "accessors[" + std::to_string(*ibm) +
+                                      "] must be MAT4 of FLOAT, got " + a.type);
+            else if (joints && a.count < joints->size())
+                m_check.error(ip, "accessors[" + std::to_string(*ibm) + "] has " +
+                                      std::to_string(a.count) + " matrices for " +
+                                      std::to_string(joints->size()) + " joints");
+        });
     }
 
     const json& m_doc;

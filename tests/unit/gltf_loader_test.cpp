@@ -458,6 +458,9 @@ const BadCase kBadCases[] = {
     {"morph_target_type.gltf",
      "meshes[0].primitives[0].targets[0].NORMAL: accessors[1] has type VEC2; a NORMAL morph "
      "target needs VEC3"},
+    {"skin_joint_out_of_range.gltf",
+     "skins[0].joints[0]: index 99 is out of range: the file has 1 nodes"},
+    {"scenes_empty.gltf", "scenes: needs at least 1 element"},
     {"missing_texture.gltf", "images[0].uri: file not found"},
     {"missing_texcoord.gltf",
      "meshes[0].primitives[0].attributes: TEXCOORD_1 is missing but "
