@@ -27,7 +27,7 @@ namespace {
 double trace_raw(const Accel& accel, const std::vector<std::vector<RecordedRay>>& rays, int threads,
                  bool packets, uint64_t& checksum) {
     std::atomic<uint64_t> hits{0};
-    tbb::task_arena arena(threads > 0 ? threads : tbb::this_task_arena::max_concurrency());
+    tbb::task_arena arena(threads);  // resolved by resolve_threads: at least 1
     const auto start = std::chrono::steady_clock::now();
     arena.execute([&] {
         tbb::parallel_for(size_t(0), rays.size(), [&](size_t tile) {
@@ -136,8 +136,7 @@ Runner add_bench_command(CLI::App& app) {
         if (!displacement.empty()) std::printf("detail           %s\n", displacement.c_str());
         std::printf("image            %dx%d, %d spp, max depth %d, %d threads\n",
                     scene.settings.width, scene.settings.height, scene.settings.spp,
-                    scene.settings.max_depth,
-                    ro.threads > 0 ? ro.threads : tbb::this_task_arena::max_concurrency());
+                    scene.settings.max_depth, ro.threads);
         std::printf("rays             %s (%s closest-hit, %s shadow; %s in packet queries)\n",
                     format_count(total_rays).c_str(), format_count(double(stats.rays)).c_str(),
                     format_count(double(stats.shadow_rays)).c_str(),

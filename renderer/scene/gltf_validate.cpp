@@ -529,13 +529,18 @@ class DocumentChecker {
         });
     }
 
+    /// The vertex count of a primitive's POSITION accessor, when it is a valid one.
+    std::optional<uint64_t> position_count(const json& attributes) const {
+        const auto it = attributes.find("POSITION");
+        if (it == attributes.end() || !it->is_number_unsigned() ||
+            it->get<uint64_t>() >= count("accessors") || !m_accessors[it->get<uint64_t>()].ok)
+            return std::nullopt;
+        return m_accessors[it->get<uint64_t>()].count;
+    }
+
     void check_attributes(const json& attributes, const std::string& path) {
         const size_t n = count("accessors");
-        std::optional<uint64_t> position_count;
-        if (const auto it = attributes.find("POSITION"); it != attributes.end())
-            if (it->is_number_unsigned() && it->get<uint64_t>() < n &&
-                m_accessors[it->get<uint64_t>()].ok)
-                position_count = m_accessors[it->get<uint64_t>()].count;
+        const std::optional<uint64_t> position_count = this->position_count(attributes);
         for (const auto& [semantic, value] : attributes.items()) {
             const std::string p = join_path(path, semantic);
             const auto index = m_check.index_value(value, p, n, "accessors");
@@ -601,14 +606,13 @@ class DocumentChecker {
                                const std::string& path) {
         const AccessorInfo& a = m_accessors[index];
         const std::string what = "accessors[" + std::to_string(index) + "]";
-        std::vector<std::string> types;
-        if (semantic == "POSITION" || semantic == "NORMAL" || semantic == "TANGENT")
-            types = {"VEC3"};
-        else if (semantic.rfind("TEXCOORD_", 0) == 0)
-            types = {"VEC2"};
-        else if (semantic.rfind("COLOR_", 0) == 0)
-            types = {"VEC3", "VEC4"};
-        else {
+        // As the base attribute's, but a tangent's displacement has no handedness w.
+        const bool allowed = semantic == "POSITION" || semantic == "NORMAL" ||
+                             semantic == "TANGENT" || semantic.rfind("TEXCOORD_", 0) == 0 ||
+                             semantic.rfind("COLOR_", 0) == 0;
+        const std::vector<std::string> types =
+            semantic == "TANGENT" ? std::vector<std::string>{"VEC3"} : attribute_types(semantic);
+        if (!allowed) {
             m_check.error(path,
                           "is not a morph target attribute (POSITION, NORMAL, TANGENT, "
                           "TEXCOORD_n, COLOR_n)");
@@ -619,15 +623,11 @@ class DocumentChecker {
                                     " morph target needs " + types[0]);
             return;
         }
-        if (!attributes) return;
-        const auto pos = attributes->find("POSITION");
-        if (pos == attributes->end() || !pos->is_number_unsigned() ||
-            pos->get<uint64_t>() >= count("accessors") || !m_accessors[pos->get<uint64_t>()].ok)
-            return;
-        const uint64_t vertices = m_accessors[pos->get<uint64_t>()].count;
-        if (a.count != vertices)
+        const std::optional<uint64_t> vertices =
+            attributes ? position_count(*attributes) : std::nullopt;
+        if (vertices && a.count != *vertices)
             m_check.error(path, what + " has " + std::to_string(a.count) +
-                                    " elements but POSITION has " + std::to_string(vertices));
+                                    " elements but POSITION has " + std::to_string(*vertices));
     }
 
     void check_primitive(const json& prim, const std::string& path) {
