@@ -17,6 +17,7 @@ class Diffuse final : public BsdfPlugin {
 
     void setup(const ShadingPoint& sp, BsdfInstance& out) const override;
     bool reads_textures() const override { return m_reflectance.has_texture(); }
+    bool lambertian() const override { return true; }
     Color eval(const BsdfInstance& b, const vec3& wo, const vec3& wi) const override;
     float pdf(const BsdfInstance& b, const vec3& wo, const vec3& wi) const override;
     BsdfSample sample(const BsdfInstance& b, const vec3& wo, float u_lobe,

@@ -244,6 +244,32 @@ bool LightSet::sample(size_t k, const vec3& p, float u_pick, const vec2& u,
     return false;
 }
 
+LightSet::UniformLight LightSet::uniform_light(size_t k) const {
+    UniformLight u;
+    if (!m_sample_all || k >= m_lights.size()) return u;
+    const Light& l = m_lights[k];
+    const float pick_pdf = this->pick_pdf();
+    if (l.type == LightType::Directional) {
+        const Prepared& pr = m_prepared[k];
+        u.frame = pr.frame;
+        if (l.angular_diameter <= 0.0f) {
+            u.kind = UniformLight::Kind::Direction;
+            u.li = l.color * l.intensity;
+            u.pdf = pick_pdf;
+        } else {
+            u.kind = UniformLight::Kind::Cone;
+            u.cos_max = pr.cos_max;
+            u.li = pr.radiance;
+            u.pdf = pick_pdf * uniform_cone_pdf(pr.cos_max);
+        }
+    } else if (l.type == LightType::Environment && m_envs[k].width == 0) {
+        u.kind = UniformLight::Kind::Sphere;
+        u.li = m_envs[k].constant;
+        u.pdf = pick_pdf * kInv4Pi;
+    }
+    return u;
+}
+
 Color LightSet::escaped(const vec3& dir, float& pdf_light) const {
     Color total(0.0f);
     pdf_light = 0.0f;

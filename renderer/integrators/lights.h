@@ -62,6 +62,19 @@ class LightSet {
     bool coherent_shadows(size_t k) const {
         return m_sample_all && m_lights[k].type != LightType::Environment;
     }
+    /// A light whose samples need nothing of the shading point but the 2D value: a sun (a
+    /// direction, or a cone around it) or a constant environment (the sphere). The path
+    /// tracer's vector first vertex samples those itself, with the same warps and constants as
+    /// sample(); `kind` None for every other light, and when a light is picked per sample.
+    struct UniformLight {
+        enum class Kind { None, Direction, Cone, Sphere } kind = Kind::None;
+        Frame frame;           ///< Direction, Cone: z towards the light
+        float cos_max = 1.0f;  ///< Cone: cosine of its half angle
+        Color li{0.0f};        ///< sample()'s LightSample::li
+        float pdf = 0.0f;      ///< sample()'s LightSample::pdf
+    };
+    UniformLight uniform_light(size_t k) const;
+
     /// Radiance arriving along an escaped ray (environment + sun discs), and the MIS pdf of
     /// light sampling having produced that direction (including the light choice).
     Color escaped(const vec3& dir, float& pdf_light) const;

@@ -1,6 +1,7 @@
 // renderer/integrators/path.cpp: the path tracer.
 #include "renderer/integrators/integrator.h"
 #include "renderer/integrators/surface.h"
+#include "renderer/math/sampling.h"
 #include "renderer/shading/plugin.h"
 
 namespace relief {
@@ -90,6 +91,76 @@ struct PendingLight {
     Color contribution{0.0f};
 };
 
+/// The first vertices of a packet in vector form, when every live path is at a Lambertian
+/// vertex outside a relief shell (BsdfPlugin::lambertian): next-event estimation towards the
+/// uniform lights (LightSet::UniformLight: suns and a constant sky) and BSDF sampling, lane by
+/// lane in loops of a fixed width, which GCC turns into AVX-512 code. Each lane evaluates
+/// sample_light's and scatter's expressions, with Diffuse's and LightSet::sample's, in their
+/// order and without a branch, so the image is the one continue_path makes, bit for bit
+/// (expect_packets_match holds the two to each other; path.cpp, lights.cpp and diffuse.cpp are
+/// compiled without fused multiply-adds, which GCC places differently in vector code). The
+/// sampler values are drawn lane by lane before, in the order the scalar code draws them.
+/// Dead lanes compute a live lane's values, which are thrown away.
+struct VectorVertices {
+    static constexpr int W = Accel::kPacketSize;
+    float p[3][W], n_geo[3][W], ng[3][W], fx[3][W], fy[3][W], fz[3][W], wo_z[W], f[3][W], thr[3][W];
+
+    /// Reads the lanes' shading points and BSDFs (lanes that are not alive copy lane `live`).
+    void gather(const PathState* state, const PathVertex* v, const bool* alive, int count,
+                int live) {
+        for (int i = 0; i < W; ++i) {
+            const int j = i < count && alive[i] ? i : live;
+            const ShadingPoint& sp = state[j].sp;
+            for (int c = 0; c < 3; ++c) {
+                p[c][i] = sp.p[c];
+                n_geo[c][i] = sp.n_geometric[c];
+                ng[c][i] = v[j].ng[c];
+                fx[c][i] = sp.frame.x[c];
+                fy[c][i] = sp.frame.y[c];
+                fz[c][i] = sp.frame.z[c];
+                // Diffuse::eval's and sample's f: reflectance(b) * kInvPi.
+                f[c][i] = v[j].bsdf.data[c] * kInvPi;
+                thr[c][i] = state[j].throughput[c];
+            }
+            wo_z[i] = v[j].wo_local.z;
+        }
+    }
+    vec3 lane(const float (&a)[3][W], int i) const { return vec3(a[0][i], a[1][i], a[2][i]); }
+    Frame frame(int i) const {
+        Frame fr;
+        fr.x = lane(fx, i);
+        fr.y = lane(fy, i);
+        fr.z = lane(fz, i);
+        return fr;
+    }
+};
+
+/// The outcome of a vector step per lane: whether it goes on, a ray, and a colour (the light
+/// sample's contribution, or the scattered path's throughput) and a pdf (the BSDF sample's).
+struct VectorRays {
+    static constexpr int W = VectorVertices::W;
+    float ok[W];  ///< 1 where the step goes on, else 0
+    float origin[3][W], dir[3][W], color[3][W], pdf[W];
+    void set(int i, float go, const vec3& o, const vec3& d, const Color& c, float pd) {
+        ok[i] = go;
+        for (int k = 0; k < 3; ++k) {
+            origin[k][i] = o[k];
+            dir[k][i] = d[k];
+            color[k][i] = c[k];
+        }
+        pdf[i] = pd;
+    }
+    Ray ray(int i) const {
+        Ray r;
+        r.origin = vec3(origin[0][i], origin[1][i], origin[2][i]);
+        r.dir = vec3(dir[0][i], dir[1][i], dir[2][i]);
+        r.tmin = 0.0f;
+        r.tmax = kInfinity;
+        return r;
+    }
+    Color colour(int i) const { return Color(color[0][i], color[1][i], color[2][i]); }
+};
+
 /// The working memory of trace_path_packet and continue_paths, one per thread, reused from
 /// packet to packet: default-constructed arrays would be cleared for every pixel (about 10 KB
 /// per packet, 2-3 % of a render). Nothing in it is read before it is written for the packet:
@@ -102,6 +173,8 @@ struct PacketScratch {
     PathVertex v[N];
     PendingLight pending[N];
     Hit hits[N];
+    VectorVertices vertices;
+    VectorRays rays;
 };
 
 PacketScratch& packet_scratch() {
@@ -381,6 +454,92 @@ void continue_paths(const IntegratorContext& ctx, PacketScratch& scratch, bool* 
     for (int i = 0; i < count; ++i) out[i].radiance = state[i].radiance;
 }
 
+/// offset_ray_origin and power_heuristic as the vector loops below need them: the same values,
+/// without a branch (which keeps GCC from vectorizing the loop).
+inline vec3 offset_origin_select(const vec3& p, const vec3& n_geometric, const vec3& dir) {
+    const float magnitude =
+        std::max(std::max(std::max(std::abs(p.x), std::abs(p.y)), std::abs(p.z)), 1.0f);
+    const float eps = 1e-4f * magnitude;
+    const float side = glm::dot(n_geometric, dir) < 0.0f ? -1.0f : 1.0f;  // exact: +-n
+    return p + (side * n_geometric) * eps;
+}
+inline float power_heuristic_select(float pdf_a, float pdf_b) {
+    const float a = pdf_a * pdf_a, b = pdf_b * pdf_b;
+    const float sum = a + b, w = a / sum;
+    return sum > 0.0f ? w : 0.0f;
+}
+
+/// sample_light at every lane for a uniform light of kind K (u: the lanes' 2D values; a
+/// Direction reads none).
+template <LightSet::UniformLight::Kind K>
+void vector_light_samples(const VectorVertices& __restrict vv,
+                          const LightSet::UniformLight& __restrict light,
+                          const float* __restrict ux, const float* __restrict uy,
+                          VectorRays& __restrict out) {
+    using Kind = LightSet::UniformLight::Kind;
+    for (int i = 0; i < VectorVertices::W; ++i) {
+        vec3 wi;
+        if constexpr (K == Kind::Direction)
+            wi = light.frame.z;
+        else if constexpr (K == Kind::Cone)
+            wi = light.frame.to_world(sample_uniform_cone(vec2(ux[i], uy[i]), light.cos_max));
+        else
+            wi = sample_uniform_sphere(vec2(ux[i], uy[i]));
+        const vec3 wi_local = vv.frame(i).to_local(wi);
+        // Diffuse::eval is f where wo and wi are both above the shading horizon, else black,
+        // which sample_light refuses as it refuses a light below the geometric surface.
+        const Color f = vv.lane(vv.f, i);
+        const float cos_i = std::abs(wi_local.z);
+        float go = vv.wo_z[i] > 0.0f ? 1.0f : 0.0f;
+        go = wi_local.z > 0.0f ? go : 0.0f;
+        go = glm::dot(wi, vv.lane(vv.ng, i)) <= 0.0f ? 0.0f : go;
+        go = is_black(f) ? 0.0f : go;
+        go = cos_i > 0.0f ? go : 0.0f;
+        const vec3 origin = offset_origin_select(vv.lane(vv.p, i), vv.lane(vv.n_geo, i), wi);
+        // (Where f is not black, Diffuse::pdf is cosine_hemisphere_pdf.)
+        const float w = K == Kind::Direction
+                            ? 1.0f
+                            : power_heuristic_select(light.pdf, cosine_hemisphere_pdf(wi_local.z));
+        const float visible = 1.0f;  // no relief shell
+        const Color c = vv.lane(vv.thr, i) * f * light.li * (cos_i * w * visible / light.pdf);
+        out.set(i, go, origin, wi, c, 0.0f);
+    }
+}
+
+/// scatter's BSDF sample at every lane (u: the lanes' direction values), up to Russian
+/// roulette: the ray, the new throughput and the sample's pdf.
+void vector_scatter(const VectorVertices& __restrict vv, const float* __restrict ux,
+                    const float* __restrict uy, VectorRays& __restrict out) {
+    for (int i = 0; i < VectorVertices::W; ++i) {
+        // Diffuse::sample
+        const vec3 wl = sample_cosine_hemisphere(vec2(ux[i], uy[i]));
+        const Color f = vv.lane(vv.f, i);
+        const float pdf = cosine_hemisphere_pdf(wl.z);
+        // scatter
+        const vec3 wi = vv.frame(i).to_world(wl);
+        float go = vv.wo_z[i] > 0.0f ? 1.0f : 0.0f;
+        go = wl.z > 0.0f ? go : 0.0f;
+        go = pdf > 0.0f ? go : 0.0f;
+        go = is_black(f) ? 0.0f : go;
+        go = glm::dot(wi, vv.lane(vv.ng, i)) <= 0.0f ? 0.0f : go;
+        const Color thr = vv.lane(vv.thr, i) * (f * (std::abs(wl.z) / pdf));
+        out.set(i, go, offset_origin_select(vv.lane(vv.p, i), vv.lane(vv.n_geo, i), wi), wi, thr,
+                pdf);
+    }
+}
+
+/// Whether the packet's first vertices take the vector path; `live` is then a live lane.
+bool vector_first_vertices(const PathState* state, const PathVertex* v, const bool* alive,
+                           int count, int& live) {
+    live = -1;
+    for (int i = 0; i < count; ++i) {
+        if (!alive[i]) continue;
+        if (!v[i].plugin->lambertian() || state[i].sp.shell.technique) return false;
+        if (live < 0) live = i;
+    }
+    return live >= 0;
+}
+
 }  // namespace
 
 void trace_path(const IntegratorContext& ctx, const CameraRay& camera_ray, PixelSampler& sampler,
@@ -428,14 +587,55 @@ void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_ray
     }
     // Light samples, light by light: rays towards one light from the points one pixel sees
     // travel together (a packet query), those of an environment scatter (one by one).
+    int live;
+    const bool vector = vector_first_vertices(state, v, alive, count, live);
+    VectorVertices& vv = scratch.vertices;
+    VectorRays& vr = scratch.rays;
+    if (vector) {
+        vv.gather(state, v, alive, count, live);
+        for (int i = 0; i < count; ++i) ts.vector_vertices += alive[i];
+    }
     for (size_t k = 0; k < ctx.lights.samples_per_point(); ++k) {
         int which[N], n = 0;
-        for (int i = 0; i < count; ++i)
-            if (alive[i] && sample_light(ctx, state[i], v[i], k, samplers[i], pending[i])) {
-                rays[n] = pending[i].shadow;
-                keys[n] = shadow_key(samplers[i].key(), k);
-                which[n++] = i;
+        const LightSet::UniformLight light =
+            vector ? ctx.lights.uniform_light(k) : LightSet::UniformLight{};
+        if (light.kind != LightSet::UniformLight::Kind::None) {
+            using Kind = LightSet::UniformLight::Kind;
+            // sample_light's sampler values, then its expressions for all lanes at once.
+            float ux[N] = {}, uy[N] = {};
+            const bool reads_position = ctx.lights.reads_position(k);
+            for (int i = 0; i < count; ++i) {
+                if (!alive[i]) continue;
+                samplers[i].skip(1);  // every light is sampled: no pick
+                if (reads_position) {
+                    const vec2 u = samplers[i].get_2d();
+                    ux[i] = u.x;
+                    uy[i] = u.y;
+                } else {
+                    samplers[i].skip(2);
+                }
             }
+            if (light.kind == Kind::Direction)
+                vector_light_samples<Kind::Direction>(vv, light, ux, uy, vr);
+            else if (light.kind == Kind::Cone)
+                vector_light_samples<Kind::Cone>(vv, light, ux, uy, vr);
+            else
+                vector_light_samples<Kind::Sphere>(vv, light, ux, uy, vr);
+            for (int i = 0; i < count; ++i)
+                if (alive[i] && vr.ok[i] != 0.0f) {
+                    rays[n] = vr.ray(i);
+                    pending[i].contribution = vr.colour(i);
+                    keys[n] = shadow_key(samplers[i].key(), k);
+                    which[n++] = i;
+                }
+        } else {
+            for (int i = 0; i < count; ++i)
+                if (alive[i] && sample_light(ctx, state[i], v[i], k, samplers[i], pending[i])) {
+                    rays[n] = pending[i].shadow;
+                    keys[n] = shadow_key(samplers[i].key(), k);
+                    which[n++] = i;
+                }
+        }
         if (n == 0) continue;
         bool blocked[N];
         if (ctx.lights.coherent_shadows(k)) {
@@ -449,8 +649,40 @@ void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_ray
             if (!blocked[j]) state[which[j]].radiance += pending[which[j]].contribution;
     }
     // The rest of the paths, one ray at a time (later rays scatter too much for packets).
-    for (int i = 0; i < count; ++i)
-        alive[i] = alive[i] && scatter(ctx, state[i], v[i], 0, samplers[i]);
+    if (vector) {
+        // scatter: its sampler values, the BSDF samples of all lanes at once, then Russian
+        // roulette lane by lane (it draws a value only for the paths that got that far).
+        float ux[N] = {}, uy[N] = {};
+        for (int i = 0; i < count; ++i) {
+            if (!alive[i]) continue;
+            samplers[i].get_1d();  // the lobe choice, which Lambert does not read
+            const vec2 u = samplers[i].get_2d();
+            ux[i] = u.x;
+            uy[i] = u.y;
+        }
+        vector_scatter(vv, ux, uy, vr);
+        for (int i = 0; i < count; ++i) {
+            if (!alive[i]) continue;
+            PathState& s = state[i];
+            alive[i] = vr.ok[i] != 0.0f;
+            if (!alive[i]) continue;
+            s.throughput = vr.colour(i);
+            s.prev_bsdf_pdf = vr.pdf[i];
+            s.prev_specular = false;
+            if (1 >= ctx.settings.rr_depth) {  // scatter's roulette at depth 0
+                const float q = std::min(max_component(s.throughput), 0.95f);
+                if (samplers[i].get_1d() >= q) {
+                    alive[i] = false;
+                    continue;
+                }
+                s.throughput /= q;
+            }
+            s.ray = vr.ray(i);
+        }
+    } else {
+        for (int i = 0; i < count; ++i)
+            alive[i] = alive[i] && scatter(ctx, state[i], v[i], 0, samplers[i]);
+    }
     continue_paths(ctx, scratch, alive, count, samplers, ts, out);
 }
 

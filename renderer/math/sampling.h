@@ -8,15 +8,17 @@ namespace relief {
 /// Concentric map of the square to the unit disk (Shirley and Chiu 1997).
 inline vec2 sample_concentric_disk(const vec2& u) {
     const vec2 o = 2.0f * u - vec2(1.0f);
-    if (o.x == 0.0f && o.y == 0.0f) return vec2(0.0f);
     // theta = pi/4 (o.y / o.x), or pi/2 - pi/4 (o.x / o.y) whose cos and sin are the sin and
     // cos of pi/4 (o.x / o.y): either way one angle within +-pi/4. Selected without a branch
-    // (which major axis is random).
+    // (which major axis is random), and the centre too (0 / 0 there, thrown away), so that a
+    // loop of these vectorizes (the path tracer's vector first vertex).
     const bool x_major = std::abs(o.x) > std::abs(o.y);
     const float num = x_major ? o.y : o.x, den = x_major ? o.x : o.y;
     float s, c;
     sincos_small((kPi / 4.0f) * (num / den), s, c);
-    return den * (x_major ? vec2(c, s) : vec2(s, c));
+    const bool centre = (o.x == 0.0f) & (o.y == 0.0f);
+    const float a = x_major ? c : s, b = x_major ? s : c;
+    return vec2(centre ? 0.0f : den * a, centre ? 0.0f : den * b);
 }
 
 /// Cosine-weighted hemisphere around +z; pdf = cos(theta) / pi.

@@ -56,6 +56,12 @@ class BsdfPlugin : public Plugin {
     /// Whether setup() reads a texture: camera hits then need uv differentials for filtered
     /// lookups (make_shading_point skips them otherwise). True unless a plugin knows better.
     virtual bool reads_textures() const { return true; }
+    /// Whether the BSDF is Lambertian in the one way the path tracer's vector first vertex
+    /// evaluates itself (renderer/integrators/path.cpp): f = (data[0], data[1], data[2]) / pi
+    /// when wo and wi are both above the shading horizon, else 0; pdf cos(theta_i) / pi; sampled
+    /// with sample_cosine_hemisphere(u); no lobe choice, no emission. False unless a plugin is
+    /// exactly that (`diffuse`).
+    virtual bool lambertian() const { return false; }
 };
 
 class HeightSource;

@@ -1,7 +1,9 @@
 // tests/render/analytic_test.cpp: renders whose correct answer is known in closed form.
 #include <OpenImageIO/imageio.h>
+#include <unistd.h>
 
 #include <cstring>
+#include <filesystem>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "renderer/integrators/lights.h"
@@ -352,6 +354,71 @@ TEST(Determinism, PacketQueriesTraceTheSameImage) {
     std::printf("native packet width here: %d\n", Accel(scene).packet_width());
     expect_packets_match(scene);
     expect_packets_match(scene, 8);  // the 8-wide queries of AVX machines
+}
+
+// The first vertices of a packet in vector form (trace_path_packet: Lambertian vertices
+// outside relief shells, light samples towards suns and constant skies, the BSDF sample) are
+// an optimisation only: each lane evaluates the scalar expressions, so the image must be the
+// one a path at a time makes. The scene has every light kind the vector form samples (a sun,
+// a sun with a disc, a constant sky) next to a point light that packets sample lane by lane,
+// Russian roulette from the first bounce on (its sampler value drawn after the vector step),
+// textured reflectance, and a glTF-BSDF sphere whose packets take the scalar form; the vertex
+// counts say that both forms ran. A mistake in a lane's expressions, its sampler dimensions or
+// its mask changes most of the image's values (expect_packets_match allows 1 % for Embree's
+// rounding of grazing rays; here none differ).
+TEST(Determinism, VectorFirstVerticesTraceTheSameImage) {
+    Scene scene = sphere_on_plane_scene();
+    // The floor's reflectance from a 4 x 4 checker texture.
+    const std::filesystem::path dir =
+        std::filesystem::temp_directory_path() / ("relief-vector-" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir);
+    const std::string checker = (dir / "checker.exr").string();
+    {
+        float rgb[4 * 4 * 3];
+        for (int i = 0; i < 16; ++i)
+            for (int c = 0; c < 3; ++c) rgb[3 * i + c] = ((i + i / 4) % 2) ? 0.9f : 0.2f + 0.1f * c;
+        auto out = OIIO::ImageOutput::create(checker);
+        ASSERT_TRUE(out && out->open(checker, OIIO::ImageSpec(4, 4, 3, OIIO::TypeDesc::FLOAT)));
+        ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, rgb));
+    }
+    scene.meshes[0].material =
+        add_material(scene, "diffuse", {{"reflectance", {{"texture", checker}}}});
+    Mesh shiny = make_uv_sphere(0.3f, 16);
+    shiny.material = add_material(scene, "gltf_pbr", {{"metallic", 1.0}, {"roughness", 0.3}});
+    transform_mesh(shiny, glm::translate(mat4(1.0f), vec3(0.9f, 0.3f, 0.2f)));
+    scene.meshes.push_back(shiny);
+    Light sun;
+    sun.type = LightType::Directional;
+    sun.direction = glm::normalize(vec3(-1, -2, -0.5f));
+    sun.intensity = 2.0f;
+    scene.lights.push_back(sun);
+    Light disc = sun;
+    disc.direction = glm::normalize(vec3(1, -1.5f, 0.3f));
+    disc.angular_diameter = 0.2f;
+    scene.lights.push_back(disc);
+    Light point;
+    point.type = LightType::Point;
+    point.position = vec3(1, 2, 1);
+    point.intensity = 2.0f;
+    scene.lights.push_back(point);
+    scene.settings.rr_depth = 1;
+    scene.settings.spp = 24;
+
+    Accel accel(scene);
+    RenderStats stats;
+    render(scene, accel, scene.settings, RenderOptions{}, stats);
+    std::printf("first vertices in vector form: %llu of %llu samples\n",
+                (unsigned long long)stats.vector_vertices, (unsigned long long)stats.samples);
+    EXPECT_GT(stats.vector_vertices, stats.samples / 2) << "the diffuse plane fills the view";
+    EXPECT_LT(stats.vector_vertices, stats.samples) << "the glTF sphere's packets are scalar";
+    EXPECT_EQ(expect_packets_match(scene), 0u);
+    expect_packets_match(scene, 8);
+
+    // Without a Lambertian surface in view no packet takes the vector form.
+    for (Material& m : scene.materials) m = scene.materials[size_t(shiny.material)];
+    render(scene, accel, scene.settings, RenderOptions{}, stats);
+    EXPECT_EQ(stats.vector_vertices, 0u);
+    std::filesystem::remove_all(dir);
 }
 
 // Lat-long environment importance sampling: the irradiance on an upward plane from an
