@@ -58,7 +58,9 @@ void trace_path(const IntegratorContext& ctx, const CameraRay& camera_ray, Pixel
 /// trace_path for up to Accel::kPacketSize samples of one pixel, with the same result for each:
 /// their camera rays are one packet query, and so are the first vertices' shadow rays towards
 /// each light whose shadow rays travel together (LightSet::coherent_shadows); the rest of each
-/// path is traced one ray at a time.
+/// path is traced one ray at a time. Writes every field of out[i] that Film::add reads (the
+/// radiance and coverage, and the AOVs where the camera ray hits), so `out` may hold the last
+/// packet's records.
 void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_rays,
                        PixelSampler* samplers, int count, ThreadState& ts, SampleRecord* out);
 /// The seed article's fragment shader: albedo * (max(N.L, 0) * 0.8 + 0.2), primary hit only.

@@ -408,52 +408,6 @@ void prefetch_vertices(const Scene& scene, const Hit& hit) {
     }
 }
 
-/// continue_path for the `count` paths of a packet in lockstep, bounce by bounce: at each depth
-/// every path traces its ray (one by one), then the cache lines of all their hits are
-/// requested before any is shaded, so that the misses of a large mesh overlap instead of
-/// following one another. Each path does what continue_path does, in the same order.
-void continue_paths(const IntegratorContext& ctx, PacketScratch& scratch, bool* alive, int count,
-                    PixelSampler* samplers, ThreadState& ts, SampleRecord* out) {
-    constexpr int N = Accel::kPacketSize;
-    PathState* state = scratch.state;
-    Hit* hits = scratch.hits;
-    bool found[N];
-    for (int depth = 1;; ++depth) {
-        bool any = false;
-        for (int i = 0; i < count; ++i) {
-            if (!alive[i] || state[i].in_shell) continue;
-            any = true;
-            found[i] =
-                find_surface(ctx, state[i].ray, samplers[i].key() + uint32_t(depth), ts, hits[i]);
-            if (found[i]) prefetch_triangle(ctx.scene, hits[i]);
-        }
-        for (int i = 0; i < count; ++i)
-            if (alive[i] && !state[i].in_shell && found[i]) prefetch_vertices(ctx.scene, hits[i]);
-        for (int i = 0; i < count; ++i) {
-            if (!alive[i]) continue;
-            any = true;
-            PathState& s = state[i];
-            const uint32_t key = samplers[i].key();
-            if (!s.in_shell) {
-                const bool visible = shade_found_hit(ctx, s.ray, nullptr, key + uint32_t(depth), ts,
-                                                     found[i], hits[i], s.sp);
-                if (!arrive(ctx, s, visible, hits[i])) {
-                    alive[i] = false;
-                    continue;
-                }
-            }
-            // No camera distance: begin_vertex reads it for the first vertex's AOVs only.
-            PathVertex& v = scratch.v[i];
-            alive[i] = begin_vertex(ctx, s, 0.0f, depth, v, out[i]);
-            if (!alive[i]) continue;
-            add_light_samples(ctx, s, v, samplers[i], ts);
-            alive[i] = scatter(ctx, s, v, depth, samplers[i]);
-        }
-        if (!any) break;
-    }
-    for (int i = 0; i < count; ++i) out[i].radiance = state[i].radiance;
-}
-
 /// offset_ray_origin and power_heuristic as the vector loops below need them: the same values,
 /// without a branch (which keeps GCC from vectorizing the loop).
 inline vec3 offset_origin_select(const vec3& p, const vec3& n_geometric, const vec3& dir) {
@@ -528,9 +482,9 @@ void vector_scatter(const VectorVertices& __restrict vv, const float* __restrict
     }
 }
 
-/// Whether the packet's first vertices take the vector path; `live` is then a live lane.
-bool vector_first_vertices(const PathState* state, const PathVertex* v, const bool* alive,
-                           int count, int& live) {
+/// Whether the packet's vertices take the vector form; `live` is then a live lane.
+bool vector_vertices(const PathState* state, const PathVertex* v, const bool* alive, int count,
+                     int& live) {
     live = -1;
     for (int i = 0; i < count; ++i) {
         if (!alive[i]) continue;
@@ -540,55 +494,27 @@ bool vector_first_vertices(const PathState* state, const PathVertex* v, const bo
     return live >= 0;
 }
 
-}  // namespace
-
-void trace_path(const IntegratorContext& ctx, const CameraRay& camera_ray, PixelSampler& sampler,
-                ThreadState& ts, SampleRecord& out) {
-    PathState state;
-    state.ray = camera_ray.ray;
-    continue_path(ctx, state, 0, &camera_ray, sampler, ts, out);
-}
-
-void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_rays,
-                       PixelSampler* samplers, int count, ThreadState& ts, SampleRecord* out) {
+/// Next-event estimation and scattering at the packet's first vertices, whose shading points
+/// and BSDFs begin_vertex has set up (the live lanes of `alive`; false for the paths that end
+/// here). Each path does what add_light_samples and scatter do, in their order, light by light
+/// over the lanes: the shadow rays towards a light whose rays travel together are one packet
+/// query. When every live path is at a Lambertian vertex outside a relief shell
+/// (vector_vertices), the light samples towards suns and constant skies and the BSDF samples
+/// are evaluated in vector form. (The later vertices do not: with a third of a packet's paths
+/// still alive at the second vertex, the same steps there made the flat bench 3-7 % slower.)
+void shade_first_vertices(const IntegratorContext& ctx, PacketScratch& scratch, bool* alive,
+                          int count, PixelSampler* samplers, ThreadState& ts) {
     constexpr int N = Accel::kPacketSize;
-    count = std::min(count, N);
-    PacketScratch& scratch = packet_scratch();
+    constexpr int depth = 0;
     PathState* state = scratch.state;
     PathVertex* v = scratch.v;
     PendingLight* pending = scratch.pending;
-    Hit* hits = scratch.hits;
     Ray rays[N];
     uint32_t keys[N];
-    bool found[N];
-    for (int i = 0; i < count; ++i) {
-        state[i].restart(camera_rays[i].ray);
-        rays[i] = camera_rays[i].ray;
-        keys[i] = samplers[i].key();
-    }
-    // The camera rays: one packet query.
-    ts.rays += uint64_t(count);
-    record_packets(ctx.accel, rays, count, false, ts);
-    ctx.accel.intersect_coherent(rays, keys, count, hits, found);
-
-    // The first vertices, each on its own.
-    // (In three loops: make_shading_point is a chain of dependent divisions and square roots,
-    // and those of the lanes overlap only when nothing long comes between them.)
-    bool alive[N], visible[N], unfinished[N];
-    for (int i = 0; i < count; ++i)
-        visible[i] = shade_found_hit(ctx, state[i].ray, &camera_rays[i], keys[i], ts, found[i],
-                                     hits[i], state[i].sp, &unfinished[i]);
-    for (int i = 0; i < count; ++i)
-        if (unfinished[i]) finish_shading_point(ctx.settings.normal_policy, state[i].sp);
-    for (int i = 0; i < count; ++i) {
-        PathState& s = state[i];
-        alive[i] = arrive(ctx, s, visible[i], hits[i]) &&
-                   begin_vertex(ctx, s, hits[i].t * glm::length(s.ray.dir), 0, v[i], out[i]);
-    }
     // Light samples, light by light: rays towards one light from the points one pixel sees
     // travel together (a packet query), those of an environment scatter (one by one).
     int live;
-    const bool vector = vector_first_vertices(state, v, alive, count, live);
+    const bool vector = vector_vertices(state, v, alive, count, live);
     VectorVertices& vv = scratch.vertices;
     VectorRays& vr = scratch.rays;
     if (vector) {
@@ -648,7 +574,7 @@ void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_ray
         for (int j = 0; j < n; ++j)
             if (!blocked[j]) state[which[j]].radiance += pending[which[j]].contribution;
     }
-    // The rest of the paths, one ray at a time (later rays scatter too much for packets).
+    // The BSDF samples.
     if (vector) {
         // scatter: its sampler values, the BSDF samples of all lanes at once, then Russian
         // roulette lane by lane (it draws a value only for the paths that got that far).
@@ -669,7 +595,7 @@ void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_ray
             s.throughput = vr.colour(i);
             s.prev_bsdf_pdf = vr.pdf[i];
             s.prev_specular = false;
-            if (1 >= ctx.settings.rr_depth) {  // scatter's roulette at depth 0
+            if (depth + 1 >= ctx.settings.rr_depth) {  // scatter's Russian roulette
                 const float q = std::min(max_component(s.throughput), 0.95f);
                 if (samplers[i].get_1d() >= q) {
                     alive[i] = false;
@@ -681,8 +607,102 @@ void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_ray
         }
     } else {
         for (int i = 0; i < count; ++i)
-            alive[i] = alive[i] && scatter(ctx, state[i], v[i], 0, samplers[i]);
+            alive[i] = alive[i] && scatter(ctx, state[i], v[i], depth, samplers[i]);
     }
+}
+
+/// continue_path for the `count` paths of a packet in lockstep, bounce by bounce: at each depth
+/// every path traces its ray (one by one), then the cache lines of all their hits are
+/// requested before any is shaded, so that the misses of a large mesh overlap instead of
+/// following one another. Each path does what continue_path does, in the same order.
+void continue_paths(const IntegratorContext& ctx, PacketScratch& scratch, bool* alive, int count,
+                    PixelSampler* samplers, ThreadState& ts, SampleRecord* out) {
+    constexpr int N = Accel::kPacketSize;
+    PathState* state = scratch.state;
+    Hit* hits = scratch.hits;
+    bool found[N];
+    for (int depth = 1;; ++depth) {
+        bool any = false;
+        for (int i = 0; i < count; ++i) {
+            if (!alive[i] || state[i].in_shell) continue;
+            any = true;
+            found[i] =
+                find_surface(ctx, state[i].ray, samplers[i].key() + uint32_t(depth), ts, hits[i]);
+            if (found[i]) prefetch_triangle(ctx.scene, hits[i]);
+        }
+        for (int i = 0; i < count; ++i)
+            if (alive[i] && !state[i].in_shell && found[i]) prefetch_vertices(ctx.scene, hits[i]);
+        for (int i = 0; i < count; ++i) {
+            if (!alive[i]) continue;
+            any = true;
+            PathState& s = state[i];
+            const uint32_t key = samplers[i].key();
+            if (!s.in_shell) {
+                const bool visible = shade_found_hit(ctx, s.ray, nullptr, key + uint32_t(depth), ts,
+                                                     found[i], hits[i], s.sp);
+                if (!arrive(ctx, s, visible, hits[i])) {
+                    alive[i] = false;
+                    continue;
+                }
+            }
+            // No camera distance: begin_vertex reads it for the first vertex's AOVs only.
+            PathVertex& v = scratch.v[i];
+            alive[i] = begin_vertex(ctx, s, 0.0f, depth, v, out[i]);
+            if (!alive[i]) continue;
+            add_light_samples(ctx, s, v, samplers[i], ts);
+            alive[i] = scatter(ctx, s, v, depth, samplers[i]);
+        }
+        if (!any) break;
+    }
+    for (int i = 0; i < count; ++i) out[i].radiance = state[i].radiance;
+}
+
+}  // namespace
+
+void trace_path(const IntegratorContext& ctx, const CameraRay& camera_ray, PixelSampler& sampler,
+                ThreadState& ts, SampleRecord& out) {
+    PathState state;
+    state.ray = camera_ray.ray;
+    continue_path(ctx, state, 0, &camera_ray, sampler, ts, out);
+}
+
+void trace_path_packet(const IntegratorContext& ctx, const CameraRay* camera_rays,
+                       PixelSampler* samplers, int count, ThreadState& ts, SampleRecord* out) {
+    constexpr int N = Accel::kPacketSize;
+    count = std::min(count, N);
+    PacketScratch& scratch = packet_scratch();
+    PathState* state = scratch.state;
+    PathVertex* v = scratch.v;
+    Hit* hits = scratch.hits;
+    Ray rays[N];
+    uint32_t keys[N];
+    bool found[N];
+    for (int i = 0; i < count; ++i) {
+        out[i].coverage = 0.0f;  // record_aovs writes the rest when the camera ray hits
+        state[i].restart(camera_rays[i].ray);
+        rays[i] = camera_rays[i].ray;
+        keys[i] = samplers[i].key();
+    }
+    // The camera rays: one packet query.
+    ts.rays += uint64_t(count);
+    record_packets(ctx.accel, rays, count, false, ts);
+    ctx.accel.intersect_coherent(rays, keys, count, hits, found);
+
+    // The first vertices, each on its own.
+    // (In three loops: make_shading_point is a chain of dependent divisions and square roots,
+    // and those of the lanes overlap only when nothing long comes between them.)
+    bool alive[N], visible[N], unfinished[N];
+    for (int i = 0; i < count; ++i)
+        visible[i] = shade_found_hit(ctx, state[i].ray, &camera_rays[i], keys[i], ts, found[i],
+                                     hits[i], state[i].sp, &unfinished[i]);
+    for (int i = 0; i < count; ++i)
+        if (unfinished[i]) finish_shading_point(ctx.settings.normal_policy, state[i].sp);
+    for (int i = 0; i < count; ++i) {
+        PathState& s = state[i];
+        alive[i] = arrive(ctx, s, visible[i], hits[i]) &&
+                   begin_vertex(ctx, s, hits[i].t * glm::length(s.ray.dir), 0, v[i], out[i]);
+    }
+    shade_first_vertices(ctx, scratch, alive, count, samplers, ts);
     continue_paths(ctx, scratch, alive, count, samplers, ts, out);
 }
 

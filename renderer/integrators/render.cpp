@@ -135,6 +135,13 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
             }
             film.add(x, y, rec);
         };
+        // A packet's samplers, camera rays and records, for all of the tile's pixels: start_
+        // camera_samples and trace_path_packet write what they read (constructing them per pixel
+        // cleared 2.7 KB each time, 2-3 % of a flat render).
+        constexpr int N = Accel::kPacketSize;
+        PixelSampler samplers[N];
+        CameraRay crs[N];
+        SampleRecord recs[N];
         uint64_t unreported_pixels = 0;  // finished since this tile's last progress report
         auto report_progress = [&] {
             std::lock_guard<std::mutex> lock(report_mutex);  // reports in order: never backwards
@@ -152,13 +159,9 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
                     PixelSampler::pixel_key(settings.seed, uint32_t(x), uint32_t(y));
                 if (settings.integrator == IntegratorKind::Path && options.packets) {
                     // The pixel's samples in packets (trace_path_packet).
-                    constexpr int N = Accel::kPacketSize;
                     static_assert(N <= PixelSampler::kBatch);
                     for (int s0 = 0; s0 < settings.spp; s0 += N) {
                         const int count = std::min(N, settings.spp - s0);
-                        PixelSampler samplers[N];
-                        CameraRay crs[N];
-                        SampleRecord recs[N];
                         start_camera_samples(pinhole, filter, sampler_kind, pixel_key, x, y,
                                              uint32_t(s0), count, uint32_t(settings.spp), samplers,
                                              crs);

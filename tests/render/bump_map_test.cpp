@@ -117,7 +117,9 @@ std::string write_sine_height(int res) {
         }
     const fs::path dir = fs::temp_directory_path() / ("relief-bump-" + std::to_string(getpid()));
     fs::create_directories(dir);
-    const std::string path = (dir / "sine.exr").string();
+    // One file per resolution: OpenImageIO's cache, shared by the tests of one process, would
+    // serve a rewritten file's old header with its new pixels.
+    const std::string path = (dir / ("sine-" + std::to_string(res) + ".exr")).string();
     auto out = OIIO::ImageOutput::create(path);
     EXPECT_TRUE(out && out->open(path, OIIO::ImageSpec(res, res, 1, OIIO::TypeDesc::FLOAT)));
     EXPECT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, h.data()));
