@@ -3,6 +3,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <cassert>
 #include <filesystem>
 #include <stdexcept>
 
@@ -21,6 +22,7 @@ const std::vector<Layer>& Film::layers() {
 
 Film::Film(int width, int height) : m_width(width), m_height(height), m_channels(0) {
     for (const Layer& l : layers()) m_channels += int(l.channels.size());
+    assert(m_channels == 4 + 19);  // beauty and coverage, then add()'s attributes
     m_pixels.assign(size_t(width) * height * m_channels, 0.0f);
     m_samples.assign(size_t(width) * height, 0.0f);
     m_hits.assign(size_t(width) * height, 0.0f);
@@ -48,6 +50,34 @@ void Film::add(int x, int y, const SampleRecord& s) {
                            s.uv.y,        s.depth,     s.position.x, s.position.y,  s.position.z,
                            s.albedo.r,    s.albedo.g,  s.albedo.b,   s.pom_depth};
     for (size_t c = 0; c < std::size(attrs); ++c) p[4 + c] += attrs[c];
+}
+
+void Film::add(int x, int y, const SampleRecord* samples, int count) {
+    const size_t i = size_t(y) * m_width + x;
+    float* p = &m_pixels[i * m_channels];
+    constexpr int kAttrs = 19;  // add()'s attrs
+    float sums[4 + kAttrs];
+    for (int c = 0; c < 4 + kAttrs; ++c) sums[c] = p[c];
+    float n = m_samples[i], hits = m_hits[i];
+    for (int k = 0; k < count; ++k) {
+        const SampleRecord& s = samples[k];
+        sums[0] += s.radiance.r;
+        sums[1] += s.radiance.g;
+        sums[2] += s.radiance.b;
+        sums[3] += s.coverage;
+        n += 1.0f;
+        if (s.coverage <= 0.0f) continue;
+        hits += 1.0f;
+        const float attrs[kAttrs] = {s.normal.x,    s.normal.y,    s.normal.z,   s.geonormal.x,
+                                     s.geonormal.y, s.geonormal.z, s.tangent.x,  s.tangent.y,
+                                     s.tangent.z,   s.uv.x,        s.uv.y,       s.depth,
+                                     s.position.x,  s.position.y,  s.position.z, s.albedo.r,
+                                     s.albedo.g,    s.albedo.b,    s.pom_depth};
+        for (int c = 0; c < kAttrs; ++c) sums[4 + c] += attrs[c];
+    }
+    for (int c = 0; c < 4 + kAttrs; ++c) p[c] = sums[c];
+    m_samples[i] = n;
+    m_hits[i] = hits;
 }
 
 void Film::resolve() {

@@ -36,6 +36,9 @@ class Film {
 
     /// Adds a sample to pixel (x, y). Not thread-safe per pixel; tiles own their pixels.
     void add(int x, int y, const SampleRecord& s);
+    /// add() of samples[0, count) to pixel (x, y), in that order (the same sums, bit for bit),
+    /// with the pixel's sums held in registers between them.
+    void add(int x, int y, const SampleRecord* samples, int count);
     /// Divides the sums (call once, after all samples).
     void resolve();
 

@@ -100,6 +100,9 @@ LightSet::LightSet(const Scene& scene)
     for (size_t i = 0; i < m_lights.size(); ++i) {
         const Light& l = m_lights[i];
         if (l.type == LightType::Rect) m_has_rect = true;
+        if ((l.type == LightType::Directional && l.angular_diameter > 0.0f) ||
+            (l.type == LightType::Environment && l.env_map != kNoTexture))
+            m_escape_reads_direction = true;
         m_delta[i] = l.type == LightType::Point || l.type == LightType::Spot ||
                      (l.type == LightType::Directional && l.angular_diameter <= 0.0f);
         if (l.type == LightType::Directional) {

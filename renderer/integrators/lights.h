@@ -78,6 +78,9 @@ class LightSet {
     /// Radiance arriving along an escaped ray (environment + sun discs), and the MIS pdf of
     /// light sampling having produced that direction (including the light choice).
     Color escaped(const vec3& dir, float& pdf_light) const;
+    /// Whether escaped() reads its direction (an environment map or a sun disc); when not, it
+    /// need not be a unit vector.
+    bool escaped_reads_direction() const { return m_escape_reads_direction; }
 
     /// What the ray sees of the rect lights it crosses before t_max. A rect light is an emitter
     /// without a surface: every ray passes through it (shadow rays too, they do not see it), so
@@ -119,7 +122,8 @@ class LightSet {
 
     std::vector<Light> m_lights;
     bool m_sample_all = true;
-    bool m_has_rect = false;           ///< any rectangular area light (area_emission has work)
+    bool m_has_rect = false;  ///< any rectangular area light (area_emission has work)
+    bool m_escape_reads_direction = false;
     std::vector<Env> m_envs;           ///< one per light (empty for non-environment lights)
     std::vector<Prepared> m_prepared;  ///< one per light
     std::vector<char> m_delta;         ///< one per light: a point, spot or zero-diameter sun

@@ -193,7 +193,8 @@ bool arrive(const IntegratorContext& ctx, PathState& state, bool found, const Hi
                                                     state.prev_specular, state.prev_bsdf_pdf);
     if (!found) {
         float pdf_light;
-        const Color l_env = ctx.lights.escaped(glm::normalize(ray.dir), pdf_light);
+        const Color l_env = ctx.lights.escaped(
+            ctx.lights.escaped_reads_direction() ? glm::normalize(ray.dir) : ray.dir, pdf_light);
         const float w =
             state.prev_specular ? 1.0f : power_heuristic(state.prev_bsdf_pdf, pdf_light);
         state.radiance += state.throughput * l_env * w;

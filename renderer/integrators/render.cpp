@@ -128,11 +128,15 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
         const int y1 = std::min(y0 + kTileSize, settings.height);
         uint64_t tile_bad = 0;
         int first_bad_x = -1, first_bad_y = -1;
-        auto add_sample = [&](int x, int y, SampleRecord& rec) {
+        // A NaN or infinite sample is counted and added as black.
+        auto check_sample = [&](int x, int y, SampleRecord& rec) {
             if (!is_finite(rec.radiance)) {
                 if (tile_bad++ == 0) first_bad_x = x, first_bad_y = y;
                 rec.radiance = Color(0.0f);
             }
+        };
+        auto add_sample = [&](int x, int y, SampleRecord& rec) {
+            check_sample(x, y, rec);
             film.add(x, y, rec);
         };
         // A packet's samplers, camera rays and records, for all of the tile's pixels: start_
@@ -166,7 +170,8 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
                                              uint32_t(s0), count, uint32_t(settings.spp), samplers,
                                              crs);
                         trace_path_packet(ctx, crs, samplers, count, ts, recs);
-                        for (int i = 0; i < count; ++i) add_sample(x, y, recs[i]);
+                        for (int i = 0; i < count; ++i) check_sample(x, y, recs[i]);
+                        film.add(x, y, recs, count);
                     }
                     continue;
                 }
