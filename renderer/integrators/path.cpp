@@ -409,21 +409,6 @@ void prefetch_vertices(const Scene& scene, const Hit& hit) {
     }
 }
 
-/// offset_ray_origin and power_heuristic as the vector loops below need them: the same values,
-/// without a branch (which keeps GCC from vectorizing the loop).
-inline vec3 offset_origin_select(const vec3& p, const vec3& n_geometric, const vec3& dir) {
-    const float magnitude =
-        std::max(std::max(std::max(std::abs(p.x), std::abs(p.y)), std::abs(p.z)), 1.0f);
-    const float eps = 1e-4f * magnitude;
-    const float side = glm::dot(n_geometric, dir) < 0.0f ? -1.0f : 1.0f;  // exact: +-n
-    return p + (side * n_geometric) * eps;
-}
-inline float power_heuristic_select(float pdf_a, float pdf_b) {
-    const float a = pdf_a * pdf_a, b = pdf_b * pdf_b;
-    const float sum = a + b, w = a / sum;
-    return sum > 0.0f ? w : 0.0f;
-}
-
 /// sample_light at every lane for a uniform light of kind K (u: the lanes' 2D values; a
 /// Direction reads none).
 template <LightSet::UniformLight::Kind K>
@@ -450,11 +435,11 @@ void vector_light_samples(const VectorVertices& __restrict vv,
         go = glm::dot(wi, vv.lane(vv.ng, i)) <= 0.0f ? 0.0f : go;
         go = is_black(f) ? 0.0f : go;
         go = cos_i > 0.0f ? go : 0.0f;
-        const vec3 origin = offset_origin_select(vv.lane(vv.p, i), vv.lane(vv.n_geo, i), wi);
+        const vec3 origin = offset_ray_origin(vv.lane(vv.p, i), vv.lane(vv.n_geo, i), wi);
         // (Where f is not black, Diffuse::pdf is cosine_hemisphere_pdf.)
         const float w = K == Kind::Direction
                             ? 1.0f
-                            : power_heuristic_select(light.pdf, cosine_hemisphere_pdf(wi_local.z));
+                            : power_heuristic(light.pdf, cosine_hemisphere_pdf(wi_local.z));
         const float visible = 1.0f;  // no relief shell
         const Color c = vv.lane(vv.thr, i) * f * light.li * (cos_i * w * visible / light.pdf);
         out.set(i, go, origin, wi, c, 0.0f);
@@ -478,8 +463,7 @@ void vector_scatter(const VectorVertices& __restrict vv, const float* __restrict
         go = is_black(f) ? 0.0f : go;
         go = glm::dot(wi, vv.lane(vv.ng, i)) <= 0.0f ? 0.0f : go;
         const Color thr = vv.lane(vv.thr, i) * (f * (std::abs(wl.z) / pdf));
-        out.set(i, go, offset_origin_select(vv.lane(vv.p, i), vv.lane(vv.n_geo, i), wi), wi, thr,
-                pdf);
+        out.set(i, go, offset_ray_origin(vv.lane(vv.p, i), vv.lane(vv.n_geo, i), wi), wi, thr, pdf);
     }
 }
 

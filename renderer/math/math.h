@@ -91,10 +91,12 @@ inline void sincos_turns(float t, float& s, float& c) {
     c = ((k + 1) & 2) ? -b : b;
 }
 
-/// Power heuristic with beta = 2 (Veach 1997, section 9.2.4).
+/// Power heuristic with beta = 2 (Veach 1997, section 9.2.4). Written as a select, without a
+/// branch, so that loops calling it vectorize.
 inline float power_heuristic(float pdf_a, float pdf_b) {
     const float a = pdf_a * pdf_a, b = pdf_b * pdf_b;
-    return a + b > 0.0f ? a / (a + b) : 0.0f;
+    const float sum = a + b, w = a / sum;
+    return sum > 0.0f ? w : 0.0f;
 }
 
 /// Orthonormal basis; z is the normal. Directions are transformed with to_local/to_world.
@@ -131,11 +133,13 @@ struct Frame {
 /// Offsets a ray origin along the geometric normal by an amount scaled with the coordinate
 /// magnitude, so that the new ray does not re-hit the surface it leaves (cf. Embree tutorials,
 /// Waechter and Binder, "A Fast and Robust Method for Avoiding Self-Intersection", RTG 2019).
+/// Branch-free (the side is a select of +-1, exact), so that loops calling it vectorize.
 inline vec3 offset_ray_origin(const vec3& p, const vec3& n_geometric, const vec3& dir) {
-    const float magnitude = std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z), 1.0f});
+    const float magnitude =
+        std::max(std::max(std::max(std::abs(p.x), std::abs(p.y)), std::abs(p.z)), 1.0f);
     const float eps = 1e-4f * magnitude;
-    const vec3 n = glm::dot(n_geometric, dir) < 0.0f ? -n_geometric : n_geometric;
-    return p + n * eps;
+    const float side = glm::dot(n_geometric, dir) < 0.0f ? -1.0f : 1.0f;
+    return p + (side * n_geometric) * eps;
 }
 
 }  // namespace relief
