@@ -35,27 +35,12 @@ double Film::bytes_needed(int width, int height) {
     return per_pixel * double(width) * double(height);
 }
 
-void Film::add(int x, int y, const SampleRecord& s) {
-    const size_t i = size_t(y) * m_width + x;
-    float* p = &m_pixels[i * m_channels];
-    p[0] += s.radiance.r;
-    p[1] += s.radiance.g;
-    p[2] += s.radiance.b;
-    p[3] += s.coverage;
-    m_samples[i] += 1.0f;
-    if (s.coverage <= 0.0f) return;
-    m_hits[i] += 1.0f;
-    const float attrs[] = {s.normal.x,    s.normal.y,  s.normal.z,   s.geonormal.x, s.geonormal.y,
-                           s.geonormal.z, s.tangent.x, s.tangent.y,  s.tangent.z,   s.uv.x,
-                           s.uv.y,        s.depth,     s.position.x, s.position.y,  s.position.z,
-                           s.albedo.r,    s.albedo.g,  s.albedo.b,   s.pom_depth};
-    for (size_t c = 0; c < std::size(attrs); ++c) p[4 + c] += attrs[c];
-}
+void Film::add(int x, int y, const SampleRecord& s) { add(x, y, &s, 1); }
 
 void Film::add(int x, int y, const SampleRecord* samples, int count) {
     const size_t i = size_t(y) * m_width + x;
     float* p = &m_pixels[i * m_channels];
-    constexpr int kAttrs = 19;  // add()'s attrs
+    constexpr int kAttrs = 19;  // the attribute layers' channels, in the layers' order
     float sums[4 + kAttrs];
     for (int c = 0; c < 4 + kAttrs; ++c) sums[c] = p[c];
     float n = m_samples[i], hits = m_hits[i];
