@@ -99,8 +99,9 @@ struct PendingLight {
 /// order and without a branch, so the image is the one continue_path makes, bit for bit
 /// (expect_packets_match holds the two to each other; path.cpp, lights.cpp and diffuse.cpp are
 /// compiled without fused multiply-adds, which GCC places differently in vector code). The
-/// sampler values are drawn lane by lane before, in the order the scalar code draws them.
-/// Dead lanes compute a live lane's values, which are thrown away.
+/// sampler values are drawn before, the dimensions in the order the scalar code draws them,
+/// each 2D value for all lanes at once (PixelSampler::get_2d_lanes). Dead lanes compute a live
+/// lane's values, which are thrown away.
 struct VectorVertices {
     static constexpr int W = Accel::kPacketSize;
     float p[3][W], n_geo[3][W], ng[3][W], fx[3][W], fy[3][W], fz[3][W], wo_z[W], f[3][W], thr[3][W];
@@ -514,18 +515,11 @@ void shade_first_vertices(const IntegratorContext& ctx, PacketScratch& scratch, 
             using Kind = LightSet::UniformLight::Kind;
             // sample_light's sampler values, then its expressions for all lanes at once.
             float ux[N] = {}, uy[N] = {};
-            const bool reads_position = ctx.lights.reads_position(k);
-            for (int i = 0; i < count; ++i) {
-                if (!alive[i]) continue;
-                samplers[i].skip(1);  // every light is sampled: no pick
-                if (reads_position) {
-                    const vec2 u = samplers[i].get_2d();
-                    ux[i] = u.x;
-                    uy[i] = u.y;
-                } else {
-                    samplers[i].skip(2);
-                }
-            }
+            for (int i = 0; i < count; ++i) samplers[i].skip(alive[i] ? 1 : 0);  // no pick
+            if (ctx.lights.reads_position(k))
+                PixelSampler::get_2d_lanes(samplers, alive, count, live, ux, uy);
+            else
+                for (int i = 0; i < count; ++i) samplers[i].skip(alive[i] ? 2 : 0);
             if (light.kind == Kind::Direction)
                 vector_light_samples<Kind::Direction>(vv, light, ux, uy, vr);
             else if (light.kind == Kind::Cone)
@@ -563,14 +557,10 @@ void shade_first_vertices(const IntegratorContext& ctx, PacketScratch& scratch, 
     if (vector) {
         // scatter: its sampler values, the BSDF samples of all lanes at once, then Russian
         // roulette lane by lane (it draws a value only for the paths that got that far).
-        float ux[N] = {}, uy[N] = {};
-        for (int i = 0; i < count; ++i) {
-            if (!alive[i]) continue;
-            samplers[i].get_1d();  // the lobe choice, which Lambert does not read
-            const vec2 u = samplers[i].get_2d();
-            ux[i] = u.x;
-            uy[i] = u.y;
-        }
+        float ux[N], uy[N];
+        // The lobe choice, which Lambert does not read, then the direction.
+        for (int i = 0; i < count; ++i) samplers[i].skip(alive[i] ? 1 : 0);
+        PixelSampler::get_2d_lanes(samplers, alive, count, live, ux, uy);
         vector_scatter(vv, ux, uy, vr);
         for (int i = 0; i < count; ++i) {
             if (!alive[i]) continue;

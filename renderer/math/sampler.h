@@ -125,8 +125,7 @@ class PixelSampler {
     /// for bit, as constructing each and calling get_2d() once. Writes out[0, count) and
     /// u[0, count). Lane by lane in loops of a fixed width, which the compiler turns into
     /// vector code: 16 samples cost about 110 ns against 174 ns one by one (GCC 12, AVX-512).
-    /// It shares get_2d's hashes and seeds (independent_bits, pair_seeds); its Sobol' loop is
-    /// get_2d's turned inside out, which the CameraSamples test holds to get_2d.
+    /// Its values are lane_bits', which the CameraSamples test holds to get_2d's.
     static void start_batch(SamplerKind kind, uint32_t pixel_key, uint32_t first, int count,
                             uint32_t spp, PixelSampler* out, vec2* u) {
         constexpr int W = kBatch;
@@ -136,32 +135,9 @@ class PixelSampler {
             reversed[i] = reverse_bits(index[i]);
             sample_key[i] = hash_combine(pixel_key, index[i]);
         }
-        constexpr uint32_t d = 0;  // get_2d's dimension pair: the first one
         const uint32_t mask = index_mask(spp);
-        if (kind == SamplerKind::Independent) {
-            for (int i = 0; i < W; ++i) {
-                const glm::uvec2 h = independent_bits(sample_key[i], d);
-                bx[i] = h.x;
-                by[i] = h.y;
-            }
-        } else {
-            // get_2d's Sobol' branch, its seeds once, its loop over index bits turned inside
-            // out (bit by bit over all lanes: the mask bounds every shuffled index).
-            const PairSeeds seeds = pair_seeds(pixel_key, d);
-            uint32_t shuffled[W], sobol[W];
-            for (int i = 0; i < W; ++i) {
-                shuffled[i] =
-                    reverse_bits(laine_karras_permutation(reversed[i], seeds.pair)) & mask;
-                sobol[i] = 0;
-            }
-            uint32_t v = 1U;
-            for (int bit = 0; bit < 32 && (mask >> bit) != 0; ++bit, v ^= v << 1)
-                for (int i = 0; i < W; ++i) sobol[i] ^= v & (0U - ((shuffled[i] >> bit) & 1U));
-            for (int i = 0; i < W; ++i) {
-                bx[i] = reverse_bits(laine_karras_permutation(shuffled[i], seeds.x));
-                by[i] = reverse_bits(laine_karras_permutation(sobol[i], seeds.y));
-            }
-        }
+        // get_2d's dimension pair: the first one.
+        lane_bits(kind, pixel_key, mask, 0, reversed, sample_key, bx, by);
         for (int i = 0; i < count && i < W; ++i) {
             PixelSampler& s = out[i];
             s.m_kind = kind;
@@ -174,6 +150,31 @@ class PixelSampler {
         }
     }
 
+    /// get_2d at the lanes of a packet where `live` is true (lanes [0, count), count <= kBatch):
+    /// the same values, bit for bit, computed for all lanes at once in loops of a fixed width
+    /// (vector code), the dimension pair's seeds once. The live samplers must be samples of one
+    /// pixel, started together (start_batch) and standing at the same dimension, as a packet's
+    /// paths are from vertex to vertex; `first_live` is one of them. Writes ux and uy at every
+    /// lane (at a lane that is not live, some value) and moves only the live samplers on.
+    static void get_2d_lanes(PixelSampler* s, const bool* live, int count, int first_live,
+                             float* ux, float* uy) {
+        constexpr int W = kBatch;
+        const PixelSampler& ref = s[first_live];
+        uint32_t reversed[W], sample_key[W], bx[W], by[W];
+        for (int i = 0; i < W; ++i) {
+            const PixelSampler& si = s[i < count ? i : first_live];
+            reversed[i] = si.m_index_reversed;
+            sample_key[i] = si.m_sample_key;
+        }
+        lane_bits(ref.m_kind, ref.m_key, ref.m_index_mask, ref.m_dimension, reversed, sample_key,
+                  bx, by);
+        for (int i = 0; i < W; ++i) {
+            ux[i] = u32_to_unit_float(bx[i]);
+            uy[i] = u32_to_unit_float(by[i]);
+        }
+        for (int i = 0; i < count; ++i) s[i].m_dimension += live[i] ? 2U : 0U;
+    }
+
     /// Passes over `n` dimensions without computing them (a value the caller would not use):
     /// the dimensions after them stay where they were, and with them the image.
     void skip(uint32_t n) { m_dimension += n; }
@@ -181,6 +182,38 @@ class PixelSampler {
     uint32_t key() const { return m_sample_key; }
 
   private:
+    /// get_2d's two values as 32-bit words for kBatch samples of one pixel at dimension d
+    /// (`reversed`: the samples' bit-reversed indices, `sample_key` their keys): its hashes
+    /// and seeds lane by lane, the seeds once, its Sobol' loop over index bits turned inside
+    /// out (bit by bit over all lanes: the mask bounds every shuffled index).
+    static void lane_bits(SamplerKind kind, uint32_t pixel_key, uint32_t mask, uint32_t d,
+                          const uint32_t* __restrict reversed,
+                          const uint32_t* __restrict sample_key, uint32_t* __restrict bx,
+                          uint32_t* __restrict by) {
+        constexpr int W = kBatch;
+        if (kind == SamplerKind::Independent) {
+            for (int i = 0; i < W; ++i) {
+                const glm::uvec2 h = independent_bits(sample_key[i], d);
+                bx[i] = h.x;
+                by[i] = h.y;
+            }
+            return;
+        }
+        const PairSeeds seeds = pair_seeds(pixel_key, d);
+        uint32_t shuffled[W], sobol[W];
+        for (int i = 0; i < W; ++i) {
+            shuffled[i] = reverse_bits(laine_karras_permutation(reversed[i], seeds.pair)) & mask;
+            sobol[i] = 0;
+        }
+        uint32_t v = 1U;
+        for (int bit = 0; bit < 32 && (mask >> bit) != 0; ++bit, v ^= v << 1)
+            for (int i = 0; i < W; ++i) sobol[i] ^= v & (0U - ((shuffled[i] >> bit) & 1U));
+        for (int i = 0; i < W; ++i) {
+            bx[i] = reverse_bits(laine_karras_permutation(shuffled[i], seeds.x));
+            by[i] = reverse_bits(laine_karras_permutation(sobol[i], seeds.y));
+        }
+    }
+
     /// The independent sampler's two values at dimension pair d, as 32-bit hashes.
     static glm::uvec2 independent_bits(uint32_t sample_key, uint32_t d) {
         const uint32_t h = hash_u32(sample_key ^ (d * 0x02e5be93U + 7));

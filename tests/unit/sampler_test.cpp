@@ -1,5 +1,6 @@
 // tests/unit/sampler_test.cpp: the low-discrepancy sampler's stratification and determinism,
-// and the start of a packet's camera samples at once against one at a time.
+// and the start of a packet's camera samples, and its later 2D values, at once against one at
+// a time.
 #include "renderer/math/sampler.h"
 
 #include <gtest/gtest.h>
@@ -147,6 +148,68 @@ TEST(Sampler, DeterministicAndDecorrelatedAcrossPixels) {
 template <class T>
 bool same_bits(const T& a, const T& b) {
     return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+
+// A packet's 2D values at once (get_2d_lanes, as the vector first vertex draws them) must be
+// get_2d's, bit for bit, at every live lane, at every dimension a path reaches, for both
+// samplers and any sample count; the samplers that are not live must not move on, nor may
+// anything past `count` be touched.
+TEST(Sampler, APacketsTwoDimensionalValuesAtOnceMatchOneAtATime) {
+    constexpr int W = PixelSampler::kBatch;
+    int compared = 0, skipped = 0;
+    for (SamplerKind kind : {SamplerKind::Sobol, SamplerKind::Independent})
+        for (uint32_t spp : {1u, 3u, 16u, 37u, 64u})
+            for (uint32_t first = 0; first < spp; first += W) {
+                const int count = int(std::min<uint32_t>(W, spp - first));
+                const uint32_t key = PixelSampler::pixel_key(3, 17, 5);
+                PixelSampler lanes[W + 1], alone[W + 1];
+                vec2 u[W + 1];
+                PixelSampler::start_batch(kind, key, first, count, spp, lanes, u);
+                const PixelSampler untouched(SamplerKind::Independent, 99, 0, 1);
+                for (int i = count; i <= W; ++i) lanes[i] = untouched;
+                std::copy(lanes, lanes + W + 1, alone);
+                // Live lanes: all, every other one from the second, only the last.
+                for (int pattern = 0; pattern < 3; ++pattern) {
+                    bool live[W] = {};
+                    int first_live = -1;
+                    for (int i = 0; i < count; ++i) {
+                        live[i] = pattern == 0 || (pattern == 1 && i % 2 == 1) ||
+                                  (pattern == 2 && i == count - 1);
+                        if (live[i] && first_live < 0) first_live = i;
+                    }
+                    if (first_live < 0) continue;
+                    // A path's dimensions: 1D values between the 2D ones move the dimension
+                    // by one, so that pairs start at odd dimensions too.
+                    for (int step = 0; step < 12; ++step) {
+                        for (int i = 0; i < count; ++i)
+                            if (live[i] && step % 3 == 1) {
+                                EXPECT_TRUE(same_bits(alone[i].get_1d(), lanes[i].get_1d()));
+                            }
+                        float ux[W], uy[W];
+                        PixelSampler::get_2d_lanes(lanes, live, count, first_live, ux, uy);
+                        for (int i = 0; i < count; ++i) {
+                            if (!live[i]) {
+                                ++skipped;
+                                continue;
+                            }
+                            SCOPED_TRACE(::testing::Message() << "spp " << spp << " sample "
+                                                              << first + i << " step " << step);
+                            EXPECT_TRUE(same_bits(alone[i].get_2d(), vec2(ux[i], uy[i])));
+                            ++compared;
+                        }
+                    }
+                    // Where they stand now: the next values agree at every lane, live or not.
+                    for (int i = 0; i < count; ++i)
+                        EXPECT_TRUE(same_bits(alone[i].get_2d(), lanes[i].get_2d()));
+                    std::copy(lanes, lanes + W + 1, alone);
+                }
+                for (int i = count; i <= W; ++i) EXPECT_EQ(lanes[i].key(), untouched.key());
+            }
+    // Every live lane of every pattern was compared, and some lanes were not live.
+    // (Per batch of c samples: c + c / 2 + 1 live lanes, none in the second pattern for c = 1;
+    // spp 1, 3, 16, 37 and 64 are batches of 1; 3; 16; 16, 16, 5; and 4 x 16.)
+    EXPECT_EQ(compared, 2 * 12 * (2 + 5 + 25 + (25 + 25 + 8) + 4 * 25));
+    EXPECT_GT(skipped, 0);
 }
 
 // The packet path starts a pixel's camera samples with start_camera_samples (the sampler's,
