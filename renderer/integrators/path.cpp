@@ -1,4 +1,7 @@
 // renderer/integrators/path.cpp: the path tracer.
+#include <algorithm>
+#include <iterator>
+
 #include "renderer/integrators/integrator.h"
 #include "renderer/integrators/surface.h"
 #include "renderer/math/sampling.h"
@@ -162,6 +165,15 @@ struct VectorRays {
     Color colour(int i) const { return Color(color[0][i], color[1][i], color[2][i]); }
 };
 
+/// A later vertex's 2D sampler values for the packet's paths, drawn for all lanes at once
+/// before the lanes are shaded one by one: each light's position value and the BSDF sample's
+/// direction value (sample_light's and scatter's get_2d), lane by lane.
+struct DrawnValues {
+    static constexpr int W = Accel::kPacketSize;
+    static constexpr size_t kLights = 4;  ///< drawn for scenes of up to this many light samples
+    float light_x[kLights][W], light_y[kLights][W], dir_x[W], dir_y[W];
+};
+
 /// The working memory of trace_path_packet and continue_paths, one per thread, reused from
 /// packet to packet: default-constructed arrays would be cleared for every pixel (about 10 KB
 /// per packet, 2-3 % of a render). Nothing in it is read before it is written for the packet:
@@ -176,6 +188,7 @@ struct PacketScratch {
     Hit hits[N];
     VectorVertices vertices;
     VectorRays rays;
+    DrawnValues drawn;
 };
 
 PacketScratch& packet_scratch() {
@@ -226,8 +239,11 @@ bool begin_vertex(const IntegratorContext& ctx, PathState& state, float distance
 
 /// Next-event estimation: the k-th light sample at the vertex. False when it contributes
 /// nothing; otherwise `pending` holds the shadow ray and what passes if it is unblocked.
+/// `drawn`, when given, is the 2D value the sampler would give for the light's position,
+/// drawn before for the packet (PixelSampler::peek_2d_lanes).
 bool sample_light(const IntegratorContext& ctx, const PathState& state, const PathVertex& v,
-                  size_t k, PixelSampler& sampler, PendingLight& pending) {
+                  size_t k, PixelSampler& sampler, PendingLight& pending,
+                  const vec2* drawn = nullptr) {
     const ShadingPoint& sp = state.sp;
     float u_pick = 0.0f;
     vec2 u_light(0.0f);
@@ -235,10 +251,14 @@ bool sample_light(const IntegratorContext& ctx, const PathState& state, const Pa
         u_pick = sampler.get_1d();
     else
         sampler.skip(1);
-    if (ctx.lights.reads_position(k))
-        u_light = sampler.get_2d();
-    else
+    if (!ctx.lights.reads_position(k)) {
         sampler.skip(2);
+    } else if (drawn) {
+        u_light = *drawn;
+        sampler.skip(2);
+    } else {
+        u_light = sampler.get_2d();
+    }
     LightSample ls;
     if (!ctx.lights.sample(k, sp.p, u_pick, u_light, ls) || glm::dot(ls.wi, v.ng) <= 0.0f)
         return false;
@@ -273,12 +293,13 @@ bool sample_light(const IntegratorContext& ctx, const PathState& state, const Pa
 uint32_t shadow_key(uint32_t path_key, size_t k) { return path_key ^ (0x5bd1e995U + uint32_t(k)); }
 
 /// Next-event estimation at the vertex with one shadow ray at a time: adds each light sample's
-/// contribution when its shadow ray is unblocked.
+/// contribution when its shadow ray is unblocked. `drawn`, when given, holds each light's 2D
+/// value (sample_light).
 void add_light_samples(const IntegratorContext& ctx, PathState& state, const PathVertex& v,
-                       PixelSampler& sampler, ThreadState& ts) {
+                       PixelSampler& sampler, ThreadState& ts, const vec2* drawn = nullptr) {
     for (size_t k = 0; k < ctx.lights.samples_per_point(); ++k) {
         PendingLight pending;
-        if (sample_light(ctx, state, v, k, sampler, pending) &&
+        if (sample_light(ctx, state, v, k, sampler, pending, drawn ? &drawn[k] : nullptr) &&
             !is_occluded(ctx, pending.shadow, shadow_key(sampler.key(), k), ts))
             state.radiance += pending.contribution;
     }
@@ -286,11 +307,18 @@ void add_light_samples(const IntegratorContext& ctx, PathState& state, const Pat
 
 /// Continues the path by sampling the BSDF, with Russian roulette. False when the path ends;
 /// otherwise state.ray is the next ray, or (state.in_shell) state.sp already the next vertex.
+/// `drawn`, when given, is the sampler's 2D value for the direction, drawn before.
 bool scatter(const IntegratorContext& ctx, PathState& state, const PathVertex& v, int depth,
-             PixelSampler& sampler) {
+             PixelSampler& sampler, const vec2* drawn = nullptr) {
     ShadingPoint& sp = state.sp;
     const float u_lobe = sampler.get_1d();
-    const vec2 u_dir = sampler.get_2d();
+    vec2 u_dir;
+    if (drawn) {
+        u_dir = *drawn;
+        sampler.skip(2);
+    } else {
+        u_dir = sampler.get_2d();
+    }
     const BsdfSample bs = v.plugin->sample(v.bsdf, v.wo_local, u_lobe, u_dir);
     if (!(bs.pdf > 0.0f) || is_black(bs.f)) return false;
     const vec3 wi = sp.frame.to_world(bs.wi);
@@ -586,6 +614,37 @@ void shade_first_vertices(const IntegratorContext& ctx, PacketScratch& scratch, 
     }
 }
 
+/// Draws the 2D values of the vertex the live paths (`alive`) are at, for all of them at once
+/// (PixelSampler::peek_2d_lanes): the paths of a packet stand at the same sampler dimension at
+/// each depth, and at the vertex sample_light reads dimensions 3k to 3k + 2 for light k (a
+/// pick, then a position) and scatter the next three (a lobe, then a direction). False, and
+/// nothing drawn, when too few paths are alive for it to pay or the scene has too many lights.
+bool draw_vertex_values(const IntegratorContext& ctx, const bool* alive, int count,
+                        const PixelSampler* samplers, DrawnValues& drawn) {
+    constexpr int kMinLive = 2;
+    const size_t lights = ctx.lights.samples_per_point();
+    if (lights > DrawnValues::kLights) return false;
+    int live = 0, first_live = -1;
+    for (int i = 0; i < count; ++i)
+        if (alive[i]) {
+            if (first_live < 0) first_live = i;
+            ++live;
+        }
+    if (live < kMinLive) return false;
+    for (size_t k = 0; k < lights; ++k) {
+        if (ctx.lights.reads_position(k)) {
+            PixelSampler::peek_2d_lanes(samplers, count, first_live, uint32_t(3 * k + 1),
+                                        drawn.light_x[k], drawn.light_y[k]);
+        } else {  // not read (sample_light skips the dimensions), but copied with the others
+            std::fill(std::begin(drawn.light_x[k]), std::end(drawn.light_x[k]), 0.0f);
+            std::fill(std::begin(drawn.light_y[k]), std::end(drawn.light_y[k]), 0.0f);
+        }
+    }
+    PixelSampler::peek_2d_lanes(samplers, count, first_live, uint32_t(3 * lights + 1), drawn.dir_x,
+                                drawn.dir_y);
+    return true;
+}
+
 /// continue_path for the `count` paths of a packet in lockstep, bounce by bounce: at each depth
 /// every path traces its ray (one by one), then the cache lines of all their hits are
 /// requested before any is shaded, so that the misses of a large mesh overlap instead of
@@ -595,6 +654,7 @@ void continue_paths(const IntegratorContext& ctx, PacketScratch& scratch, bool* 
     constexpr int N = Accel::kPacketSize;
     PathState* state = scratch.state;
     Hit* hits = scratch.hits;
+    DrawnValues& drawn = scratch.drawn;
     bool found[N];
     for (int depth = 1;; ++depth) {
         bool any = false;
@@ -607,6 +667,7 @@ void continue_paths(const IntegratorContext& ctx, PacketScratch& scratch, bool* 
         }
         for (int i = 0; i < count; ++i)
             if (alive[i] && !state[i].in_shell && found[i]) prefetch_vertices(ctx.scene, hits[i]);
+        const bool predrawn = draw_vertex_values(ctx, alive, count, samplers, drawn);
         for (int i = 0; i < count; ++i) {
             if (!alive[i]) continue;
             any = true;
@@ -624,8 +685,17 @@ void continue_paths(const IntegratorContext& ctx, PacketScratch& scratch, bool* 
             PathVertex& v = scratch.v[i];
             alive[i] = begin_vertex(ctx, s, 0.0f, depth, v, out[i]);
             if (!alive[i]) continue;
-            add_light_samples(ctx, s, v, samplers[i], ts);
-            alive[i] = scatter(ctx, s, v, depth, samplers[i]);
+            if (predrawn) {
+                vec2 u_lights[DrawnValues::kLights];
+                for (size_t k = 0; k < ctx.lights.samples_per_point(); ++k)
+                    u_lights[k] = vec2(drawn.light_x[k][i], drawn.light_y[k][i]);
+                const vec2 u_dir(drawn.dir_x[i], drawn.dir_y[i]);
+                add_light_samples(ctx, s, v, samplers[i], ts, u_lights);
+                alive[i] = scatter(ctx, s, v, depth, samplers[i], &u_dir);
+            } else {
+                add_light_samples(ctx, s, v, samplers[i], ts);
+                alive[i] = scatter(ctx, s, v, depth, samplers[i]);
+            }
         }
         if (!any) break;
     }

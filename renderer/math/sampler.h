@@ -158,6 +158,14 @@ class PixelSampler {
     /// lane (at a lane that is not live, some value) and moves only the live samplers on.
     static void get_2d_lanes(PixelSampler* s, const bool* live, int count, int first_live,
                              float* ux, float* uy) {
+        peek_2d_lanes(s, count, first_live, 0, ux, uy);
+        for (int i = 0; i < count; ++i) s[i].m_dimension += live[i] ? 2U : 0U;
+    }
+
+    /// What get_2d_lanes would give `ahead` dimensions further on, without moving the samplers:
+    /// get_2d's values at the live lanes after they have drawn or skipped `ahead` dimensions.
+    static void peek_2d_lanes(const PixelSampler* s, int count, int first_live, uint32_t ahead,
+                              float* ux, float* uy) {
         constexpr int W = kBatch;
         const PixelSampler& ref = s[first_live];
         uint32_t reversed[W], sample_key[W], bx[W], by[W];
@@ -166,13 +174,12 @@ class PixelSampler {
             reversed[i] = si.m_index_reversed;
             sample_key[i] = si.m_sample_key;
         }
-        lane_bits(ref.m_kind, ref.m_key, ref.m_index_mask, ref.m_dimension, reversed, sample_key,
-                  bx, by);
+        lane_bits(ref.m_kind, ref.m_key, ref.m_index_mask, ref.m_dimension + ahead, reversed,
+                  sample_key, bx, by);
         for (int i = 0; i < W; ++i) {
             ux[i] = u32_to_unit_float(bx[i]);
             uy[i] = u32_to_unit_float(by[i]);
         }
-        for (int i = 0; i < count; ++i) s[i].m_dimension += live[i] ? 2U : 0U;
     }
 
     /// Passes over `n` dimensions without computing them (a value the caller would not use):

@@ -150,10 +150,10 @@ bool same_bits(const T& a, const T& b) {
     return std::memcmp(&a, &b, sizeof(T)) == 0;
 }
 
-// A packet's 2D values at once (get_2d_lanes, as the vector first vertex draws them) must be
-// get_2d's, bit for bit, at every live lane, at every dimension a path reaches, for both
-// samplers and any sample count; the samplers that are not live must not move on, nor may
-// anything past `count` be touched.
+// A packet's 2D values at once (get_2d_lanes, as the vector first vertex draws them, and
+// peek_2d_lanes a few dimensions ahead, as later vertices do) must be get_2d's, bit for bit, at
+// every live lane, at every dimension a path reaches, for both samplers and any sample count; the
+// samplers that are not live must not move on, nor may anything past `count` be touched.
 TEST(Sampler, APacketsTwoDimensionalValuesAtOnceMatchOneAtATime) {
     constexpr int W = PixelSampler::kBatch;
     int compared = 0, skipped = 0;
@@ -186,6 +186,17 @@ TEST(Sampler, APacketsTwoDimensionalValuesAtOnceMatchOneAtATime) {
                                 EXPECT_TRUE(same_bits(alone[i].get_1d(), lanes[i].get_1d()));
                             }
                         float ux[W], uy[W];
+                        // What the lanes will give `ahead` dimensions on (peek_2d_lanes, as a
+                        // later vertex draws its values before its light samples skip or draw
+                        // theirs), without moving them.
+                        const uint32_t ahead = uint32_t(step % 4);
+                        PixelSampler::peek_2d_lanes(lanes, count, first_live, ahead, ux, uy);
+                        for (int i = 0; i < count; ++i)
+                            if (live[i]) {
+                                PixelSampler later = alone[i];
+                                later.skip(ahead);
+                                EXPECT_TRUE(same_bits(later.get_2d(), vec2(ux[i], uy[i])));
+                            }
                         PixelSampler::get_2d_lanes(lanes, live, count, first_live, ux, uy);
                         for (int i = 0; i < count; ++i) {
                             if (!live[i]) {
