@@ -614,23 +614,17 @@ void shade_first_vertices(const IntegratorContext& ctx, PacketScratch& scratch, 
     }
 }
 
-/// Draws the 2D values of the vertex the live paths (`alive`) are at, for all of them at once
+/// Draws the 2D values of the vertex the `live` paths are at (`first_live` the first of their
+/// lanes), for all of them at once
 /// (PixelSampler::peek_2d_lanes): the paths of a packet stand at the same sampler dimension at
 /// each depth, and at the vertex sample_light reads dimensions 3k to 3k + 2 for light k (a
 /// pick, then a position) and scatter the next three (a lobe, then a direction). False, and
 /// nothing drawn, when too few paths are alive for it to pay or the scene has too many lights.
-bool draw_vertex_values(const IntegratorContext& ctx, const bool* alive, int count,
+bool draw_vertex_values(const IntegratorContext& ctx, int live, int first_live, int count,
                         const PixelSampler* samplers, DrawnValues& drawn) {
     constexpr int kMinLive = 2;
     const size_t lights = ctx.lights.samples_per_point();
-    if (lights > DrawnValues::kLights) return false;
-    int live = 0, first_live = -1;
-    for (int i = 0; i < count; ++i)
-        if (alive[i]) {
-            if (first_live < 0) first_live = i;
-            ++live;
-        }
-    if (live < kMinLive) return false;
+    if (lights > DrawnValues::kLights || live < kMinLive) return false;
     for (size_t k = 0; k < lights; ++k) {
         if (ctx.lights.reads_position(k)) {
             PixelSampler::peek_2d_lanes(samplers, count, first_live, uint32_t(3 * k + 1),
@@ -657,20 +651,28 @@ void continue_paths(const IntegratorContext& ctx, PacketScratch& scratch, bool* 
     DrawnValues& drawn = scratch.drawn;
     bool found[N];
     for (int depth = 1;; ++depth) {
-        bool any = false;
+        // The live paths' lanes, in lane order: a list rather than a branch per lane and loop
+        // (which lanes still live is random, and the branch mispredicted).
+        int live[N], n = 0;
         for (int i = 0; i < count; ++i) {
-            if (!alive[i] || state[i].in_shell) continue;
-            any = true;
+            live[n] = i;
+            n += alive[i] ? 1 : 0;
+        }
+        if (n == 0) break;
+        for (int j = 0; j < n; ++j) {
+            const int i = live[j];
+            if (state[i].in_shell) continue;
             found[i] =
                 find_surface(ctx, state[i].ray, samplers[i].key() + uint32_t(depth), ts, hits[i]);
             if (found[i]) prefetch_triangle(ctx.scene, hits[i]);
         }
-        for (int i = 0; i < count; ++i)
-            if (alive[i] && !state[i].in_shell && found[i]) prefetch_vertices(ctx.scene, hits[i]);
-        const bool predrawn = draw_vertex_values(ctx, alive, count, samplers, drawn);
-        for (int i = 0; i < count; ++i) {
-            if (!alive[i]) continue;
-            any = true;
+        for (int j = 0; j < n; ++j) {
+            const int i = live[j];
+            if (!state[i].in_shell && found[i]) prefetch_vertices(ctx.scene, hits[i]);
+        }
+        const bool predrawn = draw_vertex_values(ctx, n, live[0], count, samplers, drawn);
+        for (int j = 0; j < n; ++j) {
+            const int i = live[j];
             PathState& s = state[i];
             const uint32_t key = samplers[i].key();
             if (!s.in_shell) {
@@ -697,7 +699,6 @@ void continue_paths(const IntegratorContext& ctx, PacketScratch& scratch, bool* 
                 alive[i] = scatter(ctx, s, v, depth, samplers[i]);
             }
         }
-        if (!any) break;
     }
     for (int i = 0; i < count; ++i) out[i].radiance = state[i].radiance;
 }
