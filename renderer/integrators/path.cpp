@@ -554,13 +554,18 @@ void shade_first_vertices(const IntegratorContext& ctx, PacketScratch& scratch, 
                 vector_light_samples<Kind::Cone>(vv, light, ux, uy, vr);
             else
                 vector_light_samples<Kind::Sphere>(vv, light, ux, uy, vr);
-            for (int i = 0; i < count; ++i)
-                if (alive[i] && vr.ok[i] != 0.0f) {
-                    rays[n] = vr.ray(i);
-                    pending[i].contribution = vr.colour(i);
-                    keys[n] = shadow_key(samplers[i].key(), k);
-                    which[n++] = i;
-                }
+            // The lanes whose sample goes on, listed without a branch (a sky's samples below
+            // the surface are random), then their shadow rays.
+            for (int i = 0; i < count; ++i) {
+                which[n] = i;
+                n += alive[i] && vr.ok[i] != 0.0f ? 1 : 0;
+            }
+            for (int j = 0; j < n; ++j) {
+                const int i = which[j];
+                rays[j] = vr.ray(i);
+                pending[i].contribution = vr.colour(i);
+                keys[j] = shadow_key(samplers[i].key(), k);
+            }
         } else {
             for (int i = 0; i < count; ++i)
                 if (alive[i] && sample_light(ctx, state[i], v[i], k, samplers[i], pending[i])) {
