@@ -671,18 +671,36 @@ void continue_paths(const IntegratorContext& ctx, PacketScratch& scratch, bool* 
                 find_surface(ctx, state[i].ray, samplers[i].key() + uint32_t(depth), ts, hits[i]);
             if (found[i]) prefetch_triangle(ctx.scene, hits[i]);
         }
+        // The paths whose rays escaped, which only add what the sky gives them, apart from
+        // those at a vertex (a hit, or the next point in a relief shell): again lists, not a
+        // branch per lane. Each path's steps stay in their order; only the order of the paths
+        // changes, and the escaped ones trace no ray.
+        int at_vertex[N], escaped[N], nv = 0, ne = 0;
         for (int j = 0; j < n; ++j) {
             const int i = live[j];
-            if (!state[i].in_shell && found[i]) prefetch_vertices(ctx.scene, hits[i]);
+            const bool vertex = state[i].in_shell || found[i];
+            at_vertex[nv] = escaped[ne] = i;
+            nv += vertex ? 1 : 0;
+            ne += vertex ? 0 : 1;
         }
-        const bool predrawn = draw_vertex_values(ctx, n, live[0], count, samplers, drawn);
-        for (int j = 0; j < n; ++j) {
-            const int i = live[j];
+        for (int j = 0; j < nv; ++j) {
+            const int i = at_vertex[j];
+            if (!state[i].in_shell) prefetch_vertices(ctx.scene, hits[i]);
+        }
+        for (int j = 0; j < ne; ++j) {
+            const int i = escaped[j];
+            arrive(ctx, state[i], false, hits[i]);
+            alive[i] = false;
+        }
+        const bool predrawn =
+            nv > 0 && draw_vertex_values(ctx, nv, at_vertex[0], count, samplers, drawn);
+        for (int j = 0; j < nv; ++j) {
+            const int i = at_vertex[j];
             PathState& s = state[i];
             const uint32_t key = samplers[i].key();
             if (!s.in_shell) {
                 const bool visible = shade_found_hit(ctx, s.ray, nullptr, key + uint32_t(depth), ts,
-                                                     found[i], hits[i], s.sp);
+                                                     true, hits[i], s.sp);
                 if (!arrive(ctx, s, visible, hits[i])) {
                     alive[i] = false;
                     continue;
