@@ -139,6 +139,10 @@ LightSet::LightSet(const Scene& scene)
         }
         env.distribution.build(w, env.width, env.height);
     }
+    // Without environment maps and sun discs an escaped ray sees the same along every
+    // direction: computed once, by the general sum.
+    if (!m_escape_reads_direction)
+        m_escape_radiance = escaped_along(vec3(0.0f, 0.0f, 1.0f), m_escape_pdf);
 }
 
 Color LightSet::env_radiance(const Env& env, const vec3& dir) const {
@@ -273,7 +277,7 @@ LightSet::UniformLight LightSet::uniform_light(size_t k) const {
     return u;
 }
 
-Color LightSet::escaped(const vec3& dir, float& pdf_light) const {
+Color LightSet::escaped_along(const vec3& dir, float& pdf_light) const {
     Color total(0.0f);
     pdf_light = 0.0f;
     if (m_lights.empty()) return total;

@@ -77,7 +77,11 @@ class LightSet {
 
     /// Radiance arriving along an escaped ray (environment + sun discs), and the MIS pdf of
     /// light sampling having produced that direction (including the light choice).
-    Color escaped(const vec3& dir, float& pdf_light) const;
+    Color escaped(const vec3& dir, float& pdf_light) const {
+        if (m_escape_reads_direction) return escaped_along(dir, pdf_light);
+        pdf_light = m_escape_pdf;  // constant skies only: the same along every direction
+        return m_escape_radiance;
+    }
     /// Whether escaped() reads its direction (an environment map or a sun disc); when not, it
     /// need not be a unit vector.
     bool escaped_reads_direction() const { return m_escape_reads_direction; }
@@ -98,6 +102,8 @@ class LightSet {
     const std::vector<Light>& lights() const { return m_lights; }
 
   private:
+    /// escaped() by its definition: the sum over the environments and sun discs.
+    Color escaped_along(const vec3& dir, float& pdf_light) const;
     /// area_emission when the scene has rect lights.
     Color rect_emission(const vec3& origin, const vec3& dir, float t_max, bool specular,
                         float bsdf_pdf) const;
@@ -124,6 +130,8 @@ class LightSet {
     bool m_sample_all = true;
     bool m_has_rect = false;  ///< any rectangular area light (area_emission has work)
     bool m_escape_reads_direction = false;
+    Color m_escape_radiance{0.0f};  ///< escaped() when it does not read its direction
+    float m_escape_pdf = 0.0f;
     std::vector<Env> m_envs;           ///< one per light (empty for non-environment lights)
     std::vector<Prepared> m_prepared;  ///< one per light
     std::vector<char> m_delta;         ///< one per light: a point, spot or zero-diameter sun
