@@ -143,6 +143,7 @@ LightSet::LightSet(const Scene& scene)
     // direction: computed once, by the general sum.
     if (!m_escape_reads_direction)
         m_escape_radiance = escaped_along(vec3(0.0f, 0.0f, 1.0f), m_escape_pdf);
+    for (size_t k = 0; k < m_lights.size(); ++k) m_uniform.push_back(uniform_light(k));
 }
 
 Color LightSet::env_radiance(const Env& env, const vec3& dir) const {
@@ -162,8 +163,8 @@ float LightSet::env_pdf(const Env& env, const vec3& dir) const {
     return env.distribution.pdf(direction_to_latlong(d)) / (2.0f * kPi * kPi * sin_theta);
 }
 
-bool LightSet::sample(size_t k, const vec3& p, float u_pick, const vec2& u,
-                      LightSample& out) const {
+bool LightSet::sample_any(size_t k, const vec3& p, float u_pick, const vec2& u,
+                          LightSample& out) const {
     if (m_lights.empty()) return false;
     const size_t count = m_lights.size();
     const size_t index = m_sample_all ? k : std::min(size_t(u_pick * float(count)), count - 1);

@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include "renderer/math/sampling.h"
 #include "renderer/scene/scene.h"
 
 namespace relief {
@@ -50,7 +51,14 @@ class LightSet {
 
     /// Samples the k-th light (sample-all mode) or a light picked with u_pick, from point p.
     /// The pdf includes the probability of the pick.
-    bool sample(size_t k, const vec3& p, float u_pick, const vec2& u, LightSample& out) const;
+    /// Inline for the lights that need nothing of p (uniform_light): their expressions there.
+    bool sample(size_t k, const vec3& p, float u_pick, const vec2& u, LightSample& out) const {
+        if (k < m_uniform.size() && m_uniform[k].kind != UniformLight::Kind::None) {
+            sample_uniform(m_uniform[k], u, out);
+            return true;
+        }
+        return sample_any(k, p, u_pick, u, out);
+    }
 
     /// Whether sample(k, ...) reads u_pick (a light is picked per sample) and u (it is not a
     /// delta light): the integrator skips the sampler dimensions it would not read.
@@ -102,6 +110,23 @@ class LightSet {
     const std::vector<Light>& lights() const { return m_lights; }
 
   private:
+    /// sample() by its definition, for every kind of light.
+    bool sample_any(size_t k, const vec3& p, float u_pick, const vec2& u, LightSample& out) const;
+    /// sample_any's values for a light that needs nothing of the point.
+    static void sample_uniform(const UniformLight& l, const vec2& u, LightSample& out) {
+        out = LightSample{};
+        using Kind = UniformLight::Kind;
+        if (l.kind == Kind::Direction)
+            out.wi = l.frame.z;
+        else if (l.kind == Kind::Cone)
+            out.wi = l.frame.to_world(sample_uniform_cone(u, l.cos_max));
+        else
+            out.wi = sample_uniform_sphere(u);
+        out.li = l.li;
+        out.pdf = l.pdf;
+        out.delta = l.kind == Kind::Direction;
+        out.distance = kInfinity;
+    }
     /// escaped() by its definition: the sum over the environments and sun discs.
     Color escaped_along(const vec3& dir, float& pdf_light) const;
     /// area_emission when the scene has rect lights.
@@ -132,9 +157,10 @@ class LightSet {
     bool m_escape_reads_direction = false;
     Color m_escape_radiance{0.0f};  ///< escaped() when it does not read its direction
     float m_escape_pdf = 0.0f;
-    std::vector<Env> m_envs;           ///< one per light (empty for non-environment lights)
-    std::vector<Prepared> m_prepared;  ///< one per light
-    std::vector<char> m_delta;         ///< one per light: a point, spot or zero-diameter sun
+    std::vector<UniformLight> m_uniform;  ///< uniform_light(k) per light, for sample()
+    std::vector<Env> m_envs;              ///< one per light (empty for non-environment lights)
+    std::vector<Prepared> m_prepared;     ///< one per light
+    std::vector<char> m_delta;            ///< one per light: a point, spot or zero-diameter sun
 };
 
 /// Lat-long mapping: direction (world, +Y up) <-> (u, v) with v = 0 at +Y and u = 0.5
