@@ -323,6 +323,22 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalImages) {
 // The scene has all of it: a sun, a point light, a rect light and an environment, a culled
 // single-sided back face in front of the camera (packets then continue ray by ray), and 24 spp
 // so that a pixel is a full packet of 16 and a partial one of 8.
+/// The sun and point light of the Determinism scenes below.
+Light the_determinism_sun() {
+    Light sun;
+    sun.type = LightType::Directional;
+    sun.direction = glm::normalize(vec3(-1, -2, -0.5f));
+    sun.intensity = 2.0f;
+    return sun;
+}
+Light the_determinism_point_light() {
+    Light point;
+    point.type = LightType::Point;
+    point.position = vec3(1, 2, 1);
+    point.intensity = 2.0f;
+    return point;
+}
+
 TEST(Determinism, PacketQueriesTraceTheSameImage) {
     Scene scene = sphere_on_plane_scene();
     // A single-sided plane facing away from the camera (which looks straight down), above the
@@ -332,16 +348,9 @@ TEST(Determinism, PacketQueriesTraceTheSameImage) {
     transform_mesh(culled, glm::translate(mat4(1.0f), vec3(0.2f, 1.2f, 0.2f)) *
                                glm::rotate(mat4(1.0f), kPi, vec3(1, 0, 0)));
     scene.meshes.push_back(culled);
-    Light sun;
-    sun.type = LightType::Directional;
-    sun.direction = glm::normalize(vec3(-1, -2, -0.5f));
-    sun.intensity = 2.0f;
+    const Light sun = the_determinism_sun();
     scene.lights.push_back(sun);
-    Light point;
-    point.type = LightType::Point;
-    point.position = vec3(1, 2, 1);
-    point.intensity = 2.0f;
-    scene.lights.push_back(point);
+    scene.lights.push_back(the_determinism_point_light());
     Light rect;
     rect.type = LightType::Rect;
     rect.position = vec3(-1, 1.5f, 0.5f);
@@ -387,20 +396,13 @@ TEST(Determinism, VectorFirstVerticesTraceTheSameImage) {
     shiny.material = add_material(scene, "gltf_pbr", {{"metallic", 1.0}, {"roughness", 0.3}});
     transform_mesh(shiny, glm::translate(mat4(1.0f), vec3(0.9f, 0.3f, 0.2f)));
     scene.meshes.push_back(shiny);
-    Light sun;
-    sun.type = LightType::Directional;
-    sun.direction = glm::normalize(vec3(-1, -2, -0.5f));
-    sun.intensity = 2.0f;
+    const Light sun = the_determinism_sun();
     scene.lights.push_back(sun);
     Light disc = sun;
     disc.direction = glm::normalize(vec3(1, -1.5f, 0.3f));
     disc.angular_diameter = 0.2f;
     scene.lights.push_back(disc);
-    Light point;
-    point.type = LightType::Point;
-    point.position = vec3(1, 2, 1);
-    point.intensity = 2.0f;
-    scene.lights.push_back(point);
+    scene.lights.push_back(the_determinism_point_light());
     scene.settings.rr_depth = 1;
     scene.settings.spp = 24;
 
