@@ -143,7 +143,7 @@ LightSet::LightSet(const Scene& scene)
     // direction: computed once, by the general sum.
     if (!m_escape_reads_direction)
         m_escape_radiance = escaped_along(vec3(0.0f, 0.0f, 1.0f), m_escape_pdf);
-    for (size_t k = 0; k < m_lights.size(); ++k) m_uniform.push_back(uniform_light(k));
+    for (size_t k = 0; k < m_lights.size(); ++k) m_uniform.push_back(make_uniform_light(k));
 }
 
 Color LightSet::env_radiance(const Env& env, const vec3& dir) const {
@@ -252,7 +252,7 @@ bool LightSet::sample_any(size_t k, const vec3& p, float u_pick, const vec2& u,
     return false;
 }
 
-LightSet::UniformLight LightSet::uniform_light(size_t k) const {
+LightSet::UniformLight LightSet::make_uniform_light(size_t k) const {
     UniformLight u;
     if (!m_sample_all || k >= m_lights.size()) return u;
     const Light& l = m_lights[k];

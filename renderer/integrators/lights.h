@@ -81,7 +81,9 @@ class LightSet {
         Color li{0.0f};        ///< sample()'s LightSample::li
         float pdf = 0.0f;      ///< sample()'s LightSample::pdf
     };
-    UniformLight uniform_light(size_t k) const;
+    UniformLight uniform_light(size_t k) const {
+        return k < m_uniform.size() ? m_uniform[k] : UniformLight{};
+    }
 
     /// Radiance arriving along an escaped ray (environment + sun discs), and the MIS pdf of
     /// light sampling having produced that direction (including the light choice).
@@ -110,6 +112,8 @@ class LightSet {
     const std::vector<Light>& lights() const { return m_lights; }
 
   private:
+    /// uniform_light(k), worked out once per light when the set is made.
+    UniformLight make_uniform_light(size_t k) const;
     /// sample() by its definition, for every kind of light.
     bool sample_any(size_t k, const vec3& p, float u_pick, const vec2& u, LightSample& out) const;
     /// sample_any's values for a light that needs nothing of the point.

@@ -1,6 +1,5 @@
 // renderer/integrators/path.cpp: the path tracer.
 #include <algorithm>
-#include <iterator>
 
 #include "renderer/integrators/integrator.h"
 #include "renderer/integrators/surface.h"
@@ -171,7 +170,9 @@ struct VectorRays {
 struct DrawnValues {
     static constexpr int W = Accel::kPacketSize;
     static constexpr size_t kLights = 4;  ///< drawn for scenes of up to this many light samples
-    float light_x[kLights][W], light_y[kLights][W], dir_x[W], dir_y[W];
+    // Cleared once: a light whose position is not read keeps the zeros (sample_light skips
+    // its dimensions; the lane loop copies them with the others).
+    float light_x[kLights][W] = {}, light_y[kLights][W] = {}, dir_x[W] = {}, dir_y[W] = {};
 };
 
 /// The working memory of trace_path_packet and continue_paths, one per thread, reused from
@@ -630,15 +631,10 @@ bool draw_vertex_values(const IntegratorContext& ctx, int live, int first_live, 
     constexpr int kMinLive = 2;
     const size_t lights = ctx.lights.samples_per_point();
     if (lights > DrawnValues::kLights || live < kMinLive) return false;
-    for (size_t k = 0; k < lights; ++k) {
-        if (ctx.lights.reads_position(k)) {
+    for (size_t k = 0; k < lights; ++k)
+        if (ctx.lights.reads_position(k))
             PixelSampler::peek_2d_lanes(samplers, count, first_live, uint32_t(3 * k + 1),
                                         drawn.light_x[k], drawn.light_y[k]);
-        } else {  // not read (sample_light skips the dimensions), but copied with the others
-            std::fill(std::begin(drawn.light_x[k]), std::end(drawn.light_x[k]), 0.0f);
-            std::fill(std::begin(drawn.light_y[k]), std::end(drawn.light_y[k]), 0.0f);
-        }
-    }
     PixelSampler::peek_2d_lanes(samplers, count, first_live, uint32_t(3 * lights + 1), drawn.dir_x,
                                 drawn.dir_y);
     return true;
