@@ -35,8 +35,13 @@ void add_render_options(CLI::App& cmd, RenderCliOptions& o) {
     cmd.add_option("--sampler", o.sampler, "sobol (low discrepancy) or independent")
         ->check(CLI::IsMember({"sobol", "independent"}));
     cmd.add_option("--normal-policy", o.normal_policy,
-                   "Shading normals facing away from the viewer: leave, flip or bend")
-        ->check(CLI::IsMember({"leave", "flip", "bend"}));
+                   "Shading normals facing away from the viewer: leave, flip or bend (Cycles' "
+                   "fix)")
+        ->check(CLI::IsMember(normal_policy_names()));
+    cmd.add_option("--texture-filter", o.texture_filter,
+                   "Texture lookups: footprint (ray differentials that shrink with spp, "
+                   "MIP-mapped) or point (bilinear, no MIP)")
+        ->check(CLI::IsMember({"footprint", "point"}));
     cmd.add_option("--exposure", o.exposure, "PNG preview exposure in stops")
         ->check(CLI::Range(-64.0, 64.0));  // as the scene file's render.exposure
     cmd.add_flag("--float", o.full_float, "Write 32-bit float EXR channels (default: half)");
@@ -70,6 +75,9 @@ void apply_render_options(const RenderCliOptions& o, RenderSettings& s) {
     if (o.filter) s.filter = *o.filter == "box" ? FilterKind::Box : FilterKind::Gaussian;
     if (o.sampler) s.sobol = *o.sampler == "sobol";
     if (o.normal_policy) parse_normal_policy(*o.normal_policy, s.normal_policy);
+    if (o.texture_filter)
+        s.texture_filter =
+            *o.texture_filter == "point" ? TextureFilter::Point : TextureFilter::Footprint;
     // The film keeps 22 float channels per pixel; refuse sizes that cannot fit in memory here
     // rather than failing with an allocation error mid-way.
     constexpr long long kMaxPixels = 8192LL * 8192LL;
@@ -108,6 +116,8 @@ std::map<std::string, std::string> render_metadata(const Scene& scene, const Ren
         {"relief:seed", std::to_string(s.seed)},
         {"relief:resolution", std::to_string(s.width) + "x" + std::to_string(s.height)},
         {"relief:max_depth", std::to_string(s.max_depth)},
+        {"relief:normal_policy", normal_policy_name(s.normal_policy)},
+        {"relief:texture_filter", texture_filter_name(s.texture_filter)},
         {"relief:camera", stats.camera},
         {"relief:render_seconds", seconds},
         {"relief:bvh_bytes", std::to_string(stats.bvh_bytes)},

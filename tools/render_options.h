@@ -16,7 +16,8 @@ struct RenderCliOptions {
     std::string scene;
     std::optional<int> spp, width, height, max_depth, threads_opt;
     std::optional<uint32_t> seed;
-    std::optional<std::string> camera, integrator, detail, filter, sampler, normal_policy;
+    std::optional<std::string> camera, integrator, detail, filter, sampler, normal_policy,
+        texture_filter;
     std::optional<float> exposure;
     bool full_float = false;
     bool quiet = false;

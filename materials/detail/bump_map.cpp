@@ -100,8 +100,8 @@ void BumpMap::apply(ShadingPoint& sp) const {
         const vec2 texel = m_height->texel_size();
         float du = 0.5f * (std::abs(sp.duv_dx[0].x) + std::abs(sp.duv_dy[0].x));
         float dv = 0.5f * (std::abs(sp.duv_dx[0].y) + std::abs(sp.duv_dy[0].y));
-        if (!(du > 0.0f)) du = 0.0005f;  // no differentials (secondary rays): pbrt's default
-        if (!(dv > 0.0f)) dv = 0.0005f;
+        // No footprint (point filtering, secondary rays): the smallest step, a quarter texel,
+        // where central differences of the B-spline are its derivative to within 1 %.
         du = std::max(du, 0.25f * texel.x);
         dv = std::max(dv, 0.25f * texel.y);
         s = m_height->eval_differences(uv, du, dv);

@@ -114,8 +114,9 @@ std::map<std::string, std::string> read_header(const std::string& path) {
 /// What a unit renders changes between builds of one version too (a new sampler, a new
 /// reference tessellation): bump this then, so that resumed runs redo their units instead of
 /// mixing images of two renderers. 2: Sobol' in reversed bit order, texel-resolving references;
-/// 3: displacement welds seams within a tolerance.
-constexpr int kRenderRevision = 3;
+/// 3: displacement welds seams within a tolerance; 4: footprints that shrink with spp, Cycles'
+/// bend.
+constexpr int kRenderRevision = 4;
 
 std::string unit_key(const std::string& scene_text, const RenderSettings& s,
                      const std::string& mode, const SweepCamera& cam) {
@@ -123,7 +124,8 @@ std::string unit_key(const std::string& scene_text, const RenderSettings& s,
     k << RELIEF_VERSION << '.' << kRenderRevision << '|' << fingerprint(scene_text) << '|' << mode
       << '|' << s.width << 'x' << s.height << '|' << s.spp << '|' << s.seed << '|' << s.max_depth
       << '|' << int(s.integrator) << '|' << int(s.filter) << '|' << s.filter_radius << '|'
-      << s.sobol << '|' << int(s.normal_policy) << '|' << cam.camera.yfov;
+      << s.sobol << '|' << int(s.normal_policy) << '|' << int(s.texture_filter) << '|'
+      << cam.camera.yfov;
     for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 4; ++r) k << ',' << cam.camera.camera_to_world[c][r];
     return fingerprint(k.str());

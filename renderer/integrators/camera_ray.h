@@ -7,9 +7,10 @@
 
 namespace relief {
 
-/// A primary ray plus the directions of the rays one pixel to the right and one pixel down
-/// (Igehy 1999), all from the same origin. The offset directions are not normalised: only
-/// their intersections with the tangent plane are used.
+/// A primary ray plus the directions of the rays one footprint to the right and one footprint
+/// down (Igehy 1999), all from the same origin: a footprint is footprint_scale() of a pixel
+/// (0: the offset rays are the ray itself, and lookups are point-sampled). The offset
+/// directions are not normalised: only their intersections with the tangent plane are used.
 struct CameraRay {
     Ray ray;
     vec3 dir_dx{0.0f}, dir_dy{0.0f};
@@ -18,7 +19,8 @@ struct CameraRay {
 /// Precomputed pinhole projection for an image of the given size.
 class PinholeCamera {
   public:
-    PinholeCamera(const Camera& camera, int width, int height) {
+    /// `footprint` is the width of a sample's ray differentials in pixels (footprint_scale()).
+    PinholeCamera(const Camera& camera, int width, int height, float footprint = 1.0f) {
         const float aspect = float(width) / float(height);
         const float tan_half = std::tan(0.5f * camera.yfov);
         m_origin = vec3(camera.camera_to_world[3]);
@@ -28,6 +30,8 @@ class PinholeCamera {
         m_dx = right * (2.0f * tan_half * aspect / float(width));
         m_dy = -up * (2.0f * tan_half / float(height));
         m_corner = forward - right * (tan_half * aspect) + up * tan_half;
+        m_footprint_dx = m_dx * footprint;
+        m_footprint_dy = m_dy * footprint;
         m_forward = forward;
         m_znear = camera.znear;
     }
@@ -39,8 +43,8 @@ class PinholeCamera {
         r.ray.dir = glm::normalize(d);
         // tmin so that the near plane (along the view axis) clips the scene.
         r.ray.tmin = m_znear / std::max(glm::dot(r.ray.dir, m_forward), 1e-6f);
-        r.dir_dx = d + m_dx;
-        r.dir_dy = d + m_dy;
+        r.dir_dx = d + m_footprint_dx;
+        r.dir_dy = d + m_footprint_dy;
         return r;
     }
     /// generate() for film positions (x[i], y[i]) at once, lane by lane in loops of a fixed
@@ -76,6 +80,7 @@ class PinholeCamera {
 
   private:
     vec3 m_origin, m_corner, m_dx, m_dy, m_forward;
+    vec3 m_footprint_dx, m_footprint_dy;  ///< m_dx, m_dy times the footprint
     float m_znear;
 };
 

@@ -84,7 +84,8 @@ Camera select_camera(const Scene& scene, const RenderSettings& settings) {
 Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
             const RenderOptions& options, RenderStats& stats) {
     const Camera camera = select_camera(scene, settings);
-    const PinholeCamera pinhole(camera, settings.width, settings.height);
+    const PinholeCamera pinhole(camera, settings.width, settings.height,
+                                footprint_scale(settings.texture_filter, settings.spp));
     const LightSet lights(scene);
     const MaterialAlphaFilter alpha(scene);
     accel.set_filter(&alpha);

@@ -51,6 +51,12 @@ void finish_shading_point(NormalPolicy policy, ShadingPoint& sp);
 /// plugins that follow the shell's technique, then finish_shading_point.
 void finish_shell_hit(NormalPolicy policy, ShadingPoint& sp);
 
+/// Cycles' valid-reflection fix (Blender 3.4's ensure_valid_reflection, the `bend` policy): the
+/// unit normal n' closest to the unit normal n, in the plane of n and the unit geometric normal
+/// ng, that reflects wo (unit, above the surface) at least q above the geometric surface; n itself
+/// when it does already, ng when no normal of that plane does.
+vec3 lift_reflection(const vec3& ng, const vec3& wo, const vec3& n, float q);
+
 /// Applies the geometric-normal consistency policy to sp.n_shading (see NormalPolicy). Does
 /// nothing when wo lies above the shading hemisphere or below the geometric surface.
 void apply_normal_policy(NormalPolicy policy, ShadingPoint& sp);

@@ -19,25 +19,33 @@ glm::uvec3 Mesh::grid_triangle(size_t prim) const {
     return glm::uvec3(at(i + 1, j + 1), at(i, j + 1), at(i + 1, j));
 }
 
+const std::vector<std::string>& normal_policy_names() {
+    static const std::vector<std::string> kNames = {"leave", "flip", "bend"};
+    return kNames;
+}
+
 const char* normal_policy_name(NormalPolicy policy) {
-    switch (policy) {
-        case NormalPolicy::Leave:
-            return "leave";
-        case NormalPolicy::Flip:
-            return "flip";
-        case NormalPolicy::Bend:
-            return "bend";
-    }
-    return "?";
+    const size_t i = size_t(policy);
+    return i < normal_policy_names().size() ? normal_policy_names()[i].c_str() : "?";
 }
 
 bool parse_normal_policy(const std::string& name, NormalPolicy& policy) {
-    for (NormalPolicy p : {NormalPolicy::Leave, NormalPolicy::Flip, NormalPolicy::Bend})
-        if (name == normal_policy_name(p)) {
-            policy = p;
+    const auto& names = normal_policy_names();
+    for (size_t i = 0; i < names.size(); ++i)
+        if (name == names[i]) {
+            policy = NormalPolicy(i);
             return true;
         }
     return false;
+}
+
+const char* texture_filter_name(TextureFilter filter) {
+    return filter == TextureFilter::Point ? "point" : "footprint";
+}
+
+float footprint_scale(TextureFilter filter, int spp) {
+    if (filter == TextureFilter::Point) return 0.0f;
+    return std::max(0.125f, 1.0f / std::sqrt(float(std::max(spp, 1))));
 }
 
 void Scene::bounds(vec3& lo, vec3& hi) const {

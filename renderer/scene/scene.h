@@ -158,19 +158,38 @@ struct Light {
 enum class IntegratorKind { Path, Raster, Aov };
 enum class FilterKind { Box, Gaussian };
 
-/// Render settings, from the scene file and overridden by the command line.
 /// What happens at a hit whose shading normal (interpolated or perturbed by detail) faces away
-/// from the viewer while the geometry faces it (TECHNIQUES.md 6; docs/normal-mapping.md):
+/// from the viewer, or reflects it below the surface, while the geometry faces it
+/// (docs/normal-mapping.md, "Geometric-normal consistency"):
 ///  - Leave: keep it; the BSDF is then zero for wo and the path ends (black fringes);
 ///  - Flip: mirror the perturbed normal about the unperturbed one (Mitsuba 3's
 ///    flip_invalid_normals), falling back to the geometric normal if that is invalid too;
-///  - Bend: turn it towards the geometric normal just enough that the mirror reflection of wo
-///    stays above the geometric surface (Cycles' ensure_valid_reflection).
+///  - Bend: Cycles' fix (Blender 3.4, ensure_valid_reflection): rotate the normal towards the
+///    geometric one, in the plane of the two, just enough that the mirror reflection of wo rises
+///    min(0.9 cos(wo, Ng), 0.01) above the geometric surface.
 enum class NormalPolicy { Leave, Flip, Bend };
 const char* normal_policy_name(NormalPolicy policy);
+/// Every policy's name, in the order of the enum.
+const std::vector<std::string>& normal_policy_names();
 /// "leave", "flip" or "bend"; false for anything else.
 bool parse_normal_policy(const std::string& name, NormalPolicy& policy);
 
+/// How texture lookups are filtered (docs/normal-mapping.md, "Texture footprints"):
+///  - Footprint: over the ray-differential footprint of each camera sample, which is
+///    footprint_scale(spp) of a pixel (so that the converged image is not blurred by a whole
+///    pixel's footprint on top of the pixel filter), MIP-mapped, bilinear within a level;
+///  - Point: at the point itself, bilinear on the finest level (no MIP; Cycles' "Linear"), and
+///    bump's finite differences at their smallest step.
+enum class TextureFilter { Footprint, Point };
+/// "footprint" or "point".
+const char* texture_filter_name(TextureFilter filter);
+/// The width of a camera sample's texture footprint, in pixels: max(1/8, 1/sqrt(spp)) for
+/// Footprint (pbrt-v4's rule: spp samples share a pixel's area, 1/spp each, so each sample
+/// prefilters 1/sqrt(spp) of its width; the floor keeps MIP filtering of what one pixel sees
+/// at the eighth of a pixel, below the pixel filter's own reach), 0 for Point.
+float footprint_scale(TextureFilter filter, int spp);
+
+/// Render settings, from the scene file and overridden by the command line.
 struct RenderSettings {
     int width = 640;
     int height = 480;
@@ -187,6 +206,7 @@ struct RenderSettings {
     std::string detail = "";     ///< --detail override ("" = as authored)
     std::string camera = "";     ///< camera name or index ("" = first)
     NormalPolicy normal_policy = NormalPolicy::Bend;  ///< chosen by measurement, see docs
+    TextureFilter texture_filter = TextureFilter::Footprint;
 };
 
 /// Everything a render needs, as plain data.

@@ -161,8 +161,12 @@ void SceneFileLoader::read_render(const json& v) {
     s.half_float = r.get_bool("half", s.half_float);
     s.detail = r.get_enum("detail", s.detail, detail_modes(), "detail mode");
     parse_normal_policy(r.get_enum("normal_policy", normal_policy_name(s.normal_policy),
-                                   {"leave", "flip", "bend"}, "normal policy"),
+                                   normal_policy_names(), "normal policy"),
                         s.normal_policy);
+    s.texture_filter = r.get_enum("texture_filter", texture_filter_name(s.texture_filter),
+                                  {"footprint", "point"}, "texture filter") == "point"
+                           ? TextureFilter::Point
+                           : TextureFilter::Footprint;
     if (const json* cam = r.find("camera")) {
         if (cam->is_string() || cam->is_number_integer()) {
             m_render_camera = *cam;

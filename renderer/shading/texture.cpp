@@ -171,6 +171,12 @@ vec4 TextureStore::sample(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const
     TextureOpt opt;
     opt.swrap = to_oiio(d.wrap_s);
     opt.twrap = to_oiio(d.wrap_t);
+    // A zero footprint is a point lookup (TextureFilter::Point, and rays without differentials):
+    // bilinear on the finest level. (OIIO's default would be bicubic there.)
+    if (duv_dx == vec2(0.0f) && duv_dy == vec2(0.0f)) {
+        opt.interpmode = TextureOpt::InterpBilinear;
+        opt.mipmode = TextureOpt::MipModeNoMIP;
+    }
     const int n = m_channels[size_t(id)];
     float result[4] = {0, 0, 0, 1};
     OIIO::TextureSystem::Perthread*& thread_info = m_impl->thread_info.local();
