@@ -2,8 +2,11 @@
 //
 // One-sided reflection in the shading frame: zero whenever wo or wi is below the shading
 // horizon. Sampled with the cosine-weighted hemisphere, so that f cos / pdf = reflectance.
+// With a `terminator` term, f is reflectance / pi times that term's shadowing of wi
+// (renderer/shading/terminator.h), and f cos / pdf the reflectance times it.
 #include "renderer/math/sampling.h"
 #include "renderer/shading/plugin.h"
+#include "renderer/shading/terminator.h"
 #include "renderer/shading/texture_param.h"
 
 namespace relief {
@@ -13,23 +16,31 @@ class Diffuse final : public BsdfPlugin {
     /// Name, summary and parameter schema.
     static PluginInfo info();
     /// Reads `reflectance`.
-    explicit Diffuse(const Params& params) : m_reflectance(params.get_texture("reflectance")) {}
+    explicit Diffuse(const Params& params)
+        : m_reflectance(params.get_texture("reflectance")),
+          m_terminator(read_terminator_param(params)) {}
 
     void setup(const ShadingPoint& sp, BsdfInstance& out) const override;
     bool reads_textures() const override { return m_reflectance.has_texture(); }
-    bool lambertian() const override { return true; }
+    bool lambertian() const override { return m_terminator == Terminator::None; }
     Color eval(const BsdfInstance& b, const vec3& wo, const vec3& wi) const override;
     float pdf(const BsdfInstance& b, const vec3& wo, const vec3& wi) const override;
     BsdfSample sample(const BsdfInstance& b, const vec3& wo, float u_lobe,
                       const vec2& u) const override;
 
   private:
-    // Instance layout: data[0..2] = reflectance (linear RGB, clamped to [0, 1]).
+    // Instance layout: data[0..2] = reflectance (linear RGB, clamped to [0, 1]); with a
+    // terminator term, data[3..5] = the smooth normal in the shading frame.
     static Color reflectance(const BsdfInstance& b) {
         return Color(b.data[0], b.data[1], b.data[2]);
     }
+    float shadowing(const BsdfInstance& b, const vec3& wi) const {
+        if (m_terminator == Terminator::None) return 1.0f;
+        return terminator_shadowing(m_terminator, vec3(b.data[3], b.data[4], b.data[5]), wi);
+    }
 
     TextureParam m_reflectance;
+    Terminator m_terminator;
 };
 
 PluginInfo Diffuse::info() {
@@ -48,6 +59,7 @@ PluginInfo Diffuse::info() {
         "Hemispherical reflectance (albedo), linear RGB; textures are sRGB-decoded by default. "
         "The BRDF is reflectance / pi.";
     info.params.push_back(reflectance);
+    declare_terminator_param(info);
     return info;
 }
 
@@ -56,13 +68,19 @@ void Diffuse::setup(const ShadingPoint& sp, BsdfInstance& out) const {
     out.data[0] = r.x;
     out.data[1] = r.y;
     out.data[2] = r.z;
+    if (m_terminator != Terminator::None) {
+        const vec3 n = local_smooth_normal(sp);
+        out.data[3] = n.x;
+        out.data[4] = n.y;
+        out.data[5] = n.z;
+    }
     out.albedo = Color(r);
     out.opacity = 1.0f;
 }
 
 Color Diffuse::eval(const BsdfInstance& b, const vec3& wo, const vec3& wi) const {
     if (wo.z <= 0.0f || wi.z <= 0.0f) return Color(0.0f);
-    return reflectance(b) * kInvPi;
+    return reflectance(b) * (kInvPi * shadowing(b, wi));
 }
 
 float Diffuse::pdf(const BsdfInstance&, const vec3& wo, const vec3& wi) const {
@@ -76,7 +94,7 @@ BsdfSample Diffuse::sample(const BsdfInstance& b, const vec3& wo, float, const v
     const vec3 wi = sample_cosine_hemisphere(u);
     if (wi.z <= 0.0f) return s;
     s.wi = wi;
-    s.f = reflectance(b) * kInvPi;
+    s.f = reflectance(b) * (kInvPi * shadowing(b, wi));
     s.pdf = cosine_hemisphere_pdf(wi.z);
     return s;
 }

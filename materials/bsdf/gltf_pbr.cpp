@@ -21,7 +21,9 @@
 //    degrees). An energy-conserving coupling would need albedo scaling (Kulla and Conty 2017).
 //
 // The BRDF is one-sided reflection in the shading frame: zero when wo or wi is below the
-// shading horizon. Emission is on the front side only.
+// shading horizon. Emission is on the front side only. A `terminator` term
+// (renderer/shading/terminator.h) shadows the diffuse base, as Blender 3.4's Cycles applies its
+// bump shadowing to diffuse closures; the GGX layer has its own Smith shadowing.
 //
 // Sampling picks the GGX visible-normal lobe (Heitz 2018) or a cosine lobe with a probability
 // from the Fresnel-weighted estimate of the two lobes' reflectance at wo; sample() returns the
@@ -29,6 +31,7 @@
 #include "renderer/math/sampling.h"
 #include "renderer/shading/microfacet.h"
 #include "renderer/shading/plugin.h"
+#include "renderer/shading/terminator.h"
 #include "renderer/shading/texture_param.h"
 
 namespace relief {
@@ -41,6 +44,7 @@ constexpr int kMetallic = 3;   // metallic in [0, 1]
 constexpr int kAlpha = 4;      // GGX alpha = roughness^2, clamped to >= kMinGgxAlpha
 constexpr int kF0 = 5;         // dielectric normal-incidence reflectance from ior
 constexpr int kEmission = 6;   // [6..8] emitted radiance = emissive * emissive_strength
+constexpr int kSmooth = 9;     // [9..11] the smooth normal in the shading frame (terminator)
 
 /// Probability of sampling the specular lobe for the given instance and wo.z > 0.
 float specular_probability(const float* d, float cos_o) {
@@ -88,6 +92,7 @@ class GltfPbr final : public BsdfPlugin {
     TextureParam m_emissive;
     float m_emissive_strength;
     float m_f0;
+    Terminator m_terminator;
 };
 
 PluginInfo GltfPbr::info() {
@@ -134,6 +139,7 @@ PluginInfo GltfPbr::info() {
     add("ior", ParamType::Float, 1.5, 1.0, 3.0, false,
         "Index of refraction of the dielectric: F0 = ((1 - ior) / (1 + ior))^2 "
         "(KHR_materials_ior; 1.5 gives F0 = 0.04).");
+    declare_terminator_param(info);
     return info;
 }
 
@@ -145,7 +151,8 @@ GltfPbr::GltfPbr(const Params& params)
       m_occlusion_strength(params.get_float("occlusion_strength")),
       m_emissive(params.get_texture("emissive")),
       m_emissive_strength(params.get_float("emissive_strength")),
-      m_f0(f0_from_ior(params.get_float("ior"))) {}
+      m_f0(f0_from_ior(params.get_float("ior"))),
+      m_terminator(read_terminator_param(params)) {}
 
 void GltfPbr::setup(const ShadingPoint& sp, BsdfInstance& out) const {
     const vec4 base = glm::clamp(eval_texture(m_base_color, sp), vec4(0.0f), vec4(1.0f));
@@ -163,6 +170,12 @@ void GltfPbr::setup(const ShadingPoint& sp, BsdfInstance& out) const {
     d[kEmission] = emission.x;
     d[kEmission + 1] = emission.y;
     d[kEmission + 2] = emission.z;
+    if (m_terminator != Terminator::None) {
+        const vec3 n = local_smooth_normal(sp);
+        d[kSmooth] = n.x;
+        d[kSmooth + 1] = n.y;
+        d[kSmooth + 2] = n.z;
+    }
     out.albedo = Color(base);
     out.opacity = base.w;
 }
@@ -187,7 +200,13 @@ Color GltfPbr::eval(const BsdfInstance& b, const vec3& wo, const vec3& wi) const
         ggx_d(h, alpha) * ggx_g2_height_correlated(wo, wi, alpha) / (4.0f * cos_product);
     // fresnel_mix: the diffuse base takes what the Schlick-weighted layer does not reflect.
     const float f_dielectric = fresnel_schlick(d[kF0], cos_vh);
-    const Color dielectric = (1.0f - f_dielectric) * kInvPi * base + Color(f_dielectric * specular);
+    const float shadowing =
+        m_terminator == Terminator::None
+            ? 1.0f
+            : terminator_shadowing(m_terminator, vec3(d[kSmooth], d[kSmooth + 1], d[kSmooth + 2]),
+                                   wi);
+    const Color dielectric =
+        (1.0f - f_dielectric) * kInvPi * shadowing * base + Color(f_dielectric * specular);
     // conductor_fresnel: Schlick with F0 = base colour.
     const Color metal = fresnel_schlick(base, cos_vh) * specular;
     return (1.0f - metallic) * dielectric + metallic * metal;
