@@ -10,6 +10,12 @@
 // central differences over the pixel footprint (ray differentials, half the sum of |du/dx| and
 // |du/dy| as pbrt-v4 takes for its forward differences, at least a quarter texel) on the B-spline
 // reconstruction, or the B-spline's own derivatives with `step: analytic`.
+//
+// `step: cycles` is Blender 3.4's Bump node instead, for like-with-like comparisons: forward
+// differences of the bilinearly interpolated height over a whole pixel's width at the hit
+// (the camera ray's compact differential times its length, not projected onto the surface),
+// along two orthonormal tangent directions that Cycles fixes in its world frame, and its
+// normal formula normalize(|det| N - D sign(det) (dh_x R_x + dh_y R_y)).
 #include "materials/detail/height_detail.h"
 #include "renderer/shading/tangent_frame.h"
 
@@ -48,7 +54,9 @@ class BumpMap final : public DetailPlugin {
     static PluginInfo info();
     explicit BumpMap(const Params& params);
     BumpMap(std::shared_ptr<const HeightSource> height, float strength, bool footprint)
-        : m_height(std::move(height)), m_footprint(footprint), m_strength(strength) {}
+        : m_height(std::move(height)),
+          m_step(footprint ? Step::Footprint : Step::Analytic),
+          m_strength(strength) {}
     void apply(ShadingPoint& sp) const override;
     const char* mode() const override { return "bump"; }
     /// Tangents too: `--detail normal` turns this height into a tangent-space normal map.
@@ -59,7 +67,11 @@ class BumpMap final : public DetailPlugin {
 
   private:
     std::shared_ptr<const HeightSource> m_height;
-    bool m_footprint = true;
+    enum class Step { Footprint, Analytic, Cycles };
+    /// Blender 3.4's Bump node (step: cycles); false when it cannot run here (no pixel width:
+    /// rays without differentials), and the footprint step runs instead.
+    bool apply_cycles(ShadingPoint& sp) const;
+    Step m_step = Step::Footprint;
     float m_strength = 1.0f;
 };
 
@@ -77,8 +89,10 @@ PluginInfo BumpMap::info() {
                   "How the height's derivatives are taken: `footprint` (central differences over "
                   "the pixel footprint from ray differentials, pbrt-v4's step), `analytic` (exact "
                   "for patterns, B-spline derivatives for images), `auto` (analytic for patterns, "
-                  "footprint for images).",
-                  {"auto", "footprint", "analytic"});
+                  "footprint for images), `cycles` (Blender 3.4's Bump node: forward differences "
+                  "of the bilinear height over a whole pixel's width, for comparisons with "
+                  "Cycles).",
+                  {"auto", "footprint", "analytic", "cycles"});
     declare_param(info, "strength", ParamType::Float, 1.0, 0.0, 100.0,
                   "Multiplies the height's slopes (1 = the relief of depth `scale`).");
     return info;
@@ -87,16 +101,43 @@ PluginInfo BumpMap::info() {
 BumpMap::BumpMap(const Params& params)
     : m_height(std::make_shared<HeightSource>(params)), m_strength(params.get_float("strength")) {
     const std::string step = params.get_string("step");
-    m_footprint = step == "footprint" || (step == "auto" && m_height->is_image());
+    m_step = step == "cycles"                                                  ? Step::Cycles
+             : step == "footprint" || (step == "auto" && m_height->is_image()) ? Step::Footprint
+                                                                               : Step::Analytic;
     if (m_height->uv_set() != 0)
         throw ParamError("height", "bump_map reads uv set 0 only (dP/du is that set's)");
 }
 
+bool BumpMap::apply_cycles(ShadingPoint& sp) const {
+    const float width = sp.pixel_width;
+    if (!(width > 0.0f)) return false;
+    const vec3 n = sp.n_shading, ng = sp.n_geometric;
+    // The steps: Cycles' make_orthonormals(Ng), a = normalize(cross((1, 1, 1), Ng)) in Blender's
+    // world, whose (1, 1, 1) is (1, 1, -1) here (Relief's (x, y, z) is Blender's (x, -z, y)).
+    vec3 a = glm::cross(vec3(1.0f, 1.0f, -1.0f), ng);
+    if (!(glm::dot(a, a) > 1e-12f)) a = glm::cross(vec3(-1.0f, 1.0f, -1.0f), ng);
+    a = glm::normalize(a);
+    const vec3 dx = width * a, dy = width * glm::cross(ng, a);
+    const vec2 uv = sp.uv[0];
+    const float hc = m_height->height_bilinear(uv);
+    const float hx = m_height->height_bilinear(uv + solve_uv_differential(sp.dpdu, sp.dpdv, dx));
+    const float hy = m_height->height_bilinear(uv + solve_uv_differential(sp.dpdu, sp.dpdv, dy));
+    const vec3 rx = glm::cross(dy, n), ry = glm::cross(n, dx);
+    const float det = glm::dot(dx, rx);
+    const vec3 gradient = (hx - hc) * rx + (hy - hc) * ry;
+    const float distance = m_height->scale() * m_strength;
+    const vec3 bumped = std::abs(det) * n - distance * (det < 0.0f ? -1.0f : 1.0f) * gradient;
+    const float len = glm::length(bumped);
+    if (len > 0.0f && std::isfinite(len)) sp.n_shading = bumped / len;
+    return true;
+}
+
 void BumpMap::apply(ShadingPoint& sp) const {
     if (m_height->is_constant() || m_strength == 0.0f) return;
+    if (m_step == Step::Cycles && apply_cycles(sp)) return;
     const vec2 uv = sp.uv[0];
     HeightSample s;
-    if (m_footprint) {
+    if (m_step != Step::Analytic) {
         const vec2 texel = m_height->texel_size();
         float du = 0.5f * (std::abs(sp.duv_dx[0].x) + std::abs(sp.duv_dy[0].x));
         float dv = 0.5f * (std::abs(sp.duv_dx[0].y) + std::abs(sp.duv_dy[0].y));

@@ -14,6 +14,10 @@ namespace relief {
 struct CameraRay {
     Ray ray;
     vec3 dir_dx{0.0f}, dir_dy{0.0f};
+    /// How fast the unit ray direction turns per pixel step, the mean over x and y (radians per
+    /// pixel, of a whole pixel whatever the footprint): Cycles' compact ray differential, which
+    /// times the hit distance is the width of a pixel at the hit (ShadingPoint::pixel_width).
+    float spread = 0.0f;
 };
 
 /// Precomputed pinhole projection for an image of the given size.
@@ -32,6 +36,10 @@ class PinholeCamera {
         m_corner = forward - right * (tan_half * aspect) + up * tan_half;
         m_footprint_dx = m_dx * footprint;
         m_footprint_dy = m_dy * footprint;
+        m_dx_len = glm::length(m_dx);
+        m_dy_len = glm::length(m_dy);
+        m_dx_unit = m_dx / m_dx_len;
+        m_dy_unit = m_dy / m_dy_len;
         m_forward = forward;
         m_znear = camera.znear;
     }
@@ -40,7 +48,13 @@ class PinholeCamera {
         CameraRay r;
         const vec3 d = m_corner + m_dx * x + m_dy * y;
         r.ray.origin = m_origin;
-        r.ray.dir = glm::normalize(d);
+        const float inv_len = 1.0f / glm::length(d);
+        r.ray.dir = d * inv_len;
+        // d(dir)/dx = (m_dx - (m_dx . dir) dir) / |d|: the part of the step across the ray.
+        const float cx = glm::dot(m_dx_unit, r.ray.dir), cy = glm::dot(m_dy_unit, r.ray.dir);
+        r.spread = 0.5f * inv_len *
+                   (m_dx_len * std::sqrt(std::max(0.0f, 1.0f - cx * cx)) +
+                    m_dy_len * std::sqrt(std::max(0.0f, 1.0f - cy * cy)));
         // tmin so that the near plane (along the view axis) clips the scene.
         r.ray.tmin = m_znear / std::max(glm::dot(r.ray.dir, m_forward), 1e-6f);
         r.dir_dx = d + m_footprint_dx;
@@ -55,7 +69,7 @@ class PinholeCamera {
     void generate_batch(const float* x, const float* y, int count, CameraRay* out) const {
         constexpr int W = PixelSampler::kBatch;
         // Lane by lane into arrays of one component each, which vectorizes; then into the rays.
-        float dir[3][W], dir_dx[3][W], dir_dy[3][W], tmin[W];
+        float dir[3][W], dir_dx[3][W], dir_dy[3][W], tmin[W], spread[W];
         for (int i = 0; i < W; ++i) {
             const CameraRay r = generate(x[i], y[i]);
             for (int c = 0; c < 3; ++c) {
@@ -64,6 +78,7 @@ class PinholeCamera {
                 dir_dy[c][i] = r.dir_dy[c];
             }
             tmin[i] = r.ray.tmin;
+            spread[i] = r.spread;
         }
         for (int i = 0; i < count && i < W; ++i) {
             CameraRay& r = out[i];
@@ -73,6 +88,7 @@ class PinholeCamera {
             r.ray.tmax = kInfinity;
             r.dir_dx = vec3(dir_dx[0][i], dir_dx[1][i], dir_dx[2][i]);
             r.dir_dy = vec3(dir_dy[0][i], dir_dy[1][i], dir_dy[2][i]);
+            r.spread = spread[i];
         }
     }
     const vec3& origin() const { return m_origin; }
@@ -81,6 +97,8 @@ class PinholeCamera {
   private:
     vec3 m_origin, m_corner, m_dx, m_dy, m_forward;
     vec3 m_footprint_dx, m_footprint_dy;  ///< m_dx, m_dy times the footprint
+    vec3 m_dx_unit, m_dy_unit;            ///< their directions
+    float m_dx_len, m_dy_len;             ///< and lengths
     float m_znear;
 };
 

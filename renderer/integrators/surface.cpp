@@ -7,20 +7,6 @@
 
 namespace relief {
 
-namespace {
-
-/// Solves the 2x2 least-squares system dp = dpdu * du + dpdv * dv for (du, dv).
-vec2 solve_uv_differential(const vec3& dpdu, const vec3& dpdv, const vec3& dp) {
-    const float a00 = glm::dot(dpdu, dpdu), a01 = glm::dot(dpdu, dpdv), a11 = glm::dot(dpdv, dpdv);
-    const float det = a00 * a11 - a01 * a01;
-    if (!(std::abs(det) > 1e-20f)) return vec2(0.0f);
-    const float b0 = glm::dot(dpdu, dp), b1 = glm::dot(dpdv, dp);
-    const vec2 r((a11 * b0 - a01 * b1) / det, (a00 * b1 - a01 * b0) / det);
-    return glm::clamp(r, vec2(-1e8f), vec2(1e8f));
-}
-
-}  // namespace
-
 vec3 lift_reflection(const vec3& ng, const vec3& wo, const vec3& n, float q) {
     const float wo_z = glm::dot(wo, ng);
     if (2.0f * glm::dot(wo, n) * glm::dot(n, ng) - wo_z >= q) return n;  // high enough already
@@ -202,10 +188,12 @@ void interpolate_shading_point(const Scene& scene, const Ray& ray, const CameraR
 
     // Ray differentials: intersect the offset rays with the tangent plane at p.
     sp.dpdx = sp.dpdy = vec3(0.0f);
+    sp.pixel_width = 0.0f;
     for (int s = 0; s < kMaxUvSets; ++s) sp.duv_dx[s] = sp.duv_dy[s] = vec2(0.0f);
     // Only what reads textures uses them: the BSDF's lookups and every detail technique.
     if (differentials && (!sp.material->detail.empty() || sp.material->bsdf->reads_textures())) {
         const vec3& o = ray.origin;
+        sp.pixel_width = differentials->spread * glm::length(sp.p - o);
         const float d = glm::dot(ng, sp.p);
         const float den_x = glm::dot(ng, differentials->dir_dx);
         const float den_y = glm::dot(ng, differentials->dir_dy);

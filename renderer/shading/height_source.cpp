@@ -267,6 +267,10 @@ float HeightSource::height(vec2 uv) const {
     return m_kind == Kind::Image ? m_image.bspline_value(uv) : eval(uv).h;
 }
 
+float HeightSource::height_bilinear(vec2 uv) const {
+    return m_kind == Kind::Image ? m_image.bilinear(uv).h : eval(uv).h;
+}
+
 HeightSample HeightSource::eval_differences(vec2 uv, float du, float dv) const {
     const float h = eval(uv).h;
     const float hu0 = eval(uv - vec2(du, 0.0f)).h, hu1 = eval(uv + vec2(du, 0.0f)).h;

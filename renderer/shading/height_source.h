@@ -65,6 +65,9 @@ class HeightSource {
     float height(vec2 uv) const;
     /// The same by central differences of half-width (du, dv) in uv (footprint-sized steps).
     HeightSample eval_differences(vec2 uv, float du, float dv) const;
+    /// h at uv with images interpolated bilinearly (what a renderer's "Linear" lookup gives);
+    /// eval(uv).h for procedural heights.
+    float height_bilinear(vec2 uv) const;
 
     int uv_set() const { return m_uv_set; }
     float scale() const { return m_scale; }

@@ -9,6 +9,17 @@ namespace relief {
 class TextureStore;
 class DetailPlugin;
 
+/// Solves the 2x2 least-squares system dp = dpdu * du + dpdv * dv for (du, dv): the uv step of a
+/// position step dp along the surface (zero when dp/du and dp/dv are degenerate).
+inline vec2 solve_uv_differential(const vec3& dpdu, const vec3& dpdv, const vec3& dp) {
+    const float a00 = glm::dot(dpdu, dpdu), a01 = glm::dot(dpdu, dpdv), a11 = glm::dot(dpdv, dpdv);
+    const float det = a00 * a11 - a01 * a01;
+    if (!(std::abs(det) > 1e-20f)) return vec2(0.0f);
+    const float b0 = glm::dot(dpdu, dp), b1 = glm::dot(dpdv, dp);
+    const vec2 r((a11 * b0 - a01 * b1) / det, (a00 * b1 - a01 * b0) / det);
+    return glm::clamp(r, vec2(-1e8f), vec2(1e8f));
+}
+
 /// The relief shell of a parallax-family hit (materials/detail/parallax.cpp): the base hit as
 /// it was before the technique moved it, so that rays leaving the visible point can march the
 /// same height field (self-shadowing, inter-reflection) and then leave the shell cleanly.
@@ -38,7 +49,10 @@ struct ShadingPoint {
     vec4 t_object{0.0f};          ///< interpolated object-space tangent xyz, unnormalised, and
                                   ///< the triangle's w from the file; w == 0 without tangents
     vec3 dpdu{0.0f}, dpdv{0.0f};  ///< of uv set 0
-    vec3 dpdx{0.0f}, dpdy{0.0f};  ///< position differentials per pixel step
+    vec3 dpdx{0.0f}, dpdy{0.0f};  ///< position differentials per footprint step
+    float pixel_width = 0.0f;     ///< a whole pixel's width at the hit, across the ray (the
+                                  ///< camera ray's spread times its length); 0 without
+                                  ///< differentials
     vec2 uv[kMaxUvSets] = {};
     vec2 duv_dx[kMaxUvSets] = {};  ///< zero = point-sampled lookups
     vec2 duv_dy[kMaxUvSets] = {};

@@ -144,6 +144,69 @@ TEST(BumpMap, HeightImageMatchesTheSameProceduralHeight) {
     EXPECT_LT(analytic, 0.1);  // measured 0.03
 }
 
+// `step: cycles` (Blender 3.4's Bump node, for comparisons with Cycles): forward differences over
+// one pixel's width w at the hit, along Cycles' axes a = (1, 0, 1) / sqrt 2 and b = (1, 0, -1) /
+// sqrt 2 on this plane (Blender's make_orthonormals of its +Z). A forward difference along a is
+// the derivative along a half a step on: the normals must be those of the sine relief's gradient
+// taken so, far closer to them than to the true normals at p (measured: 0.024 against 1.17
+// degrees mean; w is 0.028 m at the centre, 4 % of the shorter period). Against Cycles' own
+// Bump node: scripts/peers/compare_detail.sh.
+TEST(BumpMap, CyclesStepIsAForwardDifferenceOverAPixel) {
+    const nlohmann::json p = {
+        {"pattern", "sine"}, {"pattern_repeat", {3, 2, 0}}, {"scale", 0.05}, {"step", "cycles"}};
+    const Scene scene = plane_scene(true, p, glm::mat2(1.0f), IntegratorKind::Aov);
+    const Film film = render_scene(scene);
+    const vec3 eye(0.02f, 2.5f, 0.04f);
+    const float pixel_angle = 2.0f * std::tan(glm::radians(20.0f)) / 64.0f;
+    const mat3 axes(scene.cameras[0].camera_to_world);
+    const vec3 right = glm::normalize(axes[0]), up = glm::normalize(axes[1]);
+    const vec3 forward = -glm::normalize(axes[2]);
+    const vec3 step_a = glm::normalize(vec3(1, 0, 1)), step_b = glm::normalize(vec3(1, 0, -1));
+    // The world gradient (d/dx, d/dz) of the height D h on the plane, and the normal of a gradient.
+    const auto gradient = [&](const vec3& q) {
+        const vec2 uv = vec2(q.x, q.z) / 2.0f + vec2(0.5f);
+        const float a = 2.0f * kPi * 3.0f, b = 2.0f * kPi * 2.0f;
+        return 0.05f * vec3(0.5f * a * std::cos(a * uv.x) * std::sin(b * uv.y) / 2.0f, 0.0f,
+                            0.5f * b * std::sin(a * uv.x) * std::cos(b * uv.y) / 2.0f);
+    };
+    const auto normal_of = [](const vec3& g) { return glm::normalize(vec3(-g.x, 1.0f, -g.z)); };
+    const auto angle = [](const vec3& u, const vec3& v) {
+        return glm::degrees(std::acos(std::clamp(double(glm::dot(u, v)), -1.0, 1.0)));
+    };
+    double at_p = 0.0, forward_differences = 0.0;
+    int n = 0;
+    for (int y = 8; y < 56; ++y)
+        for (int x = 8; x < 56; ++x) {
+            const vec3 q(film.at(x, y, film_channel("position.X")), 0.0f,
+                         film.at(x, y, film_channel("position.Z")));
+            const vec3 got = glm::normalize(vec3(film.at(x, y, film_channel("normal.X")),
+                                                 film.at(x, y, film_channel("normal.Y")),
+                                                 film.at(x, y, film_channel("normal.Z"))));
+            // The pixel's width across the ray: the distance times the angle by which a pixel
+            // step turns the unit ray direction, (step - (step . dir) dir) / |d| for a pinhole
+            // whose image plane is at distance 1 (|d| = 1 / cos of the angle to the axis).
+            const vec3 to = q - eye;
+            const vec3 dir = glm::normalize(to);
+            const float c = glm::dot(dir, forward);
+            const float across_x = std::sqrt(1.0f - sqr(glm::dot(dir, right)));
+            const float across_y = std::sqrt(1.0f - sqr(glm::dot(dir, up)));
+            const float w = glm::length(to) * pixel_angle * c * 0.5f * (across_x + across_y);
+            // A forward difference along a is the derivative along a half a step on (up to
+            // O(w^2)), and likewise along b.
+            const vec3 g = glm::dot(gradient(q + 0.5f * w * step_a), step_a) * step_a +
+                           glm::dot(gradient(q + 0.5f * w * step_b), step_b) * step_b;
+            at_p += angle(got, normal_of(gradient(q)));
+            forward_differences += angle(got, normal_of(g));
+            ++n;
+        }
+    at_p /= n;
+    forward_differences /= n;
+    std::cout << "Cycles' step: mean " << at_p << " degrees from the true normal at p, "
+              << forward_differences << " from pixel-wide forward differences along a and b\n";
+    EXPECT_GT(at_p, 0.5) << "a pixel-wide forward difference is visibly off at p";
+    EXPECT_LT(forward_differences, 0.1 * at_p);
+}
+
 // Bump mapping a height image and normal mapping the map height2normal makes of it (same
 // depth and extent) describe the same relief: their normal layers agree.
 TEST(BumpMap, AgreesWithTheNormalMapHeight2normalMakes) {
