@@ -23,6 +23,11 @@ class Diffuse final : public BsdfPlugin {
     void setup(const ShadingPoint& sp, BsdfInstance& out) const override;
     bool reads_textures() const override { return m_reflectance.has_texture(); }
     bool lambertian() const override { return m_terminator == Terminator::None; }
+    std::shared_ptr<const BsdfPlugin> with_terminator(Terminator t) const override {
+        auto copy = std::make_shared<Diffuse>(*this);
+        copy->m_terminator = t;
+        return copy;
+    }
     Color eval(const BsdfInstance& b, const vec3& wo, const vec3& wi) const override;
     float pdf(const BsdfInstance& b, const vec3& wo, const vec3& wi) const override;
     BsdfSample sample(const BsdfInstance& b, const vec3& wo, float u_lobe,

@@ -74,6 +74,11 @@ class GltfPbr final : public BsdfPlugin {
     BsdfSample sample(const BsdfInstance& b, const vec3& wo, float u_lobe,
                       const vec2& u) const override;
     Color emitted(const BsdfInstance& b, const vec3& wo) const override;
+    std::shared_ptr<const BsdfPlugin> with_terminator(Terminator t) const override {
+        auto copy = std::make_shared<GltfPbr>(*this);
+        copy->m_terminator = t;
+        return copy;
+    }
     float ambient_occlusion(const ShadingPoint& sp) const override {
         const float occlusion = std::clamp(eval_float_texture(m_occlusion, sp), 0.0f, 1.0f);
         return 1.0f + m_occlusion_strength * (occlusion - 1.0f);

@@ -336,7 +336,8 @@ CompareResult run_compare(const CompareOptions& o) {
 
     // Validate the modes before any work.
     const std::vector<std::string>& known = detail_modes();
-    auto check_mode = [&](const std::string& m, const char* what) {
+    auto check_mode = [&](const std::string& variant, const char* what) {
+        const std::string m = parse_detail_variant(variant).mode;
         if (std::find(known.begin(), known.end(), m) == known.end()) {
             std::string list;
             for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
@@ -489,6 +490,7 @@ CompareResult run_compare(const CompareOptions& o) {
         }
         Scene scene = mode_scene;
         scene.settings = unit_settings;
+        apply_variant_settings(parse_detail_variant(u.mode), scene.settings);
         scene.settings.detail = u.mode;
         scene.settings.camera = u.camera.name;
         scene.cameras.push_back(u.camera.camera);

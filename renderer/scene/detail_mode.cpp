@@ -14,9 +14,59 @@ const std::vector<std::string>& detail_modes() {
     return kModes;
 }
 
-std::vector<std::string> apply_detail_mode(Scene& scene, const std::string& mode) {
+DetailVariant parse_detail_variant(const std::string& text) {
+    DetailVariant v;
+    size_t start = 0;
+    for (bool first = true;; first = false) {
+        const size_t plus = text.find('+', start);
+        const std::string part =
+            text.substr(start, plus == std::string::npos ? plus : plus - start);
+        if (first) {
+            v.mode = part;
+        } else if (NormalPolicy p; parse_normal_policy(part, p)) {
+            v.policy = p;
+        } else if (part == "chiang" || part == "conty" || part == "noterminator") {
+            v.terminator = part == "chiang"  ? Terminator::Chiang
+                           : part == "conty" ? Terminator::Conty
+                                             : Terminator::None;
+        } else if (part == "point" || part == "footprint") {
+            v.texture_filter = part == "point" ? TextureFilter::Point : TextureFilter::Footprint;
+        } else {
+            throw InputError("--detail " + text + ": unknown option \"" + part +
+                             "\" after the mode; expected a normal policy (" +
+                             join_names(normal_policy_names()) +
+                             "), a terminator (chiang, conty, noterminator) or a texture filter "
+                             "(point, footprint)");
+        }
+        if (plus == std::string::npos) break;
+        start = plus + 1;
+    }
+    return v;
+}
+
+void apply_variant_settings(const DetailVariant& variant, RenderSettings& settings) {
+    if (variant.policy) settings.normal_policy = *variant.policy;
+    if (variant.texture_filter) settings.texture_filter = *variant.texture_filter;
+}
+
+std::vector<std::string> apply_detail_mode(Scene& scene, const std::string& text) {
     std::vector<std::string> notes;
-    if (mode.empty()) return notes;
+    if (text.empty()) return notes;
+    const DetailVariant variant = parse_detail_variant(text);
+    apply_variant_settings(variant, scene.settings);
+    if (variant.terminator) {
+        std::vector<std::string> without;
+        for (Material& m : scene.materials) {
+            if (auto b = m.bsdf->with_terminator(*variant.terminator))
+                m.bsdf = b;
+            else
+                without.push_back(m.name);
+        }
+        if (!without.empty())
+            notes.push_back("--detail " + text + ": the BSDFs of " + join_names(without) +
+                            " have no terminator term; they render without one");
+    }
+    const std::string& mode = variant.mode;
     const auto& modes = detail_modes();
     if (std::find(modes.begin(), modes.end(), mode) == modes.end()) {
         throw InputError("--detail " + mode + ": unknown detail mode; expected one of " +

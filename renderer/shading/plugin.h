@@ -10,6 +10,7 @@
 
 #include "renderer/shading/params.h"
 #include "renderer/shading/shading_point.h"
+#include "renderer/shading/terminator.h"
 
 namespace relief {
 
@@ -62,6 +63,10 @@ class BsdfPlugin : public Plugin {
     /// with sample_cosine_hemisphere(u); no lobe choice, no emission. False unless a plugin is
     /// exactly that (`diffuse`).
     virtual bool lambertian() const { return false; }
+    /// A copy of this BSDF with its `terminator` parameter set to `t` (renderer/shading/
+    /// terminator.h), for detail variants such as `--detail normal+chiang`; nullptr when the
+    /// plugin has no such parameter.
+    virtual std::shared_ptr<const BsdfPlugin> with_terminator(Terminator) const { return nullptr; }
 };
 
 class HeightSource;

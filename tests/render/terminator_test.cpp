@@ -13,8 +13,11 @@
 // computed here by quadrature.
 #include "renderer/shading/terminator.h"
 
+#include <cstring>
 #include <iostream>
 
+#include "renderer/scene/detail_mode.h"
+#include "renderer/util/error.h"
 #include "tests/render/render_fixture.h"
 
 namespace relief::test {
@@ -156,6 +159,36 @@ TEST(Terminator, SkyLitPlaneCarriesTheTermThroughBothSamplingStrategies) {
         std::cout << name << ": sky-lit radiance " << m.beauty << ", expected " << expected << "\n";
         EXPECT_NEAR(m.beauty, expected, 0.01 * expected) << name;
     }
+}
+
+// `--detail MODE+OPTION...` (and `relief compare --modes`): the fixes of a variant reach the
+// render. "normal+chiang" renders bit for bit what a scene with `terminator: chiang` on its
+// BSDF renders; policies and texture filters go to the settings; unknown options are refused.
+TEST(DetailVariants, ParseAndApplyTheirFixes) {
+    const DetailVariant v = parse_detail_variant("bump+flip+conty+point");
+    EXPECT_EQ(v.mode, "bump");
+    EXPECT_EQ(v.policy, NormalPolicy::Flip);
+    EXPECT_EQ(v.terminator, Terminator::Conty);
+    EXPECT_EQ(v.texture_filter, TextureFilter::Point);
+    const DetailVariant plain = parse_detail_variant("pom");
+    EXPECT_EQ(plain.mode, "pom");
+    EXPECT_FALSE(plain.policy || plain.terminator || plain.texture_filter);
+    EXPECT_THROW(parse_detail_variant("normal+shiny"), InputError);
+
+    Scene with_param = tilted_plane("diffuse", "chiang");
+    Scene with_variant = tilted_plane("diffuse", "none");
+    for (Scene* s : {&with_param, &with_variant}) {
+        s->settings.spp = 16;
+        add_sun_and_sky(*s, vec3(-0.9f, -0.3f, 0.1f), 3.0f, 0.5f);
+    }
+    EXPECT_TRUE(apply_detail_mode(with_variant, "normal+chiang+flip").empty());
+    EXPECT_EQ(with_variant.settings.normal_policy, NormalPolicy::Flip);
+    with_param.settings.normal_policy = NormalPolicy::Flip;
+    const Film a = render_scene(with_param), b = render_scene(with_variant);
+    size_t differ = 0;
+    for (size_t i = 0; i < a.pixels().size(); ++i)
+        differ += std::memcmp(&a.pixels()[i], &b.pixels()[i], sizeof(float)) != 0;
+    EXPECT_EQ(differ, 0u);
 }
 
 }  // namespace
