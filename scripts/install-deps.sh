@@ -7,7 +7,7 @@ packages=(
   cmake ninja-build g++ pkg-config
   libembree-dev libopenimageio-dev openimageio-tools libopenexr-dev libtinygltf-dev
   libglm-dev libtbb-dev libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
-  libfmt-dev python3 clang-format git chromium fonts-dejavu-core
+  libfmt-dev python3 python3-numpy clang-format git chromium fonts-dejavu-core
   slurmctld slurmd slurm-client munge
   blender embree-tools
 )

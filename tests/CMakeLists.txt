@@ -80,6 +80,29 @@ add_test(NAME peers_cycles_image
                  ${CMAKE_CURRENT_BINARY_DIR}/cycles-image)
 set_tests_properties(peers_cycles_image PROPERTIES LABELS peers SKIP_RETURN_CODE 77 TIMEOUT 600
                      ENVIRONMENT RELIEF=$<TARGET_FILE:relief>)
+# The map-based detail techniques against Cycles on the ambientCG brick plane
+# (scripts/peers/compare_detail.sh): none, normal (Normal Map node), bump (Bump node) and
+# displacement at 60, 30 and 10 degrees, Relief with Cycles' fixes (bend, terminator chiang, bump
+# step cycles, point lookups). Fails when a gap is above its bound (relMSE 0.002 for normal,
+# 0.005 for bump, 3x the noise floor for displacement; measured at 64 spp: 2e-5-1.6e-4 and
+# 3e-5-7e-5, 1.2-1.5x noise). 32 spp, about 2 minutes. Skipped (77) without Blender or the
+# shared textures.
+add_test(NAME peers_cycles_detail
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/peers/compare_detail.sh 32 2
+                 ${CMAKE_CURRENT_BINARY_DIR}/cycles-detail)
+set_tests_properties(peers_cycles_detail PROPERTIES LABELS peers SKIP_RETURN_CODE 77 TIMEOUT 900
+                     ENVIRONMENT "RELIEF=$<TARGET_FILE:relief>;RELIEF_SHARED_DIR=${RELIEF_SHARED_DIR}")
+# The bump terminator against Cycles on the Khronos NormalTangentTest (Lambert 0.8 with its
+# normal map, a sun from normalize(-1, 1, 1)): scripts/peers/compare_normal_tangent.sh fails when
+# Relief with `terminator: chiang` is more than 1 % brighter or darker than Cycles on the
+# normal-mapped slopes (measured at 64 spp: -0.25 %; without the term +3.5 %). 32 spp, under a
+# minute. Skipped (77) without Blender or the shared model.
+add_test(NAME peers_cycles_normal_tangent
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/peers/compare_normal_tangent.sh 32 2
+                 ${CMAKE_CURRENT_BINARY_DIR}/cycles-normal-tangent)
+set_tests_properties(peers_cycles_normal_tangent PROPERTIES LABELS peers SKIP_RETURN_CODE 77
+                     TIMEOUT 600
+                     ENVIRONMENT "RELIEF=$<TARGET_FILE:relief>;RELIEF_SHARED_DIR=${RELIEF_SHARED_DIR}")
 # The same check with a point light, a tilted rect light and a dim sky (scenes/peers/lamps.json):
 # Cycles' light units (relief_blender.py), the rect light's sampling and MIS, and that a ray
 # passes through a rect light as shadow rays do (until the seventh session the path ended at

@@ -1,0 +1,129 @@
+# Renders the brick plane of scripts/peers/compare_detail.sh with Blender Cycles in one detail
+# mode, the way Cycles users build each technique:
+#   none          a Diffuse BSDF on the plane
+#   normal        Image Texture (the normal_map's image, Non-Color, Linear) -> Normal Map node
+#                 (tangent space, the uv map's tangents) -> the BSDF's Normal
+#   bump          Image Texture (the height image, Non-Color, Linear) -> Bump node (Distance =
+#                 the height's scale, Strength 1) -> the BSDF's Normal
+#   displacement  the height image (Cubic) -> Displacement node (midlevel, scale) -> Material
+#                 Output's Displacement, adaptive subdivision diced at DICING_PX (experimental)
+# from the Relief scene file SCENE (written by compare_detail.sh: a `plane` of `size`, one
+# `diffuse` material whose detail stack holds a `displacement` with an image height and a
+# `normal_map` with an image), with its camera CAMERA (a name), lights, resolution and bounces,
+# a 1-pixel box filter, SPP samples and SEED. Writes a linear float EXR.
+#   blender -b --factory-startup -P scripts/peers/cycles_detail.py -- SCENE MODE CAMERA OUT.exr SPP THREADS SEED [DICING_PX]
+# Blender 3.4 applies its valid-reflection fix (ensure_valid_reflection) to every BSDF's normal,
+# and its bump shadowing term (Chiang et al. 2019) to diffuse closures whose normal differs from
+# the smooth one: Relief's `bend` policy and `terminator: chiang` on diffuse are those.
+import json
+import os
+import sys
+
+import bpy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from relief_blender import add_camera, add_light  # noqa: E402
+
+args = sys.argv[sys.argv.index("--") + 1:]
+scene_path, mode, camera_name, out = args[0], args[1], args[2], args[3]
+spp, threads, seed = int(args[4]), int(args[5]), int(args[6])
+dicing = float(args[7]) if len(args) > 7 else 0.5
+with open(scene_path) as f:
+    spec = json.load(f)
+material_spec = next(iter(spec["materials"].values()))
+details = {d["type"]: d for d in material_spec["detail"]}
+height = details["displacement"]
+plane_spec = spec["objects"][0]
+
+bpy.ops.wm.read_factory_settings(use_empty=True)
+scene = bpy.context.scene
+scene.render.engine = "CYCLES"
+scene.cycles.device = "CPU"
+scene.cycles.feature_set = "EXPERIMENTAL" if mode == "displacement" else "SUPPORTED"
+scene.cycles.samples = spp
+scene.cycles.seed = seed
+scene.cycles.use_adaptive_sampling = False
+scene.cycles.use_denoising = False
+# Relief's max_depth N is Cycles' max_bounces N - 1 (scripts/peers/cycles_displacement.py).
+bounces = spec["render"]["max_depth"] - 1
+scene.cycles.max_bounces = bounces
+scene.cycles.diffuse_bounces = bounces
+scene.cycles.glossy_bounces = bounces
+scene.cycles.sample_clamp_indirect = 0.0
+scene.cycles.dicing_rate = dicing
+scene.cycles.max_subdivisions = 12
+scene.cycles.pixel_filter_type = "BOX"
+scene.cycles.filter_width = 1.0
+scene.render.threads_mode = "FIXED"
+scene.render.threads = threads
+scene.render.resolution_x = spec["render"]["width"]
+scene.render.resolution_y = spec["render"]["height"]
+scene.render.resolution_percentage = 100
+scene.render.image_settings.file_format = "OPEN_EXR"
+scene.render.image_settings.color_depth = "32"
+scene.view_settings.view_transform = "Standard"
+scene.render.filepath = out
+
+material = bpy.data.materials.new("bricks")
+material.use_nodes = True
+material.cycles.displacement_method = "DISPLACEMENT" if mode == "displacement" else "BUMP"
+nodes, links = material.node_tree.nodes, material.node_tree.links
+nodes.remove(nodes["Principled BSDF"])
+diffuse = nodes.new("ShaderNodeBsdfDiffuse")
+r = material_spec["bsdf"]["reflectance"]
+diffuse.inputs["Color"].default_value = (r, r, r, 1.0)
+links.new(diffuse.outputs["BSDF"], nodes["Material Output"].inputs["Surface"])
+
+
+def image_node(path, interpolation):
+    node = nodes.new("ShaderNodeTexImage")
+    node.image = bpy.data.images.load(path)
+    node.image.colorspace_settings.name = "Non-Color"
+    node.interpolation = interpolation
+    return node
+
+
+if mode == "normal":
+    image = image_node(details["normal_map"]["texture"]["texture"], "Linear")
+    normal_map = nodes.new("ShaderNodeNormalMap")
+    normal_map.space = "TANGENT"
+    normal_map.uv_map = "UVMap"
+    links.new(image.outputs["Color"], normal_map.inputs["Color"])
+    links.new(normal_map.outputs["Normal"], diffuse.inputs["Normal"])
+elif mode == "bump":
+    image = image_node(height["height"]["texture"], "Linear")
+    bump = nodes.new("ShaderNodeBump")
+    bump.inputs["Strength"].default_value = 1.0
+    bump.inputs["Distance"].default_value = height["scale"]
+    links.new(image.outputs["Color"], bump.inputs["Height"])
+    links.new(bump.outputs["Normal"], diffuse.inputs["Normal"])
+elif mode == "displacement":
+    image = image_node(height["height"]["texture"], "Cubic")
+    displacement = nodes.new("ShaderNodeDisplacement")
+    displacement.inputs["Midlevel"].default_value = height.get("midlevel", 0.5)
+    displacement.inputs["Scale"].default_value = height["scale"]
+    links.new(image.outputs["Color"], displacement.inputs["Height"])
+    links.new(displacement.outputs["Displacement"], nodes["Material Output"].inputs["Displacement"])
+elif mode != "none":
+    sys.exit("%s: mode %s: expected none, normal, bump or displacement" % (scene_path, mode))
+
+# Blender's default plane of that size has Relief's uvs (u along +x, image top at Relief -z).
+bpy.ops.mesh.primitive_plane_add(size=plane_spec["size"])
+plane = bpy.context.active_object
+plane.data.materials.append(material)
+bpy.ops.object.shade_smooth()
+if mode == "displacement":
+    modifier = plane.modifiers.new("subdivision", "SUBSURF")
+    modifier.subdivision_type = "SIMPLE"
+    plane.cycles.use_adaptive_subdivision = True
+
+cameras = [c for c in spec["cameras"] if c["name"] == camera_name]
+if not cameras:
+    sys.exit("%s: no camera named %s" % (scene_path, camera_name))
+add_camera(scene, cameras[0])
+for k, light in enumerate(spec["lights"]):
+    error = add_light(scene, light)
+    if error:
+        sys.exit("%s: lights[%d]: %s" % (scene_path, k, error))
+
+bpy.ops.render.render(write_still=True)

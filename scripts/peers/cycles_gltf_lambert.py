@@ -1,0 +1,78 @@
+# Renders a glTF asset with Blender Cycles as scripts/peers/compare_normal_tangent.sh needs it:
+# imported by Blender's glTF importer (which builds each normalTexture as an Image Texture, Non-
+# Color, into a tangent-space Normal Map node on the uv map, with Blender's MikkTSpace tangents),
+# every material replaced by a Diffuse BSDF of reflectance R that keeps the material's Normal Map
+# node, the normal image looked up with Linear interpolation, with the camera and lights of the
+# Relief scene file SCENE (its first camera), no world (black), a 1-pixel box filter, SPP samples
+# and SEED. Blender 3.4 applies its valid-reflection fix and its bump shadowing term (Chiang et
+# al. 2019) to these diffuse closures.
+#   blender -b --factory-startup -P scripts/peers/cycles_gltf_lambert.py -- SCENE GLTF R OUT.exr SPP THREADS SEED
+import json
+import os
+import sys
+
+import bpy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from relief_blender import add_camera, add_light  # noqa: E402
+
+args = sys.argv[sys.argv.index("--") + 1:]
+scene_path, gltf, reflectance, out = args[0], args[1], float(args[2]), args[3]
+spp, threads, seed = int(args[4]), int(args[5]), int(args[6])
+with open(scene_path) as f:
+    spec = json.load(f)
+
+bpy.ops.wm.read_factory_settings(use_empty=True)
+scene = bpy.context.scene
+scene.render.engine = "CYCLES"
+scene.cycles.device = "CPU"
+scene.cycles.samples = spp
+scene.cycles.seed = seed
+scene.cycles.use_adaptive_sampling = False
+scene.cycles.use_denoising = False
+bounces = spec["render"]["max_depth"] - 1  # scripts/peers/cycles_displacement.py
+scene.cycles.max_bounces = bounces
+scene.cycles.diffuse_bounces = bounces
+scene.cycles.glossy_bounces = bounces
+scene.cycles.sample_clamp_indirect = 0.0
+scene.cycles.pixel_filter_type = "BOX"
+scene.cycles.filter_width = 1.0
+scene.render.threads_mode = "FIXED"
+scene.render.threads = threads
+scene.render.resolution_x = spec["render"]["width"]
+scene.render.resolution_y = spec["render"]["height"]
+scene.render.resolution_percentage = 100
+scene.render.image_settings.file_format = "OPEN_EXR"
+scene.render.image_settings.color_depth = "32"
+scene.view_settings.view_transform = "Standard"
+scene.render.filepath = out
+
+# Debian 12's Blender 3.4 glTF importer uses numpy.bool, an alias that Debian's numpy 1.24 no
+# longer has; the importer means the builtin.
+import numpy  # noqa: E402
+
+if not hasattr(numpy, "bool"):
+    numpy.bool = bool
+bpy.ops.import_scene.gltf(filepath=gltf)
+for material in bpy.data.materials:
+    if not material.use_nodes:
+        continue
+    nodes, links = material.node_tree.nodes, material.node_tree.links
+    output = next((n for n in nodes if n.type == "OUTPUT_MATERIAL"), None)
+    if output is None:
+        continue
+    diffuse = nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = (reflectance, reflectance, reflectance, 1.0)
+    for normal_map in (n for n in nodes if n.type == "NORMAL_MAP"):
+        links.new(normal_map.outputs["Normal"], diffuse.inputs["Normal"])
+        for link in normal_map.inputs["Color"].links:
+            if link.from_node.type == "TEX_IMAGE":
+                link.from_node.interpolation = "Linear"
+    links.new(diffuse.outputs["BSDF"], output.inputs["Surface"])
+
+add_camera(scene, spec["cameras"][0])
+for k, light in enumerate(spec["lights"]):
+    error = add_light(scene, light)
+    if error:
+        sys.exit("%s: lights[%d]: %s" % (scene_path, k, error))
+bpy.ops.render.render(write_still=True)
