@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""Renders the pictures of docs/parallax.md and docs/displacement.md.
+"""Renders the pictures of docs/parallax.md, docs/displacement.md and docs/normal-mapping.md.
 
-  scripts/detail-gallery.py [parallax|displacement ...] [--relief build/tools/relief]
+  scripts/detail-gallery.py [parallax|displacement|normal ...] [--relief build/tools/relief]
                             [--spp 32] [--out docs/images]
 
 Each panel is the same scene with one thing changed (the parallax method of every material, its
@@ -15,6 +15,9 @@ that font is installed) and tiled with oiiotool --mosaic into:
 From scenes/displacement.json (the golf ball and the brick wall):
   displacement-modes.png     --detail normal, pom and displacement along the wall;
   displacement-outline.png   the same three on the ball's upper outline against the sky.
+From scenes/brick_wall.json (the normal-mapped brick wall, close along it):
+  normal-policies.png        --detail normal with normal_policy leave, flip and bend;
+  normal-terminators.png     --detail normal with terminator none, chiang and conty, low sun.
 """
 import argparse
 import json
@@ -25,6 +28,7 @@ import tempfile
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PARALLAX = os.path.join(ROOT, "scenes", "parallax.json")
 DISPLACEMENT = os.path.join(ROOT, "scenes", "displacement.json")
+BRICK_WALL = os.path.join(ROOT, "scenes", "brick_wall.json")
 FONT = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"
 
 
@@ -102,22 +106,46 @@ def displacement_pictures(args, panel):
         mosaic(panels, 3, os.path.join(args.out, name))
 
 
+def normal_pictures(args, panel):
+    def close_up(s, sun=None):
+        # Along the wall from its right, close: where mapped normals face away from the viewer.
+        s["cameras"].append({"name": "along", "position": [1.9, 1.05, 0.12],
+                             "look_at": [0.2, 1.0, -0.2], "fov": 24})
+        for light in s["lights"]:
+            if light["type"] == "sun" and sun:
+                light["direction"] = sun
+        return s
+
+    along = ["--camera", "along"]
+    policies = [panel(f"normal_policy {p}", close_up, along + ["--detail", f"normal+{p}"])
+                for p in ("leave", "flip", "bend")]
+    mosaic(policies, 3, os.path.join(args.out, "normal-policies.png"))
+    low_sun = [0.95, -0.12, -0.28]  # grazing the wall from the right
+    terminators = [panel(f"terminator {t}", lambda s: close_up(s, low_sun),
+                         along + ["--detail", "normal+" + ("noterminator" if t == "none" else t)])
+                   for t in ("none", "chiang", "conty")]
+    mosaic(terminators, 3, os.path.join(args.out, "normal-terminators.png"))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("sets", nargs="*", default=["parallax", "displacement"],
-                        choices=["parallax", "displacement"])
+    parser.add_argument("sets", nargs="*", default=["parallax", "displacement", "normal"],
+                        choices=["parallax", "displacement", "normal"])
     parser.add_argument("--relief", default=os.path.join(ROOT, "build/tools/relief"))
     parser.add_argument("--spp", type=int, default=32)
     parser.add_argument("--out", default=os.path.join(ROOT, "docs", "images"))
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
     for which in args.sets:
-        scene_path = PARALLAX if which == "parallax" else DISPLACEMENT
+        scene_path = {"parallax": PARALLAX, "displacement": DISPLACEMENT,
+                      "normal": BRICK_WALL}[which]
+        pictures = {"parallax": parallax_pictures, "displacement": displacement_pictures,
+                    "normal": normal_pictures}[which]
         with tempfile.TemporaryDirectory() as work:
             def panel(label, change=lambda s: s, extra=(), scene_path=scene_path, work=work):
                 return render_panel(args, scene_path, label, change, list(extra), work)
 
-            (parallax_pictures if which == "parallax" else displacement_pictures)(args, panel)
+            pictures(args, panel)
 
 
 if __name__ == "__main__":
