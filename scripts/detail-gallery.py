@@ -17,7 +17,9 @@ From scenes/displacement.json (the golf ball and the brick wall):
   displacement-outline.png   the same three on the ball's upper outline against the sky.
 From scenes/brick_wall.json (the normal-mapped brick wall, close along it):
   normal-policies.png        --detail normal with normal_policy leave, flip and bend;
-  normal-terminators.png     --detail normal with terminator none, chiang and conty, low sun.
+  normal-terminators.png     --detail normal with terminator none, chiang and conty, low sun;
+  terminator-offset.png      a 10-segment smooth-shaded sphere under a sun from the side,
+                             terminator_offset false and true (Hanika 2021).
 """
 import argparse
 import json
@@ -125,6 +127,19 @@ def normal_pictures(args, panel):
                          along + ["--detail", "normal+" + ("noterminator" if t == "none" else t)])
                    for t in ("none", "chiang", "conty")]
     mosaic(terminators, 3, os.path.join(args.out, "normal-terminators.png"))
+
+    def coarse_sphere(s, offset):
+        return {"version": 1, "render": {"max_depth": 1},
+                "cameras": [{"name": "c", "position": [0, 0, 6], "look_at": [0, 0, 0], "fov": 24}],
+                "lights": [{"type": "sun", "direction": [-0.9, -0.27, 0.32], "irradiance": 3}],
+                "materials": {"m": {"bsdf": {"type": "diffuse", "reflectance": 0.8,
+                                             "terminator_offset": offset}}},
+                "objects": [{"name": "s", "shape": "sphere", "radius": 1, "resolution": 10,
+                             "material": "m"}]}
+
+    offsets = [panel(f"terminator_offset {str(o).lower()}", lambda s, o=o: coarse_sphere(s, o))
+               for o in (False, True)]
+    mosaic(offsets, 2, os.path.join(args.out, "terminator-offset.png"))
 
 
 def main():

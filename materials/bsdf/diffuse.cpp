@@ -18,11 +18,15 @@ class Diffuse final : public BsdfPlugin {
     /// Reads `reflectance`.
     explicit Diffuse(const Params& params)
         : m_reflectance(params.get_texture("reflectance")),
-          m_terminator(read_terminator_param(params)) {}
+          m_terminator(read_terminator_param(params)),
+          m_terminator_offset(params.get_bool("terminator_offset")) {}
 
     void setup(const ShadingPoint& sp, BsdfInstance& out) const override;
     bool reads_textures() const override { return m_reflectance.has_texture(); }
-    bool lambertian() const override { return m_terminator == Terminator::None; }
+    bool lambertian() const override {
+        return m_terminator == Terminator::None && !m_terminator_offset;
+    }
+    bool offsets_shadow_origin() const override { return m_terminator_offset; }
     std::shared_ptr<const BsdfPlugin> with_terminator(Terminator t) const override {
         auto copy = std::make_shared<Diffuse>(*this);
         copy->m_terminator = t;
@@ -46,6 +50,7 @@ class Diffuse final : public BsdfPlugin {
 
     TextureParam m_reflectance;
     Terminator m_terminator;
+    bool m_terminator_offset;
 };
 
 PluginInfo Diffuse::info() {
@@ -65,6 +70,7 @@ PluginInfo Diffuse::info() {
         "The BRDF is reflectance / pi.";
     info.params.push_back(reflectance);
     declare_terminator_param(info);
+    declare_terminator_offset_param(info);
     return info;
 }
 

@@ -74,6 +74,7 @@ class GltfPbr final : public BsdfPlugin {
     BsdfSample sample(const BsdfInstance& b, const vec3& wo, float u_lobe,
                       const vec2& u) const override;
     Color emitted(const BsdfInstance& b, const vec3& wo) const override;
+    bool offsets_shadow_origin() const override { return m_terminator_offset; }
     std::shared_ptr<const BsdfPlugin> with_terminator(Terminator t) const override {
         auto copy = std::make_shared<GltfPbr>(*this);
         copy->m_terminator = t;
@@ -98,6 +99,7 @@ class GltfPbr final : public BsdfPlugin {
     float m_emissive_strength;
     float m_f0;
     Terminator m_terminator;
+    bool m_terminator_offset;
 };
 
 PluginInfo GltfPbr::info() {
@@ -145,6 +147,7 @@ PluginInfo GltfPbr::info() {
         "Index of refraction of the dielectric: F0 = ((1 - ior) / (1 + ior))^2 "
         "(KHR_materials_ior; 1.5 gives F0 = 0.04).");
     declare_terminator_param(info);
+    declare_terminator_offset_param(info);
     return info;
 }
 
@@ -157,7 +160,8 @@ GltfPbr::GltfPbr(const Params& params)
       m_emissive(params.get_texture("emissive")),
       m_emissive_strength(params.get_float("emissive_strength")),
       m_f0(f0_from_ior(params.get_float("ior"))),
-      m_terminator(read_terminator_param(params)) {}
+      m_terminator(read_terminator_param(params)),
+      m_terminator_offset(params.get_bool("terminator_offset")) {}
 
 void GltfPbr::setup(const ShadingPoint& sp, BsdfInstance& out) const {
     const vec4 base = glm::clamp(eval_texture(m_base_color, sp), vec4(0.0f), vec4(1.0f));

@@ -261,7 +261,11 @@ bool sample_light(const IntegratorContext& ctx, const PathState& state, const Pa
         u_light = sampler.get_2d();
     }
     LightSample ls;
-    if (!ctx.lights.sample(k, sp.p, u_pick, u_light, ls) || glm::dot(ls.wi, v.ng) <= 0.0f)
+    // With Hanika's offset the shadow ray decides what a direction below the flat triangle
+    // sees: from the lifted point it passes over the triangle where the smooth surface would.
+    const bool lifted = v.plugin->offsets_shadow_origin() && !sp.shell.technique;
+    if (!ctx.lights.sample(k, sp.p, u_pick, u_light, ls) ||
+        (glm::dot(ls.wi, v.ng) <= 0.0f && !lifted))
         return false;
     const vec3 wi_local = sp.frame.to_local(ls.wi);
     const Color f = v.plugin->eval(v.bsdf, v.wo_local, wi_local);
@@ -280,7 +284,8 @@ bool sample_light(const IntegratorContext& ctx, const PathState& state, const Pa
         distance_left -= glm::length(exit - sp.p);
         if (!(distance_left > 0.0f)) return false;  // the light lies inside the shell
     } else {
-        shadow.origin = offset_ray_origin(sp.p, sp.n_geometric, ls.wi);
+        shadow.origin = offset_ray_origin(lifted ? shadow_origin_on_vertex_normals(sp) : sp.p,
+                                          sp.n_geometric, ls.wi);
     }
     shadow.dir = ls.wi;
     shadow.tmin = 0.0f;

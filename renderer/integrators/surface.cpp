@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "renderer/shading/plugin.h"
+#include "renderer/shading/terminator.h"
 
 namespace relief {
 
@@ -53,6 +54,19 @@ vec3 lift_reflection(const vec3& ng, const vec3& wo, const vec3& n, float q) {
         return ng;  // nothing admissible (e.g. n deep in the wrong hemisphere)
     }
     return sc[pick].x * x + sc[pick].y * ng;
+}
+
+vec3 shadow_origin_on_vertex_normals(const ShadingPoint& sp) {
+    const Mesh& mesh = *sp.mesh;
+    if (mesh.normals.empty() || mesh.subdiv) return sp.p;
+    const glm::uvec3 tri = mesh.triangle(sp.prim);
+    const vec3 corners[3] = {mesh.positions[tri.x], mesh.positions[tri.y], mesh.positions[tri.z]};
+    const float side = sp.flipped ? -1.0f : 1.0f;
+    const vec3 normals[3] = {side * mesh.world_normal(tri.x), side * mesh.world_normal(tri.y),
+                             side * mesh.world_normal(tri.z)};
+    const float b[3] = {1.0f - sp.barycentric.x - sp.barycentric.y, sp.barycentric.x,
+                        sp.barycentric.y};
+    return lift_to_vertex_normals(sp.p, corners, normals, b);
 }
 
 void apply_normal_policy(NormalPolicy policy, ShadingPoint& sp) {

@@ -57,6 +57,12 @@ void finish_shell_hit(NormalPolicy policy, ShadingPoint& sp);
 /// when it does already, ng when no normal of that plane does.
 vec3 lift_reflection(const vec3& ng, const vec3& wo, const vec3& n, float q);
 
+/// Where shadow rays leave a hit on a smooth-shaded triangle with `terminator_offset` (Hanika
+/// 2021): sp.p lifted onto the surface its corners' vertex normals describe
+/// (lift_to_vertex_normals), on the side of the hit's normals; sp.p itself on meshes without
+/// vertex normals and on Embree-displaced ones.
+vec3 shadow_origin_on_vertex_normals(const ShadingPoint& sp);
+
 /// Applies the geometric-normal consistency policy to sp.n_shading (see NormalPolicy). Does
 /// nothing when wo lies above the shading hemisphere or below the geometric surface.
 void apply_normal_policy(NormalPolicy policy, ShadingPoint& sp);

@@ -67,6 +67,9 @@ class BsdfPlugin : public Plugin {
     /// terminator.h), for detail variants such as `--detail normal+chiang`; nullptr when the
     /// plugin has no such parameter.
     virtual std::shared_ptr<const BsdfPlugin> with_terminator(Terminator) const { return nullptr; }
+    /// Whether shadow rays leave from the point lifted to the vertex normals' surface
+    /// (`terminator_offset`, lift_to_vertex_normals) instead of the flat triangle's.
+    virtual bool offsets_shadow_origin() const { return false; }
 };
 
 class HeightSource;

@@ -33,6 +33,17 @@ inline void declare_terminator_param(PluginInfo& info) {
                   {"none", "chiang", "conty"});
 }
 
+/// Declares the `terminator_offset` parameter (Hanika 2021) on a BSDF plugin's schema.
+inline void declare_terminator_offset_param(PluginInfo& info) {
+    declare_param(info, "terminator_offset", ParamType::Bool, false, 0, 0,
+                  "Hanika 2021 (\"Hacking the shadow terminator\"): shadow rays leave from the "
+                  "point lifted onto the surface the vertex normals describe (each corner's "
+                  "tangent plane, blended by the barycentrics), not from the flat triangle, so "
+                  "that a coarse smooth-shaded mesh has no stair-stepped geometric terminator "
+                  "(the lit side's own neighbouring triangles no longer shadow it). Off by "
+                  "default.");
+}
+
 /// Reads it.
 inline Terminator read_terminator_param(const Params& params) {
     const std::string t = params.get_string("terminator");
@@ -62,6 +73,18 @@ inline float terminator_shadowing(Terminator kind, const vec3& n, const vec3& wi
     const float c_i = std::max(std::abs(glm::dot(n, wi)), 1e-6f);
     const float tan2_i = (1.0f - c_i * c_i) / (c_i * c_i);
     return 2.0f / (1.0f + std::sqrt(1.0f + alpha2 * tan2_i));
+}
+
+/// Hanika's lifted point: p - sum_i b_i min(0, (p - p_i) . n_i) n_i for the triangle's corners
+/// p_i, unit vertex normals n_i (on the side of the hit's normals) and barycentrics b_i: each
+/// corner pushes p up onto its tangent plane where p lies below it, and the pushes are blended.
+inline vec3 lift_to_vertex_normals(const vec3& p, const vec3 corners[3], const vec3 normals[3],
+                                   const float barycentric[3]) {
+    vec3 lifted = p;
+    for (int i = 0; i < 3; ++i)
+        lifted -=
+            barycentric[i] * std::min(0.0f, glm::dot(p - corners[i], normals[i])) * normals[i];
+    return lifted;
 }
 
 /// The smooth normal in the local shading frame of sp (what terminator_shadowing takes): the

@@ -161,6 +161,56 @@ TEST(Terminator, SkyLitPlaneCarriesTheTermThroughBothSamplingStrategies) {
     }
 }
 
+/// Pixels of a smooth-shaded 10-segment sphere under a sun from the side that the smooth
+/// normals light (cos(N, l) > 0.15) but that render dark (below half the closed form
+/// R / pi E cos(N, l)): the stair-stepped geometric terminator. Also the largest relative
+/// error elsewhere on the lit side.
+struct StairSteps {
+    int dark = 0, lit = 0;
+};
+
+StairSteps stair_steps(bool offset) {
+    Scene scene = empty_scene();
+    const int material = add_material(scene, "diffuse",
+                                      {{"reflectance", {kReflectance, kReflectance, kReflectance}},
+                                       {"terminator_offset", offset}});
+    Mesh sphere = make_uv_sphere(1.0f, 10);
+    sphere.material = material;
+    scene.meshes.push_back(sphere);
+    const vec3 to_sun = glm::normalize(vec3(1.0f, 0.3f, -0.35f));
+    add_sun_and_sky(scene, -to_sun, 3.0f, 0.0f);
+    scene.cameras.push_back(look_at(vec3(0.0f, 0.0f, 6.0f), vec3(0.0f), 24.0f));
+    scene.settings.width = scene.settings.height = 128;
+    scene.settings.spp = 4;
+    scene.settings.max_depth = 1;
+    const Film film = render_scene(scene);
+    StairSteps s;
+    const int g = film_channel("G"), nx = film_channel("normal.X"), alpha = film_channel("A");
+    for (int y = 0; y < film.height(); ++y)
+        for (int x = 0; x < film.width(); ++x) {
+            if (film.at(x, y, alpha) < 1.0f) continue;
+            const vec3 n = glm::normalize(
+                vec3(film.at(x, y, nx), film.at(x, y, nx + 1), film.at(x, y, nx + 2)));
+            const float c = glm::dot(n, to_sun);
+            if (c < 0.15f) continue;
+            ++s.lit;
+            const float expected = kReflectance / kPi * 3.0f * c;
+            if (film.at(x, y, g) < 0.5f * expected) ++s.dark;
+        }
+    return s;
+}
+
+// Hanika's `terminator_offset`: shadow rays of a coarse smooth-shaded sphere leave from the
+// surface its vertex normals describe, so the band where the smooth normals face the sun but
+// the flat triangles do not is lit as the smooth shading says instead of stair-stepped black.
+TEST(TerminatorOffset, CoarseSphereLosesItsStairSteppedTerminator) {
+    const StairSteps without = stair_steps(false), with = stair_steps(true);
+    std::cout << "dark pixels the smooth normals light: " << without.dark << " of " << without.lit
+              << " without the offset, " << with.dark << " of " << with.lit << " with it\n";
+    EXPECT_GT(without.dark, 100) << "the coarse sphere must show the artefact";
+    EXPECT_LT(with.dark * 4, without.dark);
+}
+
 // `--detail MODE+OPTION...` (and `relief compare --modes`): the fixes of a variant reach the
 // render. "normal+chiang" renders bit for bit what a scene with `terminator: chiang` on its
 // BSDF renders; policies and texture filters go to the settings; unknown options are refused.
