@@ -16,7 +16,7 @@ From scenes/displacement.json (the golf ball and the brick wall):
   displacement-modes.png     --detail normal, pom and displacement along the wall;
   displacement-outline.png   the same three on the ball's upper outline against the sky.
 From scenes/brick_wall.json (the normal-mapped brick wall, close along it):
-  normal-policies.png        --detail normal with normal_policy leave, flip and bend;
+  normal-policies.png        --detail normal with normal_policy leave, flip, bend, microfacet;
   normal-terminators.png     --detail normal with terminator none, chiang and conty, low sun;
   terminator-offset.png      a 10-segment smooth-shaded sphere under a sun from the side,
                              terminator_offset false and true (Hanika 2021).
@@ -120,8 +120,8 @@ def normal_pictures(args, panel):
 
     along = ["--camera", "along"]
     policies = [panel(f"normal_policy {p}", close_up, along + ["--detail", f"normal+{p}"])
-                for p in ("leave", "flip", "bend")]
-    mosaic(policies, 3, os.path.join(args.out, "normal-policies.png"))
+                for p in ("leave", "flip", "bend", "microfacet")]
+    mosaic(policies, 2, os.path.join(args.out, "normal-policies.png"))
     low_sun = [0.95, -0.12, -0.28]  # grazing the wall from the right
     terminators = [panel(f"terminator {t}", lambda s: close_up(s, low_sun),
                          along + ["--detail", "normal+" + ("noterminator" if t == "none" else t)])

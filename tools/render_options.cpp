@@ -36,8 +36,8 @@ void add_render_options(CLI::App& cmd, RenderCliOptions& o) {
     cmd.add_option("--sampler", o.sampler, "sobol (low discrepancy) or independent")
         ->check(CLI::IsMember({"sobol", "independent"}));
     cmd.add_option("--normal-policy", o.normal_policy,
-                   "Shading normals facing away from the viewer: leave, flip or bend (Cycles' "
-                   "fix)")
+                   "Shading normals facing away from the viewer: leave, flip, bend (Cycles' "
+                   "fix) or microfacet (Schuessler et al. 2017)")
         ->check(CLI::IsMember(normal_policy_names()));
     cmd.add_option("--texture-filter", o.texture_filter,
                    "Texture lookups: footprint (ray differentials that shrink with spp, "

@@ -4,6 +4,7 @@
 #include "renderer/integrators/integrator.h"
 #include "renderer/integrators/surface.h"
 #include "renderer/math/sampling.h"
+#include "renderer/shading/microfacet_normal.h"
 #include "renderer/shading/plugin.h"
 
 namespace relief {
@@ -82,9 +83,14 @@ struct PathState {
 /// A scattering vertex being shaded: the BSDF there and the directions it is evaluated with.
 struct PathVertex {
     BsdfInstance bsdf;
-    const BsdfPlugin* plugin = nullptr;
+    const BsdfPlugin* plugin = nullptr;  ///< the material's
     vec3 wo_local{0.0f};
     vec3 ng{0.0f};  ///< the geometric normal on the viewer's side
+    /// Under NormalPolicy::Microfacet, at a mapped normal: the material's BSDF on its facet.
+    MicrofacetNormalMapping facets;
+    bool microfacet = false;
+    /// The BSDF that scatters here: the material's, or the microsurface around it.
+    const BsdfPlugin& model() const { return microfacet ? facets : *plugin; }
 };
 
 /// A light sample whose contribution counts if its shadow ray is not blocked.
@@ -227,6 +233,8 @@ bool begin_vertex(const IntegratorContext& ctx, PathState& state, float distance
     const ShadingPoint& sp = state.sp;
     v.plugin = sp.material->bsdf.get();
     v.plugin->setup(sp, v.bsdf);
+    v.microfacet = sp.facet_normal != vec3(0, 0, 1);
+    if (v.microfacet) v.facets.reset(v.plugin, sp.facet_normal);
     v.wo_local = sp.frame.to_local(sp.wo);
     if (depth == 0) record_aovs(sp, distance, v.bsdf.albedo, out);
     // Emission is only seen by BSDF-sampled rays (emissive triangles are not light-sampled).
@@ -263,12 +271,12 @@ bool sample_light(const IntegratorContext& ctx, const PathState& state, const Pa
     LightSample ls;
     // With Hanika's offset the shadow ray decides what a direction below the flat triangle
     // sees: from the lifted point it passes over the triangle where the smooth surface would.
-    const bool lifted = v.plugin->offsets_shadow_origin() && !sp.shell.technique;
+    const bool lifted = v.model().offsets_shadow_origin() && !sp.shell.technique;
     if (!ctx.lights.sample(k, sp.p, u_pick, u_light, ls) ||
         (glm::dot(ls.wi, v.ng) <= 0.0f && !lifted))
         return false;
     const vec3 wi_local = sp.frame.to_local(ls.wi);
-    const Color f = v.plugin->eval(v.bsdf, v.wo_local, wi_local);
+    const Color f = v.model().eval(v.bsdf, v.wo_local, wi_local);
     const float cos_i = std::abs(wi_local.z);
     if (is_black(f) || !(cos_i > 0.0f)) return false;
     Ray& shadow = pending.shadow;
@@ -291,7 +299,7 @@ bool sample_light(const IntegratorContext& ctx, const PathState& state, const Pa
     shadow.tmin = 0.0f;
     shadow.tmax = distance_left < kInfinity ? distance_left * (1.0f - 1e-4f) : kInfinity;
     const float w =
-        ls.delta ? 1.0f : power_heuristic(ls.pdf, v.plugin->pdf(v.bsdf, v.wo_local, wi_local));
+        ls.delta ? 1.0f : power_heuristic(ls.pdf, v.model().pdf(v.bsdf, v.wo_local, wi_local));
     pending.contribution = state.throughput * f * ls.li * (cos_i * w * visible / ls.pdf);
     return true;
 }
@@ -325,7 +333,7 @@ bool scatter(const IntegratorContext& ctx, PathState& state, const PathVertex& v
     } else {
         u_dir = sampler.get_2d();
     }
-    const BsdfSample bs = v.plugin->sample(v.bsdf, v.wo_local, u_lobe, u_dir);
+    const BsdfSample bs = v.model().sample(v.bsdf, v.wo_local, u_lobe, u_dir);
     if (!(bs.pdf > 0.0f) || is_black(bs.f)) return false;
     const vec3 wi = sp.frame.to_world(bs.wi);
     if (glm::dot(wi, v.ng) <= 0.0f) return false;  // below the geometric surface
@@ -508,7 +516,7 @@ bool vector_vertices(const PathState* state, const PathVertex* v, const bool* al
     live = -1;
     for (int i = 0; i < count; ++i) {
         if (!alive[i]) continue;
-        if (!v[i].plugin->lambertian() || state[i].sp.shell.technique) return false;
+        if (!v[i].model().lambertian() || state[i].sp.shell.technique) return false;
         if (live < 0) live = i;
     }
     return live >= 0;

@@ -259,6 +259,19 @@ void interpolate_shading_point(const Scene& scene, const Ray& ray, const CameraR
 
 void finish_shading_point(NormalPolicy policy, ShadingPoint& sp) {
     sp.n_detail = sp.n_shading;
+    sp.facet_normal = vec3(0, 0, 1);
+    if (policy == NormalPolicy::Microfacet) {
+        // The frame is the unperturbed normal's (the smooth one, or the geometric one where the
+        // viewer is below the smooth one); the mapped normal is a facet in it.
+        const float len = glm::length(sp.n_smooth);
+        vec3 base = len > 0.0f ? sp.n_smooth / len : sp.n_geometric;
+        if (!(glm::dot(base, sp.wo) > 0.0f)) base = sp.n_geometric;
+        const vec3 mapped = sp.n_shading;
+        sp.n_shading = base;
+        sp.build_frame();
+        if (glm::dot(mapped, base) < 1.0f - 1e-7f) sp.facet_normal = sp.frame.to_local(mapped);
+        return;
+    }
     apply_normal_policy(policy, sp);
     sp.build_frame();
 }

@@ -20,7 +20,7 @@ glm::uvec3 Mesh::grid_triangle(size_t prim) const {
 }
 
 const std::vector<std::string>& normal_policy_names() {
-    static const std::vector<std::string> kNames = {"leave", "flip", "bend"};
+    static const std::vector<std::string> kNames = {"leave", "flip", "bend", "microfacet"};
     return kNames;
 }
 

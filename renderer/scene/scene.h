@@ -166,12 +166,15 @@ enum class FilterKind { Box, Gaussian };
 ///    flip_invalid_normals), falling back to the geometric normal if that is invalid too;
 ///  - Bend: Cycles' fix (Blender 3.4, ensure_valid_reflection): rotate the normal towards the
 ///    geometric one, in the plane of the two, just enough that the mirror reflection of wo rises
-///    min(0.9 cos(wo, Ng), 0.01) above the geometric surface.
-enum class NormalPolicy { Leave, Flip, Bend };
+///    min(0.9 cos(wo, Ng), 0.01) above the geometric surface;
+///  - Microfacet: no shading normal at all: the mapped normal becomes a facet of a microsurface
+///    around the unperturbed normal (Schüssler et al. 2017, renderer/shading/microfacet_normal.h),
+///    energy conserving and reciprocal.
+enum class NormalPolicy { Leave, Flip, Bend, Microfacet };
 const char* normal_policy_name(NormalPolicy policy);
 /// Every policy's name, in the order of the enum.
 const std::vector<std::string>& normal_policy_names();
-/// "leave", "flip" or "bend"; false for anything else.
+/// "leave", "flip", "bend" or "microfacet"; false for anything else.
 bool parse_normal_policy(const std::string& name, NormalPolicy& policy);
 
 /// How texture lookups are filtered (docs/normal-mapping.md, "Texture footprints"):

@@ -88,6 +88,20 @@ TEST(NormalPolicy, DefaultIsTheMostEnergyConservingInAFurnace) {
         << "the measured best policy is not the default";
 }
 
+// `microfacet` is not a shading normal but a BSDF around the material's (Schüssler et al.
+// 2017): energy conserving, so the furnace reflects 1 within 1 % at both views (the stat tests
+// check the BSDF itself to 1 %), and never black. It is not the default: renders compare with
+// Cycles' like with like under `bend`.
+TEST(NormalPolicy, MicrofacetConservesEnergyInTheFurnace) {
+    for (float elevation : {10.0f, 30.0f}) {
+        const PolicyError r = furnace(NormalPolicy::Microfacet, elevation);
+        std::cout << "microfacet at " << elevation << " degrees: |mean L - 1| = " << r.energy_error
+                  << ", dark pixels = " << 100.0 * r.dark_fraction << "%\n";
+        EXPECT_LT(r.energy_error, 0.01);
+        EXPECT_EQ(r.dark_fraction, 0.0);
+    }
+}
+
 /// The mirror reflection of wo about n, and its height above the surface of normal ng.
 float reflection_height(const vec3& wo, const vec3& n, const vec3& ng) {
     return glm::dot(2.0f * glm::dot(wo, n) * n - wo, ng);

@@ -25,6 +25,7 @@
 
 #include "renderer/math/sampling.h"
 #include "renderer/shading/microfacet.h"
+#include "renderer/shading/microfacet_normal.h"
 #include "tests/stat/bsdf_fixture.h"
 #include "tests/stat/chi2.h"
 
@@ -523,6 +524,147 @@ TEST(Chi2, UpperTailMatchesKnownValues) {
     EXPECT_NEAR(chi2_upper_tail(124.342, 100.0), 0.05, 2e-4);
     EXPECT_NEAR(chi2_upper_tail(100.0, 100.0), 0.4813, 1e-3);
     EXPECT_NEAR(sidak_significance(0.01, 1), 0.01, 1e-12);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Microfacet-based normal mapping (renderer/shading/microfacet_normal.h) around diffuse and
+// gltf_pbr, for mapped normals tilted 20, 45 and 70 degrees at two azimuths.
+
+struct FacetCase {
+    const char* bsdf;
+    float tilt_degrees, azimuth_degrees, theta_o_degrees, phi_o_degrees;
+};
+
+vec3 tilted(float tilt_degrees, float azimuth_degrees) {
+    const float t = glm::radians(tilt_degrees), a = glm::radians(azimuth_degrees);
+    return vec3(std::sin(t) * std::cos(a), std::sin(t) * std::sin(a), std::cos(t));
+}
+
+vec3 view_at(float theta_degrees, float phi_degrees) {
+    const float t = glm::radians(theta_degrees), p = glm::radians(phi_degrees);
+    return vec3(std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t));
+}
+
+std::vector<FacetCase> facet_cases() {
+    std::vector<FacetCase> cases;
+    for (const char* bsdf : {"diffuse", "gltf_pbr"})
+        for (float tilt : {20.0f, 45.0f, 70.0f})
+            for (auto [theta, phi] :
+                 {std::pair{0.0f, 0.0f}, std::pair{60.0f, 30.0f}, std::pair{80.0f, 200.0f}})
+                cases.push_back({bsdf, tilt, 35.0f, theta, phi});
+    return cases;
+}
+
+BsdfUnderTest facet_inner(const std::string& bsdf, bool white) {
+    if (bsdf == "diffuse")
+        return setup_bsdf("diffuse", {{"reflectance", white ? nlohmann::json{1.0, 1.0, 1.0}
+                                                            : nlohmann::json{0.7, 0.5, 0.2}}});
+    return gltf_bsdf(0.4f, 0.0f, white ? nlohmann::json{1.0, 1.0, 1.0, 1.0} : kTestBaseColor);
+}
+
+// A white Lambertian facet reflects everything that reaches it, and the mirror walls lose
+// nothing: the model's directional albedo is 1 (white furnace) within 1 %, by the quadrature of
+// eval() cos and by the model's own sampler.
+TEST(MicrofacetNormalMapping, WhiteFurnaceWithinOnePercent) {
+    const BsdfUnderTest inner = facet_inner("diffuse", true);
+    for (float tilt : {10.0f, 20.0f, 45.0f, 70.0f, 85.0f})
+        for (auto [theta, phi] :
+             {std::pair{0.0f, 0.0f}, std::pair{45.0f, 0.0f}, std::pair{45.0f, 180.0f},
+              std::pair{75.0f, 90.0f}, std::pair{80.0f, 200.0f}}) {
+            MicrofacetNormalMapping m;
+            m.reset(inner.plugin.get(), tilted(tilt, 35.0f));
+            const vec3 wo = view_at(theta, phi);
+            const double quadrature = integrate_hemisphere(
+                [&](const vec3& wi) { return double(m.eval(inner.instance, wo, wi).x) * wi.z; });
+            BsdfUnderTest wrapped{inner.plugin, inner.instance};
+            const auto estimate = [&] {
+                TestRng rng(uint64_t(tilt * 1000 + theta * 10 + phi));
+                double sum = 0.0;
+                constexpr int kN = 200000;
+                for (int k = 0; k < kN; ++k) {
+                    const BsdfSample s =
+                        m.sample(inner.instance, wo, rng.next_float(), rng.next_vec2());
+                    if (s.pdf > 0.0f) sum += double(s.f.x) * s.wi.z / s.pdf;
+                }
+                return sum / kN;
+            }();
+            SCOPED_TRACE("tilt " + std::to_string(int(tilt)) + " theta_o " +
+                         std::to_string(int(theta)) + " phi_o " + std::to_string(int(phi)));
+            std::printf(
+                "    tilt %2.0f theta_o %2.0f phi_o %3.0f: single %.4f, quadrature %.4f, "
+                "sampled %.4f\n",
+                tilt, theta, phi, m.white_albedo(wo), quadrature, estimate);
+            EXPECT_NEAR(quadrature, 1.0, 0.01);
+            EXPECT_NEAR(estimate, 1.0, 0.01);
+        }
+}
+
+TEST(MicrofacetNormalMapping, SampleMatchesPdfChiSquare) {
+    for (const FacetCase& c : facet_cases()) {
+        const BsdfUnderTest inner = facet_inner(c.bsdf, false);
+        MicrofacetNormalMapping m;
+        m.reset(inner.plugin.get(), tilted(c.tilt_degrees, c.azimuth_degrees));
+        const vec3 wo = view_at(c.theta_o_degrees, c.phi_o_degrees);
+        char name[120];
+        std::snprintf(name, sizeof name, "%s, tilt %.0f, theta_o %.0f phi_o %.0f", c.bsdf,
+                      c.tilt_degrees, c.theta_o_degrees, c.phi_o_degrees);
+        SCOPED_TRACE(name);
+        std::printf("    [%s]\n", name);
+        const auto sampler = [&](TestRng& rng) {
+            const BsdfSample s = m.sample(inner.instance, wo, rng.next_float(), rng.next_vec2());
+            return DirectionSample{s.wi, s.pdf > 0.0f};
+        };
+        const auto density = [&](const vec3& wi) { return double(m.pdf(inner.instance, wo, wi)); };
+        Chi2Config config = chi2_config(uint64_t(c.tilt_degrees * 100 + c.theta_o_degrees));
+        const Chi2Result r = chi2_test(sampler, density, config);
+        EXPECT_EQ(r.below_horizon, 0);
+        EXPECT_EQ(r.in_empty_cell, 0);
+        // 18 cases: each held to the Sidak level of a 1 % family.
+        EXPECT_GT(r.p_value, sidak_significance(0.01, int(facet_cases().size())))
+            << "chi2 = " << r.statistic << ", dof = " << r.dof << ", largest terms "
+            << r.worst_cells;
+        std::printf("    chi2 %.1f dof %d p %.4f mass %.6f failed %ld\n", r.statistic, r.dof,
+                    r.p_value, r.density_mass, r.failed);
+    }
+}
+
+TEST(MicrofacetNormalMapping, ReciprocalAndSampleReturnsEvalAndPdf) {
+    TestRng rng(77);
+    for (const FacetCase& c : facet_cases()) {
+        const BsdfUnderTest inner = facet_inner(c.bsdf, false);
+        MicrofacetNormalMapping m;
+        m.reset(inner.plugin.get(), tilted(c.tilt_degrees, c.azimuth_degrees));
+        for (int k = 0; k < 2000; ++k) {
+            const vec3 wo = sample_cosine_hemisphere(rng.next_vec2());
+            const vec3 wi = sample_cosine_hemisphere(rng.next_vec2());
+            if (wo.z <= 1e-3f || wi.z <= 1e-3f) continue;
+            const Color a = m.eval(inner.instance, wo, wi), b = m.eval(inner.instance, wi, wo);
+            ASSERT_NEAR(a.x, b.x, 1e-5f + 1e-4f * std::max(a.x, b.x))
+                << c.bsdf << " " << c.tilt_degrees;
+            ASSERT_NEAR(a.z, b.z, 1e-5f + 1e-4f * std::max(a.z, b.z));
+            ASSERT_TRUE(is_finite(a));
+            ASSERT_GE(std::min({a.x, a.y, a.z}), 0.0f);
+            const BsdfSample s = m.sample(inner.instance, wo, rng.next_float(), rng.next_vec2());
+            if (s.pdf == 0.0f) continue;
+            ASSERT_GT(s.wi.z, 0.0f);
+            ASSERT_NEAR(s.pdf, m.pdf(inner.instance, wo, s.wi), 1e-4f * s.pdf);
+            ASSERT_EQ(s.f, m.eval(inner.instance, wo, s.wi));
+        }
+    }
+}
+
+// No black fringes: wherever the viewer is above the surface the model reflects light, even
+// for a mapped normal that faces away from the viewer (a plain shading normal would give 0).
+TEST(MicrofacetNormalMapping, NoBlackFringesWhereTheMappedNormalFacesAway) {
+    const BsdfUnderTest inner = facet_inner("diffuse", true);
+    MicrofacetNormalMapping m;
+    const vec3 wp = tilted(70.0f, 0.0f);
+    m.reset(inner.plugin.get(), wp);
+    const vec3 wo = view_at(80.0f, 180.0f);  // grazing, on the side wp leans away from
+    ASSERT_LT(glm::dot(wo, wp), 0.0f);
+    const double albedo = integrate_hemisphere(
+        [&](const vec3& wi) { return double(m.eval(inner.instance, wo, wi).x) * wi.z; });
+    EXPECT_NEAR(albedo, 1.0, 0.01);
 }
 
 }  // namespace
