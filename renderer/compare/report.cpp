@@ -85,14 +85,26 @@ std::string data_uri(const fs::path& file) {
     return "data:image/png;base64," + base64_encode(s.str());
 }
 
-/// A distinct colour per mode for the plots (chosen for this project).
+/// A distinct colour per mode for the plots (chosen for this project); detail variants
+/// ("normal+chiang") take one of further colours by a hash of their name, the same in every run.
 const char* mode_colour(const std::string& mode) {
     static const std::map<std::string, const char*> kColours = {
         {"none", "#7f7f7f"},     {"normal", "#1f77b4"}, {"bump", "#2ca02c"},
         {"parallax", "#ff7f0e"}, {"pom", "#d62728"},    {"displacement", "#9467bd"},
     };
+    static const char* kVariantColours[] = {"#17becf", "#8c564b", "#e377c2", "#bcbd22", "#393b79",
+                                            "#637939", "#e6550d", "#843c39", "#7b4173", "#e7ba52"};
     const auto it = kColours.find(mode);
-    return it == kColours.end() ? "#17becf" : it->second;
+    if (it != kColours.end()) return it->second;
+    uint32_t h = 2166136261u;  // FNV-1a
+    for (unsigned char c : mode) h = (h ^ c) * 16777619u;
+    return kVariantColours[h % std::size(kVariantColours)];
+}
+
+size_t longest_mode_name(const CompareResult& r) {
+    size_t n = 0;
+    for (const std::string& m : r.modes) n = std::max(n, m.size());
+    return n;
 }
 
 /// The mean of a metric over the azimuths of each elevation.
@@ -295,7 +307,9 @@ std::string plot(const CompareResult& r, const std::string& region, const std::s
                 s << "<circle cx=\"" << px(e) << "\" cy=\"" << py(v) << "\" r=\"3\" fill=\""
                   << mode_colour(m) << "\"><title>" << escape(m) << " at " << number(e)
                   << "&#176;: " << number(v) << "</title></circle>";
-        const int lx = L + (legend % 3) * 110, ly = 34 + (legend / 3) * 14;
+        // Three legend columns, or two when a name (a detail variant) is long.
+        const int columns = longest_mode_name(r) > 12 ? 2 : 3;
+        const int lx = L + (legend % columns) * (330 / columns), ly = 34 + (legend / columns) * 14;
         s << "<rect x=\"" << lx << "\" y=\"" << ly - 8 << "\" width=\"10\" height=\"10\" fill=\""
           << mode_colour(m) << "\"/><text x=\"" << lx + 14 << "\" y=\"" << ly + 1 << "\">"
           << escape(m) << "</text>";

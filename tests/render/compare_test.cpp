@@ -300,6 +300,31 @@ TEST(Compare, TechniquesRankAsTheirGeometrySays) {
               metric(j, "normal", "e60_a0", "silhouette", "differing_pixels"));
 }
 
+TEST(Compare, DetailVariantsAreModesOfTheirOwn) {
+    // A mode with fixes ("normal+leave") is measured like any mode, in its own files: leave's
+    // black fringes at a grazing view put it further from displacement than normal mapping
+    // with bend (the default), and the microfacet policy differs from both. An unknown fix is
+    // exit 2 with one message.
+    const fs::path out = temp_dir("variants");
+    const test::RunResult r = relief_cmd(
+        "compare " + scene("brick_plane") + " -o " + out.string() +
+        " --modes normal,normal+leave,normal+microfacet --elevations 10 --size 96x96 --spp 8 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const nlohmann::json j = read_json(out / "metrics.json");
+    EXPECT_EQ(j["modes"], nlohmann::json({"normal", "normal+leave", "normal+microfacet"}));
+    const double bend = metric(j, "normal", "e10_a0", "interior", "relmse");
+    const double leave = metric(j, "normal+leave", "e10_a0", "interior", "relmse");
+    const double microfacet = metric(j, "normal+microfacet", "e10_a0", "interior", "relmse");
+    EXPECT_TRUE(std::isfinite(microfacet));
+    EXPECT_LT(bend, leave);
+    EXPECT_NE(bend, microfacet);
+    EXPECT_TRUE(fs::exists(out / "heatmaps" / "normal_leave_e10_a0.png"));
+    const test::RunResult bad = relief_cmd("compare " + scene("brick_plane") + " -o " +
+                                           (out / "bad").string() + " --modes normal+shiny -q");
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_EQ(count_lines(bad.output, "unknown option \"shiny\""), 1) << bad.output;
+}
+
 TEST(Compare, AReferenceWithoutReliefIsAnError) {
     // Without a height source "displacement" draws the base mesh; measuring against it would
     // be meaningless, so compare stops with exit 2 and says why.
