@@ -144,8 +144,9 @@ TEST(NormalPolicy, BendLiftsTheReflectionInThePlaneOfTheNormals) {
         const float tilt_m = std::acos(std::clamp(m.y, -1.0f, 1.0f));
         const vec3 x = glm::normalize(n - n.y * ng);
         const float mid = 0.5f * (tilt + tilt_m);
-        if (tilt - tilt_m > 1e-3f)
+        if (tilt - tilt_m > 1e-3f) {
             EXPECT_LT(reflection_height(wo, std::sin(mid) * x + std::cos(mid) * ng, ng), q);
+        }
     }
     EXPECT_GT(bent, 2000) << "the random cases must exercise the fix";
 }

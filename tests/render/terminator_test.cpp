@@ -100,12 +100,15 @@ TEST(Terminator, SunlitTiltedNormalMatchesTheClosedForm) {
                 EXPECT_NEAR(lit.beauty, expected, 2e-3 * irradiance + 1e-3 * expected)
                     << bsdf << " terminator " << name << ", light at " << degrees << " degrees";
                 shadowed |= g < 0.9f;
-                if (kind == Terminator::None) EXPECT_EQ(g, 1.0f);
+                if (kind == Terminator::None) {
+                    EXPECT_EQ(g, 1.0f);
+                }
                 EXPECT_GE(g, 0.0f);
                 EXPECT_LE(g, 1.0f);
             }
-            if (kind != Terminator::None)
+            if (kind != Terminator::None) {
                 EXPECT_TRUE(shadowed) << name << " must shadow grazing light on the tilt's side";
+            }
         }
 }
 
