@@ -159,7 +159,20 @@ void SceneFileLoader::read_render(const json& v) {
                          "sampler") == "sobol";
     s.exposure = r.get_float("exposure", s.exposure, Range::closed(-64, 64));
     s.half_float = r.get_bool("half", s.half_float);
-    s.detail = r.get_enum("detail", s.detail, detail_modes(), "detail mode");
+    // A detail mode, or a variant with its fixes ("normal+chiang"), as --detail takes.
+    const std::string detail = r.get_string("detail", s.detail);
+    if (detail != s.detail) {
+        try {
+            const std::string mode = parse_detail_variant(detail).mode;
+            const auto& modes = detail_modes();
+            if (std::find(modes.begin(), modes.end(), mode) == modes.end())
+                throw InputError("unknown detail mode \"" + mode + "\"; expected one of " +
+                                 join_names(modes) + ", optionally MODE+FIX...");
+            s.detail = detail;
+        } catch (const InputError& e) {
+            m_ctx.error(r.path_of("detail"), e.what());
+        }
+    }
     parse_normal_policy(r.get_enum("normal_policy", normal_policy_name(s.normal_policy),
                                    normal_policy_names(), "normal policy"),
                         s.normal_policy);

@@ -406,6 +406,24 @@ TEST(SceneFile, PluginProblemsCarryTheMaterialPath) {
                     "materials.m.bsdf.type: required key is missing");
 }
 
+// render.detail takes what --detail takes: a mode, or a mode with its fixes; texture_filter and
+// the microfacet policy are render settings too.
+TEST(SceneFile, RenderDetailTakesVariantsAndTheNewSettings) {
+    const Scene s = parse_scene_file(
+        R"({"render": {"detail": "normal+chiang+flip", "texture_filter": "point",
+                       "normal_policy": "microfacet"}})",
+        "v.json");
+    EXPECT_EQ(s.settings.detail, "normal+chiang+flip");
+    EXPECT_EQ(s.settings.texture_filter, TextureFilter::Point);
+    EXPECT_EQ(s.settings.normal_policy, NormalPolicy::Microfacet);
+    EXPECT_CONTAINS(load_error(R"({"render": {"detail": "normal+shiny"}})"),
+                    "render.detail: --detail normal+shiny: unknown option \"shiny\"");
+    EXPECT_CONTAINS(load_error(R"({"render": {"detail": "wobble"}})"),
+                    "render.detail: unknown detail mode \"wobble\"");
+    EXPECT_CONTAINS(load_error(R"({"render": {"texture_filter": "trilinear"}})"),
+                    "render.texture_filter");
+}
+
 TEST(SceneFile, RenderCameraMustNameAnExistingCamera) {
     EXPECT_CONTAINS(load_error(R"({"render": {"camera": "top"},
         "cameras": [{"name": "front", "position": [0, 0, 1], "look_at": [0, 0, 0]}]})"),
