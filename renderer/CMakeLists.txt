@@ -1,5 +1,5 @@
 # relief_core: the renderer library. Sources are every .cpp under this folder; the folders
-# are the architecture (see STYLE.md), so adding a file needs no edit here.
+# are the architecture (docs/architecture.md), so adding a file needs no edit here.
 file(GLOB_RECURSE RELIEF_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(relief_core STATIC ${RELIEF_CORE_SOURCES})
 target_include_directories(relief_core PUBLIC ${PROJECT_SOURCE_DIR})

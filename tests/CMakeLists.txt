@@ -52,7 +52,7 @@ relief_add_test_folder(stat)
 relief_add_test_folder(render)
 relief_add_test_folder(oracle PROPERTIES FIXTURES_REQUIRED npm_oracles)
 
-# Formatting is part of the suite (STYLE.md: clang-format checked in CI).
+# Formatting is part of the suite (clang-format is checked in CI).
 add_test(NAME clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
 set_tests_properties(clang_format PROPERTIES LABELS style)
 

@@ -1,7 +1,7 @@
 // materials/detail/height_detail.h: the height-based techniques built from one shared height
 // field, so that a material carrying its relief as a height renders in every detail mode
-// (DESIGN.md "Detail modes"): each plugin file implements its own factory, and each plugin's
-// as_mode() uses the others'.
+// (docs/user-guide.md, "Detail modes"): each plugin file implements its own factory, and each
+// plugin's as_mode() uses the others'.
 #pragma once
 
 #include <memory>

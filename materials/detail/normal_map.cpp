@@ -1,6 +1,6 @@
 // materials/detail/normal_map.cpp: normal mapping, to the letter of glTF 2.0 and MikkTSpace.
 //
-// Tangent space (TECHNIQUES.md 2.5): the map's value c = 2 rgb - 1 (y negated for DirectX
+// Tangent space (docs/normal-mapping.md): the map's value c = 2 rgb - 1 (y negated for DirectX
 // maps, then glTF `scale` on x and y, then normalised) is rotated out of the tangent frame built
 // per hit from the *unnormalised* interpolated object-space vertex normal n and tangent t, with
 // the bitangent b = w cross(n, t) computed per hit: N = normalize(c.x t + c.y b + c.z n). The
@@ -214,7 +214,7 @@ void NormalMap::apply(ShadingPoint& sp) const {
         if (!(glm::dot(v, v) > 0.0f)) return;
         mapped = v / glm::length(v);
     } else {
-        // The normalisation of c cancels in the final one, so it is skipped (TECHNIQUES 2.5).
+        // The normalisation of c cancels in the final one, so it is skipped.
         if (sp.t_object.w != 0.0f && c.x == 0.0f && c.y == 0.0f && c.z > 0.0f)
             return;  // exactly the vertex normal
         if (!tangent_normal_to_world(sp, c, mapped)) return;

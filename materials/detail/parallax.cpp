@@ -2,12 +2,13 @@
 // McGuire's steep parallax, Tatarchuk's parallax occlusion mapping, Policarpo's relief mapping)
 // as a height field in the relief shell of the hit triangle, for every ray of the path tracer.
 //
-// The shell (TECHNIQUES.md 4.2). At the base hit P the triangle's dP/du, dP/dv (uv set 0) and the
+// The shell (docs/parallax.md). At the base hit P the triangle's dP/du, dP/dv (uv set 0) and the
 // unit smooth normal N span affine shell coordinates q = (du, dv, offset): the point
 // P + du dP/du + dv dP/dv + offset N. The relief surface is offset(uv) = (h(uv) - m) D, the same
-// surface displacement builds (DESIGN.md: P + (h - m) D N), so the shell lies between -m D and
-// (1 - m) D. A world direction d becomes w = (dP/du, dP/dv, N)^-1 d, a 3x3 solve that is exact for
-// skewed and non-orthogonal uvs, and a ray is q(t) = q0 + t w with t a world distance along d.
+// surface displacement builds (docs/height-maps.md: P + (h - m) D N), so the shell lies between -m
+// D and (1 - m) D. A world direction d becomes w = (dP/du, dP/dv, N)^-1 d, a 3x3 solve that is
+// exact for skewed and non-orthogonal uvs, and a ray is q(t) = q0 + t w with t a world distance
+// along d.
 //
 // The camera (or any incoming) ray enters the shell top at t = (1 - m) D / w.z <= 0 (before the
 // triangle when m < 1) and reaches its bottom at t = -m D / w.z. The march methods step n times

@@ -242,7 +242,7 @@ std::vector<MetricRow> measure(const LoadedRender& ref, const LoadedRender& test
     return rows;
 }
 
-/// What the reference's tessellation says about its convergence (DESIGN.md: at least one
+/// What the reference's tessellation says about its convergence (docs/displacement.md: at least one
 /// micro-triangle per height texel over the visible area; 1 px where the height is procedural).
 void convergence_verdict(const DisplacementStats& d, CompareUnit& u) {
     if (d.meshes == 0) {
@@ -495,8 +495,8 @@ CompareResult run_compare(const CompareOptions& o) {
         scene.settings.camera = u.camera.name;
         scene.cameras.push_back(u.camera.camera);
         // Tessellating for a K times larger image makes the micro-edges 1/K px on screen, and
-        // the reference also dices every visible height texel (DESIGN.md's converged); the
-        // check's coarse variant halves both.
+        // the reference also dices every visible height texel (docs/displacement.md's converged);
+        // the check's coarse variant halves both.
         const bool reference = u.mode == o.reference;
         const float tess = !reference            ? 1.0f
                            : variant == "coarse" ? 0.5f * o.reference_oversample

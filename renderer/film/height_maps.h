@@ -1,8 +1,8 @@
 // renderer/film/height_maps.h: image-space conversion between height maps and tangent-space
-// normal maps, in Relief's height units (DESIGN.md "Heights", docs/height-maps.md).
+// normal maps, in Relief's height units (docs/height-maps.md).
 //
 // A height map h in [0, 1] of depth D over a texture spanning Lu x Lv world units is the relief
-// z = D h. With texel pitch dx = Lu / W, dy = Lv / H (TECHNIQUES.md 3.1) the tangent-space
+// z = D h. With texel pitch dx = Lu / W, dy = Lv / H the tangent-space
 // normal is n = normalize(-D/dx dh/di, +D/dy dh/dj, 1) where dh/di, dh/dj are slopes per texel
 // along the image's columns (+u) and rows (j down, +v); tangent-space y points up the image
 // (glTF/OpenGL). This is tangent_normal_from_gradient() with dh/du = W dh/di, dh/dv = H dh/dj.

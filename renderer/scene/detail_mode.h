@@ -1,4 +1,4 @@
-// renderer/scene/detail_mode.h: the `--detail MODE` switch (DESIGN.md, "Detail modes").
+// renderer/scene/detail_mode.h: the `--detail MODE` switch (docs/user-guide.md, "Detail modes").
 #pragma once
 
 #include <optional>

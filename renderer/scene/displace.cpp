@@ -1,4 +1,4 @@
-// renderer/scene/displace.cpp: Relief's own tessellation and displacement (TECHNIQUES.md 5).
+// renderer/scene/displace.cpp: Relief's own tessellation and displacement (docs/displacement.md).
 //
 // Every base triangle is split into three quads (corner, edge midpoint, centroid, edge midpoint),
 // each an (n+1) x (n+1) vertex grid, so that a base edge carries 2n micro-edges: the level. The
@@ -16,10 +16,10 @@
 //  - those shared vertices move by one displacement: the mean of every side's height along the
 //    normalized sum of every side's smooth normal (a cube's corner moves along its diagonal).
 // Elsewhere a vertex moves by (h(uv) - midlevel) D along its unit smooth normal: the surface
-// bump mapping and POM assume (DESIGN.md). Its shading normal is the height field's normal
-// there, cross(dP/du + D h_u N, dP/dv + D h_v N) with the base triangle's dP/du, dP/dv, the formula
-// of bump_map and parallax, so that shading differs between the modes only by what the technique
-// does.
+// bump mapping and POM assume (docs/height-maps.md). Its shading normal is the height field's
+// normal there, cross(dP/du + D h_u N, dP/dv + D h_v N) with the base triangle's dP/du, dP/dv, the
+// formula of bump_map and parallax, so that shading differs between the modes only by what the
+// technique does.
 #include "renderer/scene/displace.h"
 
 #include <tbb/parallel_for.h>
@@ -297,9 +297,9 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
             s.texels = std::max(s.texels, size.texels);
         }
     }
-    // Converged (DESIGN.md): over the visible area, at least one micro-triangle per height
-    // texel, that is micro-edges of at most one texel; a procedural height has no texels, and
-    // there the micro-edges must be at most a pixel on screen.
+    // Converged (docs/displacement.md): over the visible area, at least one micro-triangle per
+    // height texel, that is micro-edges of at most one texel; a procedural height has no texels,
+    // and there the micro-edges must be at most a pixel on screen.
     for (const auto& [key, n] : edge_half) {
         const EdgeSize& s = edge_sizes[key];
         const float px = s.pixels / float(2 * n), tx = s.texels / float(2 * n);

@@ -20,7 +20,7 @@ struct DisplacementStats {
     float max_micro_edge_pixels = 0.0f;  ///< the longest micro-edge on screen (render camera)
     float max_micro_edge_texels = 0.0f;  ///< the longest visible one in height texels (0: none)
     /// Visible base edges whose micro-edges are over 1 height texel (image heights) or over
-    /// 1 px (procedural heights): DESIGN.md's convergence rule.
+    /// 1 px (procedural heights): the convergence rule of docs/displacement.md.
     size_t unconverged_edges = 0;
     std::string method;  ///< "tessellate", "embree_grid", or several, comma-separated
     /// One line for humans ("" when nothing was displaced).

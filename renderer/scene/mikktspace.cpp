@@ -1,5 +1,5 @@
 // renderer/scene/mikktspace.cpp: MikkTSpace vertex tangents (Mikkelsen 2008), written from the
-// algorithm outline in ../shared/reference/TECHNIQUES.md section 2.2: weld corners, set
+// published algorithm: weld corners, set
 // degenerate triangles aside, per-triangle derivatives, groups of one handedness around each
 // vertex, subgroups by angle, angle-weighted averages, degenerate corners copied last.
 //
@@ -184,7 +184,7 @@ struct Group {
     uint32_t first, count;  // range in the member buffer
 };
 
-// Builds the groups (TECHNIQUES 2.2 step 4): every corner of a triangle that is not "group
+// Builds the groups (step 4 of the algorithm above): every corner of a triangle that is not "group
 // with any" seeds a group unless one already holds it, and the group floods across the edges
 // through its vertex to triangles of the same handedness. A "group with any" triangle takes
 // the handedness of the first group that reaches it (the reference's one order dependency,
@@ -238,7 +238,7 @@ std::vector<Group> build_groups(const std::vector<uint32_t>& welded,
 }
 
 // The angle-weighted average of the projected derivatives of `subgroup` (ascending triangle
-// order) at welded vertex w with unit normal n (TECHNIQUES 2.2 step 6).
+// order) at welded vertex w with unit normal n (step 6).
 Space eval_space(const TangentInput& mesh, const std::vector<uint32_t>& welded,
                  const std::vector<Triangle>& tris, const std::vector<uint32_t>& subgroup,
                  uint32_t w, const vec3& n) {
@@ -279,7 +279,7 @@ Space eval_space(const TangentInput& mesh, const std::vector<uint32_t>& welded,
 constexpr uint32_t kMaxPairwiseMembers = 512;
 
 // Splits each group into subgroups by the angular threshold and writes the tangent space of
-// every grouped corner (TECHNIQUES 2.2 step 5). A corner's subgroup is every member whose
+// every grouped corner (step 5). A corner's subgroup is every member whose
 // projected derivatives are both within the threshold of its own (always itself and every
 // "group with any" member); equal subgroups are evaluated once.
 void generate_spaces(const TangentInput& mesh, const std::vector<uint32_t>& welded,
@@ -353,8 +353,8 @@ vec3 fallback_bitangent(const vec3& n, const vec3& t, float sign) {
 }
 
 // The glTF result of one corner: the reference's sign and bitangent negated (raw glTF uvs have
-// v down; TECHNIQUES 2.4), undefined or non-finite parts replaced by valid ones. The reference
-// leaves (1, 0, 0) on corners no group reached and a zero tangent where the projected
+// v down; docs/normal-mapping.md), undefined or non-finite parts replaced by valid ones. The
+// reference leaves (1, 0, 0) on corners no group reached and a zero tangent where the projected
 // derivatives cancel; Relief's tangents are always unit and orthogonal to the normal.
 CornerTangent to_gltf(const Space& s, const vec3& n) {
     CornerTangent c;

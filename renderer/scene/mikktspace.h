@@ -1,6 +1,6 @@
 // renderer/scene/mikktspace.h: vertex tangents by the MikkTSpace algorithm (Mikkelsen,
 // "Simulation of Wrinkled Surfaces Revisited", 2008), implemented from the published
-// description (../shared/reference/TECHNIQUES.md section 2), in glTF's sign convention.
+// description, in glTF's sign convention.
 #pragma once
 
 #include <span>

@@ -18,7 +18,7 @@ class DetailPlugin;
 /// negative determinant have been re-wound, so cross(p1 - p0, p2 - p0) is always the front side.
 /// Normals and tangents stay in the object space of the file (the space the normal map was
 /// baked in): the tangent frame is built there per hit and only the final normal goes to world
-/// space through `normal_to_world` (TECHNIQUES.md 2.5), which keeps mirrored and non-uniformly
+/// space through `normal_to_world` (docs/normal-mapping.md), which keeps mirrored and non-uniformly
 /// scaled instances exact.
 class HeightSource;
 

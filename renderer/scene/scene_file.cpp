@@ -731,7 +731,7 @@ void SceneFileLoader::read_environment(ObjectReader& r, Light& light) {
     const json* file_json = r.find("file");
     if (const json* sky = r.find("sky")) {
         // A procedural sky over a ground with a sharp horizon, made into a lat-long map (the
-        // clear horizon that normal-mapping tests look at; TECHNIQUES.md 1.6).
+        // clear horizon that normal-mapping tests look at).
         light.intensity = intensity;
         if (file_json || r.has("radiance"))
             m_ctx.error(r.path_of("sky"), "give one of \"radiance\", \"file\" or \"sky\"");

@@ -1,7 +1,7 @@
 // renderer/shading/height_pattern.h: procedural height fields with exact values and exact
 // derivatives, and the conversion of a height gradient into a tangent-space normal.
 //
-// Height convention (DESIGN.md): h in [0, 1]; a relief of depth D puts the surface at
+// Height convention (docs/height-maps.md): h in [0, 1]; a relief of depth D puts the surface at
 // P + (h - midlevel) * D * N. Patterns are defined on the uv square (uv in glTF's convention,
 // v down the image) and repeat with period 1 unless stated otherwise.
 #pragma once

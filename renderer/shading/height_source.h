@@ -1,6 +1,6 @@
 // renderer/shading/height_source.h: the height field of a material, shared by every technique
 // that turns height into shading or geometry (bump_map, parallax, displacement), so that all
-// of them see the same surface (DESIGN.md: h in [0, 1], depth `scale` D in world units,
+// of them see the same surface (docs/height-maps.md: h in [0, 1], depth `scale` D in world units,
 // `midlevel` m, surface at P + (h - m) D N).
 //
 // A height is an image (any format OpenImageIO reads; one channel or luminance) reconstructed

@@ -90,7 +90,8 @@ struct DisplacementSpec {
 class DetailPlugin : public Plugin {
   public:
     virtual void apply(ShadingPoint& sp) const = 0;
-    /// The detail mode this plugin implements (DESIGN.md "Detail modes"): "normal", "bump", ...
+    /// The detail mode this plugin implements (docs/user-guide.md, "Detail modes"): "normal",
+    /// "bump", ...
     virtual const char* mode() const = 0;
     /// The uv set whose MikkTSpace tangents the plugin reads, or -1 when it needs none.
     virtual int tangent_uv_set() const { return -1; }

@@ -1,6 +1,6 @@
 // renderer/shading/tangent_frame.h: a tangent-space normal to a world-space shading normal, by
-// the MikkTSpace-exact per-hit frame (TECHNIQUES.md 2.5), and the tangent-space blends of two
-// normal maps (detail normal maps).
+// the MikkTSpace-exact per-hit frame (docs/normal-mapping.md, "The frame at a hit"), and the
+// tangent-space blends of two normal maps (detail normal maps).
 #pragma once
 
 #include "renderer/shading/shading_point.h"

@@ -7,7 +7,7 @@
 //
 // Agreement: on every corner the tangents are within kMaxAngleDegrees of each other and the
 // signs are equal. The reference's sign is negated first: it is computed on raw glTF uvs,
-// whose v points down (TECHNIQUES.md 2.4; OracleConvention checks this on a unit quad).
+// whose v points down (glTF uvs run top-down; OracleConvention checks this on a unit quad).
 #include <gtest/gtest.h>
 #include <unistd.h>
 

@@ -341,9 +341,9 @@ std::string write_height_image(int res) {
     return path;
 }
 
-// DESIGN.md's convergence rule for image heights: at least one micro-triangle per height texel
-// over the visible area. On this 64 x 48 image of the 2 m plane a 256^2 height has several
-// texels per pixel, so the 1 px default dices coarser than the texels and must say so; the
+// The convergence rule (docs/displacement.md) for image heights: at least one micro-triangle per
+// height texel over the visible area. On this 64 x 48 image of the 2 m plane a 256^2 height has
+// several texels per pixel, so the 1 px default dices coarser than the texels and must say so; the
 // comparison reference's texel density 1 dices every texel and is converged. A 4^2 height is
 // magnified: 1 px micro-edges are far under a texel, and the texel cap keeps it converged.
 TEST(Displacement, ConvergenceCountsHeightTexels) {

@@ -282,16 +282,15 @@ TEST(Mikktspace, WeldTangentsRoundTrip) {
     EXPECT_EQ(wi.vertex_of_new.size(), islands.positions.size());
 }
 
-// NormalTangentMirrorTest carries the tangents Blender's MikkTSpace exported (TECHNIQUES 1.6,
-// 2.4). Relief's must have the same sign on every corner, and the same direction up to
-// kBlenderMaxAngle. Blender computed them on its own mesh, in its own float arithmetic and
-// (Blender's MikkTSpace port) summation order, with normals that the exporter then wrote as
-// floats; the file's vertices are Blender's welded on (position, normal, uv, tangent) by the
-// exporter. So welding and precision differences are expected, not different rules: measured
-// here, the max is 0.0029 degrees (mean 0.00017, no corner over 0.01) with every sign equal;
-// the bound keeps a margin of about 3x over the measurement and is still 10^4 times smaller
-// than the error of any rule change (a wrong handedness group or subgroup moves a tangent by
-// degrees).
+// NormalTangentMirrorTest carries the tangents Blender's MikkTSpace exported. Relief's must have
+// the same sign on every corner, and the same direction up to kBlenderMaxAngle. Blender computed
+// them on its own mesh, in its own float arithmetic and (Blender's MikkTSpace port) summation
+// order, with normals that the exporter then wrote as floats; the file's vertices are Blender's
+// welded on (position, normal, uv, tangent) by the exporter. So welding and precision differences
+// are expected, not different rules: measured here, the max is 0.0029 degrees (mean 0.00017, no
+// corner over 0.01) with every sign equal; the bound keeps a margin of about 3x over the
+// measurement and is still 10^4 times smaller than the error of any rule change (a wrong handedness
+// group or subgroup moves a tangent by degrees).
 constexpr double kBlenderMaxAngle = 0.01;  // degrees
 
 TEST(Mikktspace, MatchesBlenderTangentsOfNormalTangentMirrorTest) {
