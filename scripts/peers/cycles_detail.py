@@ -22,7 +22,7 @@ import sys
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from relief_blender import add_camera, add_light  # noqa: E402
+from relief_blender import add_camera, add_light, setup_cycles  # noqa: E402
 
 args = sys.argv[sys.argv.index("--") + 1:]
 scene_path, mode, camera_name, out = args[0], args[1], args[2], args[3]
@@ -35,34 +35,10 @@ details = {d["type"]: d for d in material_spec["detail"]}
 height = details["displacement"]
 plane_spec = spec["objects"][0]
 
-bpy.ops.wm.read_factory_settings(use_empty=True)
-scene = bpy.context.scene
-scene.render.engine = "CYCLES"
-scene.cycles.device = "CPU"
-scene.cycles.feature_set = "EXPERIMENTAL" if mode == "displacement" else "SUPPORTED"
-scene.cycles.samples = spp
-scene.cycles.seed = seed
-scene.cycles.use_adaptive_sampling = False
-scene.cycles.use_denoising = False
-# Relief's max_depth N is Cycles' max_bounces N - 1 (scripts/peers/cycles_displacement.py).
-bounces = spec["render"]["max_depth"] - 1
-scene.cycles.max_bounces = bounces
-scene.cycles.diffuse_bounces = bounces
-scene.cycles.glossy_bounces = bounces
-scene.cycles.sample_clamp_indirect = 0.0
+scene = setup_cycles(spec, out, spp, threads, seed,
+                     "EXPERIMENTAL" if mode == "displacement" else "SUPPORTED")
 scene.cycles.dicing_rate = dicing
 scene.cycles.max_subdivisions = 12
-scene.cycles.pixel_filter_type = "BOX"
-scene.cycles.filter_width = 1.0
-scene.render.threads_mode = "FIXED"
-scene.render.threads = threads
-scene.render.resolution_x = spec["render"]["width"]
-scene.render.resolution_y = spec["render"]["height"]
-scene.render.resolution_percentage = 100
-scene.render.image_settings.file_format = "OPEN_EXR"
-scene.render.image_settings.color_depth = "32"
-scene.view_settings.view_transform = "Standard"
-scene.render.filepath = out
 
 material = bpy.data.materials.new("bricks")
 material.use_nodes = True

@@ -14,7 +14,7 @@ import time
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from relief_blender import add_camera, add_light  # noqa: E402
+from relief_blender import add_camera, add_light, setup_cycles  # noqa: E402
 
 args = sys.argv[sys.argv.index("--") + 1:]
 out, spp, threads = args[0], int(args[1]), int(args[2])
@@ -28,41 +28,9 @@ detail = spec["materials"]["bricks"]["detail"][0]
 height_path = os.path.normpath(os.path.join(root, "scenes", "bench", detail["height"]["texture"]))
 
 
-bpy.ops.wm.read_factory_settings(use_empty=True)
-scene = bpy.context.scene
-scene.render.engine = "CYCLES"
-scene.cycles.device = "CPU"
-scene.cycles.feature_set = "EXPERIMENTAL"  # adaptive subdivision
-scene.cycles.samples = spp
-scene.cycles.seed = seed
-scene.cycles.use_adaptive_sampling = False
-scene.cycles.use_denoising = False
-# Path depth: Relief's max_depth counts scattering events, 1 = direct light only; Cycles'
-# max_bounces counts bounces after the first hit, 0 = direct light only. Relief's max_depth N
-# is Cycles' max_bounces N - 1 (with N in both, Cycles' image was up to 6 % brighter where
-# light arrives after many bounces, under the sphere of flat.json: scripts/peers/compare_image.sh).
-bounces = spec["render"]["max_depth"] - 1
-scene.cycles.max_bounces = bounces
-scene.cycles.diffuse_bounces = bounces
-scene.cycles.glossy_bounces = bounces
-scene.cycles.sample_clamp_indirect = 0.0
+scene = setup_cycles(spec, out, spp, threads, seed, "EXPERIMENTAL")  # adaptive subdivision
 scene.cycles.dicing_rate = dicing
 scene.cycles.max_subdivisions = 12
-# The pixel filter: a 1-pixel box in both renderers (Relief renders with --filter box), so that
-# the images differ only by what they render, not by how they weigh samples into pixels. (With
-# Relief's Gaussian against Cycles' Blackman-Harris of widths 1, 1.5, 2 and 3 px the relMSE
-# between them was 0.0026, 0.0013, 0.0012 and 0.0025: no width matches.)
-scene.cycles.pixel_filter_type = "BOX"
-scene.cycles.filter_width = 1.0
-scene.render.threads_mode = "FIXED"
-scene.render.threads = threads
-scene.render.resolution_x = spec["render"]["width"]
-scene.render.resolution_y = spec["render"]["height"]
-scene.render.resolution_percentage = 100
-scene.render.image_settings.file_format = "OPEN_EXR"
-scene.render.image_settings.color_depth = "32"
-scene.view_settings.view_transform = "Standard"
-scene.render.filepath = out
 
 material = bpy.data.materials.new("bricks")
 material.use_nodes = True

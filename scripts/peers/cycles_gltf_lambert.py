@@ -14,7 +14,7 @@ import sys
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from relief_blender import add_camera, add_light  # noqa: E402
+from relief_blender import add_camera, add_light, setup_cycles  # noqa: E402
 
 args = sys.argv[sys.argv.index("--") + 1:]
 scene_path, gltf, reflectance, out = args[0], args[1], float(args[2]), args[3]
@@ -22,30 +22,7 @@ spp, threads, seed = int(args[4]), int(args[5]), int(args[6])
 with open(scene_path) as f:
     spec = json.load(f)
 
-bpy.ops.wm.read_factory_settings(use_empty=True)
-scene = bpy.context.scene
-scene.render.engine = "CYCLES"
-scene.cycles.device = "CPU"
-scene.cycles.samples = spp
-scene.cycles.seed = seed
-scene.cycles.use_adaptive_sampling = False
-scene.cycles.use_denoising = False
-bounces = spec["render"]["max_depth"] - 1  # scripts/peers/cycles_displacement.py
-scene.cycles.max_bounces = bounces
-scene.cycles.diffuse_bounces = bounces
-scene.cycles.glossy_bounces = bounces
-scene.cycles.sample_clamp_indirect = 0.0
-scene.cycles.pixel_filter_type = "BOX"
-scene.cycles.filter_width = 1.0
-scene.render.threads_mode = "FIXED"
-scene.render.threads = threads
-scene.render.resolution_x = spec["render"]["width"]
-scene.render.resolution_y = spec["render"]["height"]
-scene.render.resolution_percentage = 100
-scene.render.image_settings.file_format = "OPEN_EXR"
-scene.render.image_settings.color_depth = "32"
-scene.view_settings.view_transform = "Standard"
-scene.render.filepath = out
+scene = setup_cycles(spec, out, spp, threads, seed)
 
 # Debian 12's Blender 3.4 glTF importer uses numpy.bool, an alias that Debian's numpy 1.24 no
 # longer has; the importer means the builtin.

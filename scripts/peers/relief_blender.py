@@ -7,6 +7,43 @@ import bpy
 from mathutils import Matrix, Vector
 
 
+def setup_cycles(spec, out, spp, threads, seed, feature_set="SUPPORTED"):
+    """An empty Blender scene rendered by Cycles on the CPU under Relief's sampling contract:
+    SPP samples and SEED, no adaptive sampling and no denoising, the scene file's resolution
+    (spec["render"]) and path depth (Relief's max_depth N counts scattering events, Cycles'
+    max_bounces counts bounces after the first hit: N - 1; with N in both, Cycles' image was up
+    to 6 % brighter where light arrives after many bounces, scripts/peers/compare_image.sh), no
+    clamping, a 1-pixel box pixel filter (Relief renders with --filter box; against Relief's
+    Gaussian no width of Cycles' Blackman-Harris matched: relMSE 0.0012-0.0026), THREADS threads, the
+    Standard view transform and a linear 32-bit EXR at OUT. Returns the scene."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    scene.render.engine = "CYCLES"
+    scene.cycles.device = "CPU"
+    scene.cycles.feature_set = feature_set
+    scene.cycles.samples = spp
+    scene.cycles.seed = seed
+    scene.cycles.use_adaptive_sampling = False
+    scene.cycles.use_denoising = False
+    bounces = spec["render"]["max_depth"] - 1
+    scene.cycles.max_bounces = bounces
+    scene.cycles.diffuse_bounces = bounces
+    scene.cycles.glossy_bounces = bounces
+    scene.cycles.sample_clamp_indirect = 0.0
+    scene.cycles.pixel_filter_type = "BOX"
+    scene.cycles.filter_width = 1.0
+    scene.render.threads_mode = "FIXED"
+    scene.render.threads = threads
+    scene.render.resolution_x = spec["render"]["width"]
+    scene.render.resolution_y = spec["render"]["height"]
+    scene.render.resolution_percentage = 100
+    scene.render.image_settings.file_format = "OPEN_EXR"
+    scene.render.image_settings.color_depth = "32"
+    scene.view_settings.view_transform = "Standard"
+    scene.render.filepath = out
+    return scene
+
+
 def to_blender(v):
     return Vector((v[0], -v[2], v[1]))
 
