@@ -2,6 +2,7 @@
 #include "renderer/shading/microfacet_normal.h"
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <array>
 #include <vector>
@@ -65,6 +66,14 @@ struct AlbedoTable {
 
     AlbedoTable() : albedo(size_t(kTilts) * kCos * kAzimuths) {
         constexpr int kQuadCos = 32, kQuadAzimuth = 64;
+        // Built on first use, often from inside a render's parallel loop: isolated, so that
+        // this thread cannot pick up an outer task (a tile) that would wait on this very
+        // initialisation.
+        tbb::this_task_arena::isolate([&] { fill(kQuadCos, kQuadAzimuth); });
+        fill_means();
+    }
+
+    void fill(int kQuadCos, int kQuadAzimuth) {
         tbb::parallel_for(0, kTilts * kCos, [&](int ij) {
             const int i = ij / kCos, j = ij % kCos;
             const Facets facets = facets_of_tilt(tilt_of(i));
@@ -90,6 +99,9 @@ struct AlbedoTable {
                     float(sum * (2.0 * kPi / kQuadAzimuth) / kQuadCos);
             }
         });
+    }
+
+    void fill_means() {
         // (1 / pi) integral of A cos over the hemisphere, by the trapezoid rule on the grid (the
         // same piecewise-linear A that lookups interpolate), both halves of the azimuth.
         for (int i = 0; i < kTilts; ++i) {
