@@ -42,7 +42,7 @@ void add_render_options(CLI::App& cmd, RenderCliOptions& o) {
     cmd.add_option("--texture-filter", o.texture_filter,
                    "Texture lookups: footprint (ray differentials that shrink with spp, "
                    "MIP-mapped) or point (bilinear, no MIP)")
-        ->check(CLI::IsMember({"footprint", "point"}));
+        ->check(CLI::IsMember(texture_filter_names()));
     cmd.add_option("--exposure", o.exposure, "PNG preview exposure in stops")
         ->check(CLI::Range(-64.0, 64.0));  // as the scene file's render.exposure
     cmd.add_flag("--float", o.full_float, "Write 32-bit float EXR channels (default: half)");
@@ -76,9 +76,7 @@ void apply_render_options(const RenderCliOptions& o, RenderSettings& s) {
     if (o.filter) s.filter = *o.filter == "box" ? FilterKind::Box : FilterKind::Gaussian;
     if (o.sampler) s.sobol = *o.sampler == "sobol";
     if (o.normal_policy) parse_normal_policy(*o.normal_policy, s.normal_policy);
-    if (o.texture_filter)
-        s.texture_filter =
-            *o.texture_filter == "point" ? TextureFilter::Point : TextureFilter::Footprint;
+    if (o.texture_filter) parse_texture_filter(*o.texture_filter, s.texture_filter);
     // The film keeps 22 float channels per pixel; refuse sizes that cannot fit in memory here
     // rather than failing with an allocation error mid-way.
     constexpr long long kMaxPixels = 8192LL * 8192LL;

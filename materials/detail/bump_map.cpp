@@ -142,7 +142,7 @@ void BumpMap::apply(ShadingPoint& sp) const {
         float du = 0.5f * (std::abs(sp.duv_dx[0].x) + std::abs(sp.duv_dy[0].x));
         float dv = 0.5f * (std::abs(sp.duv_dx[0].y) + std::abs(sp.duv_dy[0].y));
         // No footprint (point filtering, secondary rays): the smallest step, a quarter texel,
-        // where central differences of the B-spline are its derivative to within 1 %.
+        // close to the B-spline's own derivative.
         du = std::max(du, 0.25f * texel.x);
         dv = std::max(dv, 0.25f * texel.y);
         s = m_height->eval_differences(uv, du, dv);

@@ -25,12 +25,12 @@ DetailVariant parse_detail_variant(const std::string& text) {
             v.mode = part;
         } else if (NormalPolicy p; parse_normal_policy(part, p)) {
             v.policy = p;
-        } else if (part == "chiang" || part == "conty" || part == "noterminator") {
-            v.terminator = part == "chiang"  ? Terminator::Chiang
-                           : part == "conty" ? Terminator::Conty
-                                             : Terminator::None;
-        } else if (part == "point" || part == "footprint") {
-            v.texture_filter = part == "point" ? TextureFilter::Point : TextureFilter::Footprint;
+        } else if (Terminator t; part != "none" && parse_terminator(part, t)) {
+            v.terminator = t;  // ("none" alone would read as the mode's name)
+        } else if (part == "noterminator") {
+            v.terminator = Terminator::None;
+        } else if (TextureFilter f; parse_texture_filter(part, f)) {
+            v.texture_filter = f;
         } else {
             throw InputError("--detail " + text + ": unknown option \"" + part +
                              "\" after the mode; expected a normal policy (" +

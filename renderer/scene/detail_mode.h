@@ -25,7 +25,8 @@ struct DetailVariant {
     std::optional<TextureFilter> texture_filter;
 };
 
-/// Parses a variant; an unknown mode or option is an InputError naming it and the choices.
+/// Parses a variant; an unknown option is an InputError naming it and the choices. The mode
+/// itself is not checked here: callers check it against detail_modes() with their own message.
 DetailVariant parse_detail_variant(const std::string& text);
 
 /// Sets the variant's render settings (policy, texture filter) on `settings`.

@@ -39,8 +39,23 @@ bool parse_normal_policy(const std::string& name, NormalPolicy& policy) {
     return false;
 }
 
+const std::vector<std::string>& texture_filter_names() {
+    static const std::vector<std::string> kNames = {"footprint", "point"};
+    return kNames;
+}
+
 const char* texture_filter_name(TextureFilter filter) {
-    return filter == TextureFilter::Point ? "point" : "footprint";
+    return texture_filter_names()[size_t(filter)].c_str();
+}
+
+bool parse_texture_filter(const std::string& name, TextureFilter& filter) {
+    const auto& names = texture_filter_names();
+    for (size_t i = 0; i < names.size(); ++i)
+        if (name == names[i]) {
+            filter = TextureFilter(i);
+            return true;
+        }
+    return false;
 }
 
 float footprint_scale(TextureFilter filter, int spp) {

@@ -186,6 +186,10 @@ bool parse_normal_policy(const std::string& name, NormalPolicy& policy);
 enum class TextureFilter { Footprint, Point };
 /// "footprint" or "point".
 const char* texture_filter_name(TextureFilter filter);
+/// Every filter's name, in the order of the enum.
+const std::vector<std::string>& texture_filter_names();
+/// False for anything but a name of texture_filter_names().
+bool parse_texture_filter(const std::string& name, TextureFilter& filter);
 /// The width of a camera sample's texture footprint, in pixels: max(1/8, 1/sqrt(spp)) for
 /// Footprint (pbrt-v4's rule: spp samples share a pixel's area, 1/spp each, so each sample
 /// prefilters 1/sqrt(spp) of its width; the floor keeps MIP filtering of what one pixel sees

@@ -176,10 +176,9 @@ void SceneFileLoader::read_render(const json& v) {
     parse_normal_policy(r.get_enum("normal_policy", normal_policy_name(s.normal_policy),
                                    normal_policy_names(), "normal policy"),
                         s.normal_policy);
-    s.texture_filter = r.get_enum("texture_filter", texture_filter_name(s.texture_filter),
-                                  {"footprint", "point"}, "texture filter") == "point"
-                           ? TextureFilter::Point
-                           : TextureFilter::Footprint;
+    parse_texture_filter(r.get_enum("texture_filter", texture_filter_name(s.texture_filter),
+                                    texture_filter_names(), "texture filter"),
+                         s.texture_filter);
     if (const json* cam = r.find("camera")) {
         if (cam->is_string() || cam->is_number_integer()) {
             m_render_camera = *cam;

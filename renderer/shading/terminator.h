@@ -11,6 +11,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "renderer/math/math.h"
 #include "renderer/shading/params.h"
@@ -18,6 +20,23 @@
 namespace relief {
 
 enum class Terminator { None, Chiang, Conty };
+
+/// "none", "chiang", "conty": the parameter's values, in the order of the enum.
+inline const std::vector<std::string>& terminator_names() {
+    static const std::vector<std::string> kNames = {"none", "chiang", "conty"};
+    return kNames;
+}
+
+/// False for anything but a name of terminator_names().
+inline bool parse_terminator(const std::string& name, Terminator& terminator) {
+    const auto& names = terminator_names();
+    for (size_t i = 0; i < names.size(); ++i)
+        if (name == names[i]) {
+            terminator = Terminator(i);
+            return true;
+        }
+    return false;
+}
 
 /// Declares the `terminator` parameter on a BSDF plugin's schema.
 inline void declare_terminator_param(PluginInfo& info) {
@@ -30,7 +49,7 @@ inline void declare_terminator_param(PluginInfo& info) {
                   "2019: the Smith shadowing G1 of a GGX surface with alpha^2 = tan^2(N, Ns) / 8 "
                   "around N). N is the smooth normal before detail, Ns the shading normal. Off by "
                   "default, so that plain results compare with renderers that have none.",
-                  {"none", "chiang", "conty"});
+                  terminator_names());
 }
 
 /// Declares the `terminator_offset` parameter (Hanika 2021) on a BSDF plugin's schema.
@@ -46,8 +65,9 @@ inline void declare_terminator_offset_param(PluginInfo& info) {
 
 /// Reads it.
 inline Terminator read_terminator_param(const Params& params) {
-    const std::string t = params.get_string("terminator");
-    return t == "chiang" ? Terminator::Chiang : t == "conty" ? Terminator::Conty : Terminator::None;
+    Terminator t = Terminator::None;
+    parse_terminator(params.get_string("terminator"), t);  // the schema checked the name
+    return t;
 }
 
 /// The shadowing of light from wi for the unit smooth normal n (both in the local shading
