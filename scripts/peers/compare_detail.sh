@@ -26,22 +26,15 @@
 # Usage: scripts/peers/compare_detail.sh [SPP] [THREADS] [OUT_DIR]   (about 6 minutes at 64 spp)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
+source scripts/peers/peers_lib.sh
 spp=${1:-64}
 threads=${2:-$(nproc)}
 out=${3:-out/cycles-detail}
 relief=${RELIEF:-build/tools/relief}
 textures=${RELIEF_SHARED_DIR:-../shared}/data/textures/ambientCG_Bricks061_1K-JPG
-if [ ! -d "$textures" ]; then
-  echo "compare_detail.sh: skipped: needs $textures (the ambientCG Bricks061 set)" >&2
-  exit 77
-fi
-if ! command -v blender >/dev/null; then
-  echo "compare_detail.sh: skipped: blender is not installed (apt-get install blender)" >&2
-  exit 77
-fi
-for tool in "$relief" oiiotool python3; do
-  command -v "$tool" >/dev/null || { echo "compare_detail.sh: needs $tool" >&2; exit 2; }
-done
+peers_require_asset compare_detail.sh "$textures" "the ambientCG Bricks061 set"
+peers_require_blender compare_detail.sh
+peers_require_tools compare_detail.sh "$relief" oiiotool python3
 mkdir -p "$out"
 scene="$out/brick_detail.json"
 python3 - "$scene" "$(cd "$textures" && pwd)" "${TERMINATOR:-chiang}" "${BUMP_STEP:-cycles}" <<'PY'
@@ -104,7 +97,6 @@ for cam in "${cameras[@]}"; do
   done
 done
 
-relmse() { "$relief" diff "$1" "$2" --layers beauty --json | sed -n 's/.*"relmse": \([0-9.e+-]*\).*/\1/p'; }
 failed=0
 printf '| camera | mode | relMSE Relief vs Cycles | noise floor | x noise | technique error (vs displacement) |\n'
 printf '|---|---|---|---|---|---|\n'

@@ -13,18 +13,14 @@
 # (RELIEF_ARGS: more options for relief render, e.g. RELIEF_ARGS="--normal-policy leave".)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
+source scripts/peers/peers_lib.sh
 spp=${1:-256}
 threads=${2:-$(nproc)}
 out=${3:-out/cycles-image}
 scene=${4:-scenes/bench/flat.json}
 relief=${RELIEF:-build/tools/relief}
-if ! command -v blender >/dev/null; then
-  echo "compare_image.sh: skipped: blender is not installed (apt-get install blender)" >&2
-  exit 77
-fi
-for tool in "$relief" oiiotool; do
-  command -v "$tool" >/dev/null || { echo "compare_image.sh: needs $tool" >&2; exit 2; }
-done
+peers_require_blender compare_image.sh
+peers_require_tools compare_image.sh "$relief" oiiotool
 mkdir -p "$out"
 
 for seed in 1 2; do
@@ -47,7 +43,6 @@ for seed in 1 2; do
   done
 done
 
-relmse() { "$relief" diff "$1" "$2" --layers beauty --json | sed -n 's/.*"relmse": \([0-9.e+-]*\).*/\1/p'; }
 mean() { oiiotool --stats "$1" | awk '/Stats Avg/ {printf "%.4f %.4f %.4f", $3, $4, $5}'; }  # R, G, B come first
 
 printf '| pair | relMSE, full resolution | relMSE, 8x8 block means |\n|---|---|---|\n'

@@ -15,22 +15,15 @@
 # Usage: scripts/peers/compare_normal_tangent.sh [SPP] [THREADS] [OUT_DIR]   (about a minute)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
+source scripts/peers/peers_lib.sh
 spp=${1:-64}
 threads=${2:-$(nproc)}
 out=${3:-out/cycles-normal-tangent}
 relief=${RELIEF:-build/tools/relief}
 model=${RELIEF_SHARED_DIR:-../shared}/data/gltf/NormalTangentTest/glTF/NormalTangentTest.gltf
-if [ ! -f "$model" ]; then
-  echo "compare_normal_tangent.sh: skipped: needs $model (the Khronos sample model)" >&2
-  exit 77
-fi
-if ! command -v blender >/dev/null; then
-  echo "compare_normal_tangent.sh: skipped: blender is not installed (apt-get install blender)" >&2
-  exit 77
-fi
-for tool in "$relief" oiiotool python3; do
-  command -v "$tool" >/dev/null || { echo "compare_normal_tangent.sh: needs $tool" >&2; exit 2; }
-done
+peers_require_asset compare_normal_tangent.sh "$model" "the Khronos sample model"
+peers_require_blender compare_normal_tangent.sh
+peers_require_tools compare_normal_tangent.sh "$relief" oiiotool python3
 mkdir -p "$out"
 model=$(cd "$(dirname "$model")" && pwd)/$(basename "$model")
 for terminator in none chiang; do
@@ -89,11 +82,10 @@ for terminator in none chiang; do
   slopes=$(masked_mean "$img")
   whole=$(whole_mean "$img")
   bias=$(awk -v r="$slopes" -v c="$cycles_slopes" 'BEGIN {printf "%+.2f", 100 * (r / c - 1)}')
-  relmse=$("$relief" diff "$img" "$out/cycles.exr" --layers beauty --json |
-           sed -n 's/.*"relmse": \([0-9.e+-]*\).*/\1/p')
+  gap=$(relmse "$img" "$out/cycles.exr")
   printf '| Relief, terminator %s | %s | %s %% | %s | %s %% | %s |\n' "$terminator" "$slopes" "$bias" \
     "$whole" "$(awk -v r="$whole" -v c="$cycles_whole" 'BEGIN {printf "%+.2f", 100 * (r / c - 1)}')" \
-    "$relmse"
+    "$gap"
   if [ "$terminator" = chiang ] && awk -v b="$bias" 'BEGIN {exit !(b > 1 || b < -1)}'; then
     echo "compare_normal_tangent.sh: Relief with terminator chiang is $bias % off Cycles on the slopes" >&2
     failed=1

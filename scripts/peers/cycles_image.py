@@ -17,7 +17,7 @@ import time
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from relief_blender import add_camera, add_light, to_blender  # noqa: E402
+from relief_blender import add_camera, add_light, setup_cycles, to_blender  # noqa: E402
 
 args = sys.argv[sys.argv.index("--") + 1:]
 scene_path, out, spp, threads = args[0], args[1], int(args[2]), int(args[3])
@@ -86,37 +86,9 @@ def sphere(radius, resolution):
     return verts, normals, tris + grid_quads(body, segments, rings - 2)
 
 
-bpy.ops.wm.read_factory_settings(use_empty=True)
-scene = bpy.context.scene
-scene.render.engine = "CYCLES"
-scene.cycles.device = "CPU"
-scene.cycles.samples = spp
-scene.cycles.seed = seed
-scene.cycles.use_adaptive_sampling = False
-scene.cycles.use_denoising = False
-render = spec.get("render", {})
-# Path depth: Relief's max_depth counts scattering events, 1 = direct light only; Cycles'
-# max_bounces counts bounces after the first hit, 0 = direct light only. Relief's max_depth N
-# is Cycles' max_bounces N - 1 (with N in both, Cycles' image was up to 6 % brighter where
-# light arrives after many bounces, under the sphere of flat.json: scripts/peers/compare_image.sh).
-bounces = render.get("max_depth", 8) - 1
-scene.cycles.max_bounces = bounces
-scene.cycles.diffuse_bounces = bounces
-scene.cycles.glossy_bounces = bounces
-scene.cycles.transparent_max_bounces = bounces
+scene = setup_cycles(spec, out, spp, threads, seed)
+scene.cycles.transparent_max_bounces = scene.cycles.max_bounces
 scene.cycles.sample_clamp_direct = 0.0
-scene.cycles.sample_clamp_indirect = 0.0
-scene.cycles.pixel_filter_type = "BOX"
-scene.cycles.filter_width = 1.0
-scene.render.threads_mode = "FIXED"
-scene.render.threads = threads
-scene.render.resolution_x = render.get("width", 512)
-scene.render.resolution_y = render.get("height", 512)
-scene.render.resolution_percentage = 100
-scene.render.image_settings.file_format = "OPEN_EXR"
-scene.render.image_settings.color_depth = "32"
-scene.view_settings.view_transform = "Standard"
-scene.render.filepath = out
 
 materials = {}
 for name, m in spec.get("materials", {}).items():

@@ -10,7 +10,7 @@ from mathutils import Matrix, Vector
 def setup_cycles(spec, out, spp, threads, seed, feature_set="SUPPORTED"):
     """An empty Blender scene rendered by Cycles on the CPU under Relief's sampling contract:
     SPP samples and SEED, no adaptive sampling and no denoising, the scene file's resolution
-    (spec["render"]) and path depth (Relief's max_depth N counts scattering events, Cycles'
+    (spec["render"], Relief's defaults where it has none) and path depth (Relief's max_depth N counts scattering events, Cycles'
     max_bounces counts bounces after the first hit: N - 1; with N in both, Cycles' image was up
     to 6 % brighter where light arrives after many bounces, scripts/peers/compare_image.sh), no
     clamping, a 1-pixel box pixel filter (Relief renders with --filter box; against Relief's
@@ -25,7 +25,8 @@ def setup_cycles(spec, out, spp, threads, seed, feature_set="SUPPORTED"):
     scene.cycles.seed = seed
     scene.cycles.use_adaptive_sampling = False
     scene.cycles.use_denoising = False
-    bounces = spec["render"]["max_depth"] - 1
+    render = spec.get("render", {})
+    bounces = render.get("max_depth", 8) - 1
     scene.cycles.max_bounces = bounces
     scene.cycles.diffuse_bounces = bounces
     scene.cycles.glossy_bounces = bounces
@@ -34,8 +35,8 @@ def setup_cycles(spec, out, spp, threads, seed, feature_set="SUPPORTED"):
     scene.cycles.filter_width = 1.0
     scene.render.threads_mode = "FIXED"
     scene.render.threads = threads
-    scene.render.resolution_x = spec["render"]["width"]
-    scene.render.resolution_y = spec["render"]["height"]
+    scene.render.resolution_x = render.get("width", 640)
+    scene.render.resolution_y = render.get("height", 480)
     scene.render.resolution_percentage = 100
     scene.render.image_settings.file_format = "OPEN_EXR"
     scene.render.image_settings.color_depth = "32"
