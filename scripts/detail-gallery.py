@@ -20,10 +20,16 @@ From scenes/brick_wall.json (the normal-mapped brick wall, close along it):
   normal-terminators.png     --detail normal with terminator none, chiang and conty, low sun;
   terminator-offset.png      a 10-segment smooth-shaded sphere under a sun from the side,
                              terminator_offset false and true (Hanika 2021).
+Built here (a glossy metal plane with a normal map of 24 random plane waves, tiled 16 times,
+seen 35 cm above it towards a low sun):
+  normal-filtering.png       1024 spp point-sampled reference; 4 spp with normal_map
+                             filtering none, toksvig and lean.
 """
 import argparse
 import json
+import math
 import os
+import random
 import subprocess
 import tempfile
 
@@ -42,7 +48,7 @@ def with_parallax(scene, **params):
     return scene
 
 
-def render_panel(args, scene_path, label, change, extra, workdir):
+def render_panel(args, scene_path, label, change, extra, workdir, spp=None):
     with open(scene_path) as f:
         scene = json.load(f)
     scene = change(scene)
@@ -52,7 +58,7 @@ def render_panel(args, scene_path, label, change, extra, workdir):
         json.dump(scene, f)
     out = os.path.join(workdir, f"{len(os.listdir(workdir)):02d}.exr")
     try:
-        subprocess.run([args.relief, "render", vpath, "-o", out, "--spp", str(args.spp),
+        subprocess.run([args.relief, "render", vpath, "-o", out, "--spp", str(spp or args.spp),
                         "--width", "480", "--height", "270", "--quiet"] + extra, check=True)
     finally:
         os.unlink(vpath)
@@ -142,25 +148,81 @@ def normal_pictures(args, panel):
     mosaic(offsets, 2, os.path.join(args.out, "terminator-offset.png"))
 
 
+def write_wave_normal_map(path, size=512, waves=24, slope=0.3, seed=7):
+    """A tangent-space normal map (binary PPM) of `waves` plane waves with integer wave vectors
+    (so that it tiles), scaled so that each slope component has standard deviation `slope`."""
+    rng = random.Random(seed)
+    ks = []
+    while len(ks) < waves:
+        k = (rng.randint(-24, 24), rng.randint(-24, 24))
+        if math.hypot(*k) >= 8:
+            ks.append((k, rng.uniform(0, 2 * math.pi)))
+    amplitude = slope / math.sqrt(sum(0.5 * (2 * math.pi * k[0]) ** 2 for k, _ in ks))
+    pixels = bytearray()
+    for y in range(size):
+        v = (y + 0.5) / size
+        for x in range(size):
+            u = (x + 0.5) / size
+            gx = gy = 0.0
+            for (kx, ky), phase in ks:
+                c = amplitude * 2 * math.pi * math.cos(2 * math.pi * (kx * u + ky * v) + phase)
+                gx += c * kx
+                gy += c * ky
+            n = (-gx, gy, 1.0)
+            length = math.sqrt(n[0] ** 2 + n[1] ** 2 + 1.0)
+            pixels += bytes(round(255 * (0.5 * c / length + 0.5)) for c in n)
+    with open(path, "wb") as f:
+        f.write(b"P6\n%d %d\n255\n" % (size, size) + bytes(pixels))
+
+
+def filtering_pictures(args, panel, work):
+    normal_map = os.path.join(work, "waves.ppm")
+    write_wave_normal_map(normal_map)
+
+    def plane(s, filtering):
+        return {"version": 1, "render": {"max_depth": 3, "filter": "box"},
+                "cameras": [{"name": "grazing", "position": [0, 0.35, 3], "look_at": [0, 0, -2],
+                             "fov": 40}],
+                "lights": [{"type": "sun", "direction": [0, -0.35, 1], "irradiance": 3,
+                            "angular_diameter": 2},
+                           {"type": "environment", "radiance": 0.2}],
+                "materials": {"metal": {
+                    "bsdf": {"type": "gltf_pbr", "base_color": [0.9, 0.9, 0.9], "metallic": 1,
+                             "roughness": 0.2},
+                    "detail": [{"type": "normal_map", "texture": {"texture": normal_map},
+                                "filtering": filtering}]}},
+                "objects": [{"shape": "plane", "size": 8, "uv_scale": 16, "material": "metal"}]}
+
+    panels = [panel("reference: 1024 spp, point lookups", lambda s: plane(s, "none"),
+                    ["--texture-filter", "point"], spp=1024)]
+    panels += [panel(f"4 spp, filtering {f}", lambda s, f=f: plane(s, f), spp=4)
+               for f in ("none", "toksvig", "lean")]
+    mosaic(panels, 2, os.path.join(args.out, "normal-filtering.png"))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("sets", nargs="*", default=["parallax", "displacement", "normal"],
-                        choices=["parallax", "displacement", "normal"])
+    sets = ["parallax", "displacement", "normal", "filtering"]
+    parser.add_argument("sets", nargs="*", default=sets, choices=sets)
     parser.add_argument("--relief", default=os.path.join(ROOT, "build/tools/relief"))
     parser.add_argument("--spp", type=int, default=32)
     parser.add_argument("--out", default=os.path.join(ROOT, "docs", "images"))
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
     for which in args.sets:
+        # The filtering scene is built in code; its panels are rendered from beside BRICK_WALL.
         scene_path = {"parallax": PARALLAX, "displacement": DISPLACEMENT,
-                      "normal": BRICK_WALL}[which]
-        pictures = {"parallax": parallax_pictures, "displacement": displacement_pictures,
-                    "normal": normal_pictures}[which]
-        with tempfile.TemporaryDirectory() as work:
-            def panel(label, change=lambda s: s, extra=(), scene_path=scene_path, work=work):
-                return render_panel(args, scene_path, label, change, list(extra), work)
+                      "normal": BRICK_WALL, "filtering": BRICK_WALL}[which]
+        with tempfile.TemporaryDirectory() as work, tempfile.TemporaryDirectory() as assets:
+            def panel(label, change=lambda s: s, extra=(), scene_path=scene_path, work=work,
+                      spp=None):
+                return render_panel(args, scene_path, label, change, list(extra), work, spp)
 
-            pictures(args, panel)
+            if which == "filtering":
+                filtering_pictures(args, panel, assets)
+            else:
+                {"parallax": parallax_pictures, "displacement": displacement_pictures,
+                 "normal": normal_pictures}[which](args, panel)
 
 
 if __name__ == "__main__":

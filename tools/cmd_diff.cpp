@@ -1,9 +1,11 @@
 // tools/cmd_diff.cpp: `relief diff TEST REFERENCE` - metrics, error image, threshold.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
 
+#include "renderer/compare/flip.h"
 #include "renderer/film/film.h"
 #include "renderer/film/image_diff.h"
 #include "renderer/util/error.h"
@@ -32,6 +34,30 @@ void write_heatmap_png(const std::string& path, int w, int h, size_t nc,
     write_rgb8_image(path, w, h, rgb.data());
 }
 
+/// Mean HDR-FLIP of the R, G, B channels of two images (FLIP needs colour), or NaN when the
+/// comparison is not of exactly those channels.
+double mean_hdr_flip(const ImageData& test, const ImageData& reference,
+                     const std::vector<std::string>& channels) {
+    if (channels != std::vector<std::string>{"R", "G", "B"}) return std::nan("");
+    const auto rgb = [](const ImageData& image) {
+        FloatImage out(image.width, image.height, 3);
+        const size_t n = image.channels.size();
+        int index[3];
+        for (int c = 0; c < 3; ++c)
+            index[c] = int(
+                std::find(image.channels.begin(), image.channels.end(), std::string(1, "RGB"[c])) -
+                image.channels.begin());
+        for (size_t p = 0; p < out.pixels(); ++p)
+            for (int c = 0; c < 3; ++c)
+                out.data[p * 3 + c] = image.pixels[p * n + size_t(index[c])];
+        return out;
+    };
+    const FloatImage error = flip_hdr(rgb(reference), rgb(test));
+    double sum = 0.0;
+    for (float e : error.data) sum += e;
+    return error.data.empty() ? 0.0 : sum / double(error.data.size());
+}
+
 }  // namespace
 
 Runner add_diff_command(CLI::App& app) {
@@ -44,7 +70,8 @@ Runner add_diff_command(CLI::App& app) {
     auto o = std::make_shared<Options>();
     CLI::App* cmd = app.add_subcommand(
         "diff",
-        "Compare two images: RMSE, relMSE, PSNR, max error and where; exit 1 above a threshold");
+        "Compare two images: RMSE, relMSE, PSNR, max error and where, HDR-FLIP; exit 1 above a "
+        "threshold");
     cmd->add_option("test", o->test, "Image under test")->required();
     cmd->add_option("reference", o->reference, "Reference image")->required();
     cmd->add_option(
@@ -56,7 +83,7 @@ Runner add_diff_command(CLI::App& app) {
         "-o,--error", o->error_out,
         "Write |test - reference| per channel to this EXR, and a heat-map PNG beside it");
     cmd->add_option("--metric", o->metric, "Metric that --fail-above tests")
-        ->check(CLI::IsMember({"rmse", "relmse", "max", "psnr-below"}));
+        ->check(CLI::IsMember({"rmse", "relmse", "max", "psnr-below", "flip"}));
     cmd->add_option(
         "--fail-above", o->fail_above,
         "Exit 1 when the metric exceeds this value (for psnr-below: when PSNR is below)");
@@ -77,13 +104,15 @@ Runner add_diff_command(CLI::App& app) {
         const std::vector<std::string> channels = resolve_layers(reference, o->layers);
         std::vector<float> err;
         const DiffMetrics m = compare_images(test, reference, channels, &err);
+        const double flip = mean_hdr_flip(test, reference, channels);
         if (o->json) {
             std::printf(
                 "{\"rmse\": %.9g, \"relmse\": %.9g, \"relmse_epsilon\": %g, \"psnr\": %.6g, "
                 "\"max_error\": %.9g, \"max_x\": %d, \"max_y\": %d, \"max_channel\": \"%s\", "
-                "\"values\": %zu}\n",
+                "\"values\": %zu, \"hdr_flip\": %s}\n",
                 m.rmse, m.relmse, kRelMseEpsilon, std::isfinite(m.psnr) ? m.psnr : 999.0,
-                m.max_error, m.max_x, m.max_y, m.max_channel.c_str(), m.values);
+                m.max_error, m.max_x, m.max_y, m.max_channel.c_str(), m.values,
+                std::isfinite(flip) ? std::to_string(flip).c_str() : "null");
         } else {
             std::printf("compared %zu values (%d x %d x %zu channels)\n", m.values, test.width,
                         test.height, channels.size());
@@ -92,6 +121,8 @@ Runner add_diff_command(CLI::App& app) {
             std::printf("PSNR       %.3f dB   (MAX = 1)\n", m.psnr);
             std::printf("max error  %.6g at (%d, %d) channel %s\n", m.max_error, m.max_x, m.max_y,
                         m.max_channel.c_str());
+            if (std::isfinite(flip))
+                std::printf("HDR-FLIP   %.6g   (mean over pixels, 67 px/deg)\n", flip);
         }
         if (!o->error_out.empty()) {
             write_float_image(o->error_out, test.width, test.height, channels, err.data());
@@ -100,9 +131,12 @@ Runner add_diff_command(CLI::App& app) {
             write_heatmap_png(png, test.width, test.height, channels.size(), err, m.max_error);
         }
         if (o->fail_above) {
+            if (o->metric == "flip" && !std::isfinite(flip))
+                throw InputError("--metric flip compares colour: give --layers beauty");
             const double value = o->metric == "rmse"     ? m.rmse
                                  : o->metric == "relmse" ? m.relmse
                                  : o->metric == "max"    ? m.max_error
+                                 : o->metric == "flip"   ? flip
                                                          : m.psnr;
             const bool fail =
                 o->metric == "psnr-below" ? value < *o->fail_above : value > *o->fail_above;

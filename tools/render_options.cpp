@@ -27,7 +27,8 @@ void add_render_options(CLI::App& cmd, RenderCliOptions& o) {
     cmd.add_option("--detail", o.detail,
                    "Detail mode for every material: none, normal, bump, parallax, pom, "
                    "displacement (default: as authored), optionally with fixes: MODE+OPTION..., "
-                   "options leave|flip|bend, chiang|conty|noterminator, point|footprint");
+                   "options leave|flip|bend|microfacet, chiang|conty|noterminator, "
+                   "point|footprint, toksvig|lean|unfiltered");
     cmd.add_option("--max-depth", o.max_depth,
                    "Maximum scattering events per path (0: what camera rays see, no lighting)")
         ->check(CLI::Range(0, 1024));

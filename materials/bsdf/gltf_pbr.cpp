@@ -25,6 +25,11 @@
 // (renderer/shading/terminator.h) shadows the diffuse base, as Blender 3.4's Cycles applies its
 // bump shadowing to diffuse closures; the GGX layer has its own Smith shadowing.
 //
+// Under a filtered normal map (normal_map `filtering`) the GGX alpha is widened by the map's
+// slope variance inside the footprint, and the layer becomes the mean over the footprint's
+// texels of their own narrow lobes (filtered_specular below; docs/normal-mapping.md,
+// "Normal-map filtering"). Without filtering the variance is 0 and nothing changes.
+//
 // Sampling picks the GGX visible-normal lobe (Heitz 2018) or a cosine lobe with a probability
 // from the Fresnel-weighted estimate of the two lobes' reflectance at wo; sample() returns the
 // full BRDF and the mixture pdf, so that MIS sees exactly pdf().
@@ -39,12 +44,14 @@ namespace relief {
 namespace {
 
 // BsdfInstance::data layout.
-constexpr int kBaseColor = 0;  // [0..2] base colour, linear RGB in [0, 1]
-constexpr int kMetallic = 3;   // metallic in [0, 1]
-constexpr int kAlpha = 4;      // GGX alpha = roughness^2, clamped to >= kMinGgxAlpha
-constexpr int kF0 = 5;         // dielectric normal-incidence reflectance from ior
-constexpr int kEmission = 6;   // [6..8] emitted radiance = emissive * emissive_strength
-constexpr int kSmooth = 9;     // [9..11] the smooth normal in the shading frame (terminator)
+constexpr int kBaseColor = 0;    // [0..2] base colour, linear RGB in [0, 1]
+constexpr int kMetallic = 3;     // metallic in [0, 1]
+constexpr int kAlpha = 4;        // GGX alpha = roughness^2, clamped to >= kMinGgxAlpha
+constexpr int kF0 = 5;           // dielectric normal-incidence reflectance from ior
+constexpr int kEmission = 6;     // [6..8] emitted radiance = emissive * emissive_strength
+constexpr int kSmooth = 9;       // [9..11] the smooth normal in the shading frame (terminator)
+constexpr int kAlphaPoint = 12;  // the unwidened alpha when a filtered normal map widened kAlpha
+constexpr int kMapShare = 13;    // the map's share of the widened alpha^2 (0: not filtered)
 
 /// Probability of sampling the specular lobe for the given instance and wo.z > 0.
 float specular_probability(const float* d, float cos_o) {
@@ -57,6 +64,27 @@ float specular_probability(const float* d, float cos_o) {
         (1.0f - metallic) * f_dielectric + metallic * luminance(fresnel_schlick(base, cos_o));
     // Keep both lobes sampled often enough that neither leaves high-variance gaps.
     return std::clamp(specular_weight / (specular_weight + diffuse_weight), 0.1f, 0.9f);
+}
+
+/// The GGX layer under a filtered normal map (normal_map `filtering`), whose alpha was widened
+/// by the map's slope variance. What it stands for is the mean, over the footprint's texels, of
+/// a narrow lobe around each texel's normal n with no masking between texels, since a normal
+/// map has none: for a lobe of vanishing width that mean is
+///   f cos_i = D_wide(h) F (h.z) / (4 h.wo),
+/// because the texels' normals per solid angle are D_wide(h) h.z (D's projected-area
+/// normalisation) and each texel contributes D/(4 n.wo) at n = h. Against the microfacet form
+/// D G2 / (4 cos_o) the masking term is thus replaced by cos_o h.z / (h.wo) (at a grazing view,
+/// G2 of the widened alpha would darken what the texels show by several times). The per-texel
+/// lobe keeps its own Smith masking, and the map's share of alpha^2 blends the two forms, so
+/// that a map with little spread leaves the plain layer.
+float filtered_specular(const vec3& wo, const vec3& wi, const vec3& h, float alpha_wide,
+                        float alpha_point, float map_share) {
+    const float cos_ho = glm::dot(h, wo);
+    if (!(cos_ho > 0.0f) || h.z <= 0.0f) return 0.0f;
+    const float texel_average = wo.z * h.z / cos_ho;
+    const float masking = ggx_g2_height_correlated(wo, wi, alpha_point) *
+                          std::pow(std::min(texel_average, 1.0f), map_share);
+    return ggx_d(h, alpha_wide) * masking / (4.0f * wo.z * wi.z);
 }
 
 }  // namespace
@@ -174,7 +202,12 @@ void GltfPbr::setup(const ShadingPoint& sp, BsdfInstance& out) const {
     d[kBaseColor + 1] = base.y;
     d[kBaseColor + 2] = base.z;
     d[kMetallic] = metallic;
-    d[kAlpha] = ggx_alpha_from_roughness(roughness);
+    // A filtered normal map's variance inside the footprint becomes roughness (normal_map
+    // `filtering`); it is zero otherwise.
+    const float alpha_point = ggx_alpha_from_roughness(roughness);
+    d[kAlpha] = ggx_alpha_with_slope_variance(alpha_point, sp.normal_variance);
+    d[kAlphaPoint] = alpha_point;
+    d[kMapShare] = d[kAlpha] > alpha_point ? 1.0f - sqr(alpha_point / d[kAlpha]) : 0.0f;
     d[kF0] = m_f0;
     d[kEmission] = emission.x;
     d[kEmission + 1] = emission.y;
@@ -206,7 +239,9 @@ Color GltfPbr::eval(const BsdfInstance& b, const vec3& wo, const vec3& wi) const
     const float cos_vh = std::max(0.5f * (glm::dot(wo, h) + glm::dot(wi, h)), 0.0f);
     // specular_brdf = D G2 / (4 N.L N.V), the same microfacet layer for both blends.
     const float specular =
-        ggx_d(h, alpha) * ggx_g2_height_correlated(wo, wi, alpha) / (4.0f * cos_product);
+        d[kMapShare] > 0.0f
+            ? filtered_specular(wo, wi, h, d[kAlpha], d[kAlphaPoint], d[kMapShare])
+            : ggx_d(h, alpha) * ggx_g2_height_correlated(wo, wi, alpha) / (4.0f * cos_product);
     // fresnel_mix: the diffuse base takes what the Schlick-weighted layer does not reflect.
     const float f_dielectric = fresnel_schlick(d[kF0], cos_vh);
     const float shadowing =

@@ -16,6 +16,22 @@
 // `pattern` bakes a built-in procedural normal map (renderer/shading/height_pattern.h) into an
 // in-memory float texture at load, so that scenes need no external asset; from then on it is
 // an ordinary normal texture.
+//
+// `filtering` turns the spread of the map's normals inside a lookup's footprint into roughness
+// (normal-map filtering under minification). At load the map is decoded texel by texel (y
+// convention, glTF scale, normalisation) into a float texture that OIIO then MIP-filters over
+// the same footprint as any lookup:
+//  - toksvig (Toksvig 2005, "Mipmapping normal maps"): the unit normals themselves. Their
+//    filtered mean N is shorter than 1 where they disagree; the slope variance per axis is
+//    (1 - |N|) / |N|, Toksvig's Gaussian fit.
+//  - lean (Olano and Baker 2010, "LEAN mapping", sections 3-4): the slopes s = (x/z, y/z) and
+//    |s|^2, whose filtered moments give the variance (E|s|^2 - |E s|^2) / 2 per axis exactly,
+//    and the normal normalize(E s, 1). (LEAN's full 2x2 covariance needs an anisotropic lobe;
+//    gltf_pbr's GGX is isotropic, so the mean of the two axes is kept.)
+// The variance goes to ShadingPoint::normal_variance, which gltf_pbr adds to its GGX alpha^2
+// (microfacet.h); Lambert has no roughness and ignores it. A point lookup (zero footprint)
+// still sees the bilinear blend of up to four texels, and so a little variance where they
+// differ.
 #include <tbb/parallel_for.h>
 
 #include "renderer/shading/height_pattern.h"
@@ -31,14 +47,19 @@ class NormalMap final : public DetailPlugin {
     explicit NormalMap(const Params& params);
     void apply(ShadingPoint& sp) const override;
     const char* mode() const override { return "normal"; }
+    std::shared_ptr<const DetailPlugin> with_filtering(NormalFiltering filtering,
+                                                       TextureStore& textures) const override;
     int tangent_uv_set() const override {
         return m_object_space || m_frame != FrameKind::Vertex ? -1 : m_texture.uv_set;
     }
 
   private:
     /// The map's value as a unit vector in its own space (tangent or object).
-    vec3 decode(const ShadingPoint& sp) const;
+    /// With filtering, also the slope variance per axis inside the footprint (else 0).
+    vec3 decode(const ShadingPoint& sp, float& variance) const;
     TextureParam bake_pattern(const Params& params) const;
+    /// Builds in `textures` the decoded float texture that m_filtering reads (file comment).
+    TextureParam build_filtered(TextureStore& textures) const;
 
     TextureParam m_texture;
     bool m_object_space = false;
@@ -46,6 +67,8 @@ class NormalMap final : public DetailPlugin {
     enum class FrameKind { Vertex, Face, Unsigned } m_frame = FrameKind::Vertex;
     float m_scale = 1.0f;
     float m_strength = 1.0f;
+    NormalFiltering m_filtering = NormalFiltering::None;
+    TextureParam m_filtered;
 };
 
 PluginInfo NormalMap::info() {
@@ -104,6 +127,14 @@ PluginInfo NormalMap::info() {
                   "`bricks`: [columns, rows, unused] bricks across the uv square (0 = 4 x 8); "
                   "`dimples`: [count, angular radius in degrees, unused] (0 = 320 dimples of 6.3 "
                   "degrees).");
+    declare_param(
+        info, "filtering", ParamType::Enum, "none", 0, 0,
+        "Normal-map filtering under minification: the spread of the map's normals inside each "
+        "lookup's footprint becomes extra GGX roughness (gltf_pbr; Lambert ignores it). "
+        "`toksvig`: from the length of the filtered mean normal (Toksvig 2005); `lean`: from "
+        "filtered slope moments (Olano and Baker 2010; tangent space only). `none` reads the "
+        "map as it is.",
+        normal_filtering_names());
     declare_param(info, "pattern_resolution", ParamType::Int, 1024, 16, 8192,
                   "Width in texels of the baked pattern (dimples: height = width / 2).");
     return info;
@@ -134,6 +165,62 @@ NormalMap::NormalMap(const Params& params)
             throw ParamError("pattern", "give either a texture or a pattern, not both");
         m_texture = bake_pattern(params);
     }
+    const auto& names = normal_filtering_names();
+    m_filtering = NormalFiltering(
+        std::find(names.begin(), names.end(), params.get_string("filtering")) - names.begin());
+    if (m_filtering == NormalFiltering::Lean && m_object_space)
+        throw ParamError("filtering",
+                         "`lean` filters tangent-space slopes; an object-space map takes "
+                         "`toksvig`");
+    if (m_filtering != NormalFiltering::None && m_texture.has_texture())
+        m_filtered = build_filtered(params.textures());
+}
+
+std::shared_ptr<const DetailPlugin> NormalMap::with_filtering(NormalFiltering filtering,
+                                                              TextureStore& textures) const {
+    auto copy = std::make_shared<NormalMap>(*this);
+    // An object-space map has no tangent-space slopes: LEAN falls back to Toksvig there.
+    copy->m_filtering =
+        filtering == NormalFiltering::Lean && m_object_space ? NormalFiltering::Toksvig : filtering;
+    copy->m_filtered = TextureParam{};
+    if (copy->m_filtering != NormalFiltering::None && m_texture.has_texture())
+        copy->m_filtered = copy->build_filtered(textures);
+    return copy;
+}
+
+TextureParam NormalMap::build_filtered(TextureStore& store) const {
+    int width = 0, height = 0, channels = 0;
+    std::vector<float> texels;
+    store.read_pixels(m_texture.texture, width, height, channels, texels);
+    if (channels < 3)
+        throw ParamError("texture", store.desc(m_texture.texture).path + ": needs 3 channels");
+    // Slopes of normals past ~84 degrees are clamped: such texels would otherwise own the
+    // moments of a whole MIP level.
+    constexpr float kMinZ = 0.1f;
+    const float xy_scale = m_object_space ? 1.0f : m_scale;
+    const size_t count = size_t(width) * size_t(height);
+    std::vector<float> out(count * 3);
+    tbb::parallel_for(size_t(0), count, [&](size_t i) {
+        const float* px = &texels[i * size_t(channels)];
+        const vec4 texel = m_texture.factor * vec4(px[0], px[1], px[2], 1.0f);
+        vec3 c = decode_normal_texel(texel, m_dx, xy_scale);
+        const float len = glm::length(c);
+        c = len > 0.0f && std::isfinite(len) ? c / len : vec3(0.0f, 0.0f, 1.0f);
+        float* o = &out[i * 3];
+        if (m_filtering == NormalFiltering::Toksvig) {
+            o[0] = c.x, o[1] = c.y, o[2] = c.z;
+        } else {
+            const float z = std::max(c.z, kMinZ);
+            const vec2 s(c.x / z, c.y / z);
+            o[0] = s.x, o[1] = s.y, o[2] = glm::dot(s, s);
+        }
+    });
+    const TextureDesc& desc = store.desc(m_texture.texture);
+    TextureParam t = m_texture;
+    t.factor = vec4(1.0f);
+    t.texture = store.add_image(desc.path + " (filtering)", width, height, 3, out, desc.wrap_s,
+                                desc.wrap_t);
+    return t;
 }
 
 TextureParam NormalMap::bake_pattern(const Params& params) const {
@@ -191,16 +278,38 @@ TextureParam NormalMap::bake_pattern(const Params& params) const {
     return t;
 }
 
-vec3 NormalMap::decode(const ShadingPoint& sp) const {
-    // glTF's scale tilts tangent-space maps only.
-    return decode_normal_texel(eval_texture(m_texture, sp), m_dx, m_object_space ? 1.0f : m_scale);
+vec3 NormalMap::decode(const ShadingPoint& sp, float& variance) const {
+    variance = 0.0f;
+    if (m_filtering == NormalFiltering::None || !m_filtered.has_texture())
+        // glTF's scale tilts tangent-space maps only.
+        return decode_normal_texel(eval_texture(m_texture, sp), m_dx,
+                                   m_object_space ? 1.0f : m_scale);
+    const vec4 m = eval_texture(m_filtered, sp);  // already decoded, scaled and unit per texel
+    vec3 c;
+    if (m_filtering == NormalFiltering::Toksvig) {
+        c = vec3(m);
+        const float len = glm::length(c);
+        if (len > 0.0f && len < 1.0f) variance = (1.0f - len) / len;
+    } else {
+        const vec2 mean_slope(m.x, m.y);
+        variance = std::max(0.0f, 0.5f * (m.z - glm::dot(mean_slope, mean_slope)));
+        c = vec3(mean_slope, 1.0f);
+    }
+    // Filtering rounds a constant unit vector (or zero moments) by an ulp or so; that is no
+    // spread, so that a flat map leaves the BSDF exactly as it was.
+    constexpr float kRoundOff = 1e-6f;
+    if (variance < kRoundOff) variance = 0.0f;
+    return c;
 }
 
 void NormalMap::apply(ShadingPoint& sp) const {
     if (m_strength == 0.0f) return;
-    const vec3 c = decode(sp);
+    float variance = 0.0f;
+    const vec3 c = decode(sp, variance);
     if (!(glm::dot(c, c) > 0.0f)) return;  // a zero texel carries no direction
-    const vec3 base = sp.n_shading;        // the unperturbed (or previously detailed) normal
+    // Strength scales the tilts, and so (to first order) the spread of slopes by its square.
+    if (std::isfinite(variance)) sp.normal_variance += m_strength * m_strength * variance;
+    const vec3 base = sp.n_shading;  // the unperturbed (or previously detailed) normal
     vec3 mapped;
     if (m_object_space) {
         mapped = sp.object_normal_to_world(c);

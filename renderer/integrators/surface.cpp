@@ -248,6 +248,7 @@ void interpolate_shading_point(const Scene& scene, const Ray& ray, const CameraR
     const float ns_len = glm::length(sp.n_smooth);
     sp.n_shading = ns_len > 0.0f ? sp.n_smooth / ns_len : sp.n_geometric;
     sp.depth_offset = 0.0f;
+    sp.normal_variance = 0.0f;
     sp.discarded = false;
     sp.shell.technique = nullptr;
 

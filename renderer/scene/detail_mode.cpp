@@ -31,12 +31,17 @@ DetailVariant parse_detail_variant(const std::string& text) {
             v.terminator = Terminator::None;
         } else if (TextureFilter f; parse_texture_filter(part, f)) {
             v.texture_filter = f;
+        } else if (part == "toksvig" || part == "lean") {
+            v.filtering = part == "lean" ? NormalFiltering::Lean : NormalFiltering::Toksvig;
+        } else if (part == "unfiltered") {
+            v.filtering = NormalFiltering::None;
         } else {
             throw InputError("--detail " + text + ": unknown option \"" + part +
                              "\" after the mode; expected a normal policy (" +
                              join_names(normal_policy_names()) +
-                             "), a terminator (chiang, conty, noterminator) or a texture filter "
-                             "(point, footprint)");
+                             "), a terminator (chiang, conty, noterminator), a texture filter "
+                             "(point, footprint) or a normal-map filtering (toksvig, lean, "
+                             "unfiltered)");
         }
         if (plus == std::string::npos) break;
         start = plus + 1;
@@ -49,32 +54,14 @@ void apply_variant_settings(const DetailVariant& variant, RenderSettings& settin
     if (variant.texture_filter) settings.texture_filter = *variant.texture_filter;
 }
 
-std::vector<std::string> apply_detail_mode(Scene& scene, const std::string& text) {
-    std::vector<std::string> notes;
-    if (text.empty()) return notes;
-    const DetailVariant variant = parse_detail_variant(text);
-    apply_variant_settings(variant, scene.settings);
-    if (variant.terminator) {
-        std::vector<std::string> without;
-        for (Material& m : scene.materials) {
-            if (auto b = m.bsdf->with_terminator(*variant.terminator))
-                m.bsdf = b;
-            else
-                without.push_back(m.name);
-        }
-        if (!without.empty())
-            notes.push_back("--detail " + text + ": the BSDFs of " + join_names(without) +
-                            " have no terminator term; they render without one");
-    }
-    const std::string& mode = variant.mode;
-    const auto& modes = detail_modes();
-    if (std::find(modes.begin(), modes.end(), mode) == modes.end()) {
-        throw InputError("--detail " + mode + ": unknown detail mode; expected one of " +
-                         join_names(modes));
-    }
+namespace {
+
+/// Keeps in every material's detail stack the technique of `mode` (converting the relief
+/// where it takes another form), with a note per material left without detail.
+void select_mode(Scene& scene, const std::string& mode, std::vector<std::string>& notes) {
     if (mode == "none") {
         for (Material& m : scene.materials) m.detail.clear();
-        return notes;
+        return;
     }
     // Keep the detail plugins that implement the mode; a mode no linked plugin implements is
     // refused rather than ignored.
@@ -114,6 +101,49 @@ std::vector<std::string> apply_detail_mode(Scene& scene, const std::string& text
                                            "normal2height integrates one from a normal map)"
                                          : ""));
         }
+    }
+}
+
+}  // namespace
+
+std::vector<std::string> apply_detail_mode(Scene& scene, const std::string& text) {
+    std::vector<std::string> notes;
+    if (text.empty()) return notes;
+    const DetailVariant variant = parse_detail_variant(text);
+    apply_variant_settings(variant, scene.settings);
+    if (variant.terminator) {
+        std::vector<std::string> without;
+        for (Material& m : scene.materials) {
+            if (auto b = m.bsdf->with_terminator(*variant.terminator))
+                m.bsdf = b;
+            else
+                without.push_back(m.name);
+        }
+        if (!without.empty())
+            notes.push_back("--detail " + text + ": the BSDFs of " + join_names(without) +
+                            " have no terminator term; they render without one");
+    }
+    const std::string& mode = variant.mode;
+    const auto& modes = detail_modes();
+    if (std::find(modes.begin(), modes.end(), mode) == modes.end()) {
+        throw InputError("--detail " + mode + ": unknown detail mode; expected one of " +
+                         join_names(modes));
+    }
+    select_mode(scene, mode, notes);
+    if (variant.filtering) {
+        std::vector<std::string> without;
+        for (Material& m : scene.materials) {
+            bool filtered = false;
+            for (auto& d : m.detail)
+                if (auto copy = d->with_filtering(*variant.filtering, *scene.textures)) {
+                    d = copy;
+                    filtered = true;
+                }
+            if (!filtered && !m.detail.empty()) without.push_back(m.name);
+        }
+        if (!without.empty())
+            notes.push_back("--detail " + text + ": the detail of " + join_names(without) +
+                            " has no normal map to filter; it renders unfiltered");
     }
     return notes;
 }

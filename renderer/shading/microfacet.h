@@ -31,6 +31,16 @@ inline float ggx_alpha_from_roughness(float roughness) {
     return std::max(sqr(std::clamp(roughness, 0.0f, 1.0f)), kMinGgxAlpha);
 }
 
+/// GGX alpha widened by the slope variance of a filtered normal map (per axis, in the
+/// normal's tangent plane): alpha'^2 = alpha^2 + 2 variance, capped at 1. The sum is exact for
+/// Beckmann lobes, whose slopes have variance alpha^2 / 2 per axis and convolve with the map's
+/// (Toksvig 2005; Olano and Baker 2010, "LEAN mapping", section 3); GGX, whose slope variance
+/// is unbounded, takes the same mapping as engines do.
+inline float ggx_alpha_with_slope_variance(float alpha, float variance) {
+    if (!(variance > 0.0f)) return alpha;
+    return std::min(1.0f, std::sqrt(alpha * alpha + 2.0f * variance));
+}
+
 /// GGX normal distribution D(h) (Walter et al. 2007, eq. 33), written as
 /// alpha^2 / (pi (alpha^2 cos^2 + sin^2)^2) with sin^2 = hx^2 + hy^2, which avoids the
 /// cancellation of 1 - cos^2 for near-normal h at small alpha. Zero for h.z <= 0.

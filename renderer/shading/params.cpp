@@ -192,6 +192,15 @@ bool parse_texture(const ParamSpec& spec, const json& v, const std::string& file
     return true;
 }
 
+/// True when a bare string texture parameter names an existing file (relative to base_dir).
+bool bare_texture_exists(const json& v, const std::string& base_dir) {
+    std::filesystem::path p = v.get<std::string>();
+    if (p.empty()) return false;
+    if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
+    std::error_code ec;
+    return std::filesystem::is_regular_file(p, ec);
+}
+
 }  // namespace
 
 Params::Params(const PluginInfo& info, const json& values, const std::string& file,
@@ -250,9 +259,20 @@ Params::Params(const PluginInfo& info, const json& values, const std::string& fi
                     break;
                 case ParamType::FloatTexture:
                 case ParamType::ColorTexture: {
-                    if (v.is_object()) {
+                    if (v.is_string() && !bare_texture_exists(v, base_dir)) {
+                        // Most likely a mistyped value rather than a missing image.
+                        problems.add(
+                            file, p,
+                            std::string("expected ") +
+                                (spec.type == ParamType::FloatTexture ? "a number" : "a colour") +
+                                " or a texture, got " + describe(v) +
+                                ", which names no image file");
+                        ok = false;
+                    } else if (v.is_object() || v.is_string()) {
+                        // A bare file name is short for {"texture": name}.
+                        const json object = v.is_string() ? json{{"texture", v}} : v;
                         TextureParam tp;
-                        ok = parse_texture(spec, v, file, p, base_dir, textures, tp, problems);
+                        ok = parse_texture(spec, object, file, p, base_dir, textures, tp, problems);
                         if (ok) m_textures.emplace_back(spec.name, tp);
                         ok = false;  // stored in m_textures, not in m_values
                     } else if (spec.type == ParamType::FloatTexture) {

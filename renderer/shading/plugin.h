@@ -87,6 +87,16 @@ struct DisplacementSpec {
 };
 
 /// A detail technique: changes the shading point (uv, position, shading frame) before the BSDF.
+/// Normal-map filtering under minification (normal_map `filtering`): how the spread of a map's
+/// normals inside a lookup's footprint becomes roughness.
+enum class NormalFiltering { None, Toksvig, Lean };
+
+/// The names of NormalFiltering, in order: "none", "toksvig", "lean".
+inline const std::vector<std::string>& normal_filtering_names() {
+    static const std::vector<std::string> kNames = {"none", "toksvig", "lean"};
+    return kNames;
+}
+
 class DetailPlugin : public Plugin {
   public:
     virtual void apply(ShadingPoint& sp) const = 0;
@@ -107,6 +117,14 @@ class DetailPlugin : public Plugin {
     /// True for techniques that move the shading point (parallax, POM): they run first in a
     /// detail stack, so that the maps after them are read at the moved uv.
     virtual bool moves_point() const { return false; }
+    /// A copy that filters its normal map with `filtering` (`--detail normal+lean`), building
+    /// what the filter reads in `textures`; nullptr for techniques without a normal texture.
+    virtual std::shared_ptr<const DetailPlugin> with_filtering(NormalFiltering filtering,
+                                                               TextureStore& textures) const {
+        (void)filtering;
+        (void)textures;
+        return nullptr;
+    }
 
     /// For techniques that set sp.shell (a height field under the surface). The fraction of
     /// light arriving along world direction `wi` (unit) that the height field lets through to

@@ -57,17 +57,20 @@ struct ShadingPoint {
     vec2 duv_dx[kMaxUvSets] = {};  ///< zero = point-sampled lookups
     vec2 duv_dy[kMaxUvSets] = {};
     int uv_count = 0;
-    vec3 n_shading{0.0f};        ///< unit shading normal after detail and the normal policy
-    vec3 n_detail{0.0f};         ///< the same before the policy: the `normal` layer
-    vec3 facet_normal{0, 0, 1};  ///< NormalPolicy::Microfacet: the mapped normal in `frame`,
-                                 ///< whose z is then the unperturbed normal; else +z
-    Frame frame;                 ///< orthonormal BSDF frame around n_shading (built after detail)
-    bool back_face = false;      ///< the ray hit the back of the triangle
-    bool flipped = false;        ///< back face of a double-sided material: normals reversed
-    float depth_offset = 0.0f;   ///< parallax/POM: distance along the ray from the base hit to
-                                 ///< the visible point (negative when it lies in front)
-    bool discarded = false;      ///< parallax `uv_border: discard`: no surface here, the ray
-                                 ///< continues past the triangle
+    vec3 n_shading{0.0f};          ///< unit shading normal after detail and the normal policy
+    vec3 n_detail{0.0f};           ///< the same before the policy: the `normal` layer
+    float normal_variance = 0.0f;  ///< normal-map filtering: slope variance per axis of the
+                                   ///< mapped normals inside the lookup's footprint; BSDFs
+                                   ///< with a GGX layer widen alpha^2 by twice it
+    vec3 facet_normal{0, 0, 1};    ///< NormalPolicy::Microfacet: the mapped normal in `frame`,
+                                   ///< whose z is then the unperturbed normal; else +z
+    Frame frame;                   ///< orthonormal BSDF frame around n_shading (built after detail)
+    bool back_face = false;        ///< the ray hit the back of the triangle
+    bool flipped = false;          ///< back face of a double-sided material: normals reversed
+    float depth_offset = 0.0f;     ///< parallax/POM: distance along the ray from the base hit to
+                                   ///< the visible point (negative when it lies in front)
+    bool discarded = false;        ///< parallax `uv_border: discard`: no surface here, the ray
+                                   ///< continues past the triangle
     ReliefShell shell;
     const Mesh* mesh = nullptr;
     const Material* material = nullptr;

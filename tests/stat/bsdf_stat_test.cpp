@@ -365,6 +365,46 @@ TEST(GltfPbr, WhiteFurnaceMetal) {
     }
 }
 
+// The layer under a filtered normal map (ShadingPoint::normal_variance > 0): the mean over the
+// footprint's texels of their own narrow lobes. Its f cos integrates D_wide(h) h.z over the
+// half vectors whose reflection stays above the horizon, so a white metal reflects at most 1,
+// and at normal incidence it reflects the GGX mass of half vectors within 45 degrees of the
+// normal, 1 - alpha'^2 / (1 + alpha'^2), less the per-texel lobe's own masking (< 2 %;
+// measured 0.25 % and 1.1 %). sample() keeps sampling the widened GGX lobe: chi-square against pdf(), and the
+// Monte Carlo albedo against a quadrature of the new eval().
+TEST(GltfPbr, FilteredNormalMapLayer) {
+    for (const float variance : {0.02f, 0.2f}) {
+        for (const float theta : {0.0f, 45.0f, 80.0f}) {
+            BsdfUnderTest b;
+            b.plugin = make_bsdf(
+                "gltf_pbr",
+                {{"base_color", {1.0, 1.0, 1.0, 1.0}}, {"roughness", 0.2}, {"metallic", 1.0}});
+            ShadingPoint sp = flat_shading_point();
+            sp.normal_variance = variance;
+            b.plugin->setup(sp, b.instance);
+            const vec3 wo = direction_at_theta(theta);
+            const uint64_t seed = 4001 + uint64_t(theta) + uint64_t(variance * 1000);
+            expect_chi2_passes(chi2_test(sampler_of(b, wo), density_of(b, wo), chi2_config(seed)));
+            const AlbedoEstimate e = estimate_albedo(b, wo, 200000, seed + 1);
+            const double quadrature = integrate_hemisphere([&](const vec3& wi) {
+                return double(b.plugin->eval(b.instance, wo, wi).x) * double(wi.z);
+            });
+            std::printf(
+                "    filtered layer variance %.2f theta %2.0f: albedo %.4f +- %.4f, "
+                "quadrature %.4f\n",
+                variance, theta, e.mean.x, e.standard_error.x, quadrature);
+            EXPECT_NEAR(e.mean.x, quadrature, 4.0 * e.standard_error.x + 1e-4);
+            EXPECT_LE(e.mean.x, 1.0f + 3.0f * e.standard_error.x);
+            if (theta == 0.0f) {
+                const float a2 = 0.2f * 0.2f * 0.2f * 0.2f + 2.0f * variance;  // alpha'^2
+                const float within_45 = 1.0f - a2 / (1.0f + a2);
+                EXPECT_LE(e.mean.x, within_45 + 3.0f * e.standard_error.x);
+                EXPECT_GT(e.mean.x, within_45 - 0.02f);
+            }
+        }
+    }
+}
+
 TEST(GltfPbr, SpecFresnelMixGainsEnergyAtGrazing) {
     // A property of the glTF 2.0 Appendix B model that Relief keeps on purpose: fresnel_mix
     // weights the diffuse base by 1 - F(V.H), not by the light the layer actually reflects

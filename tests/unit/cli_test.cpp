@@ -156,6 +156,16 @@ TEST(Cli, RenderWritesLayeredExrAndDiffThresholds) {
     r = run("diff '" + a.string() + "' '" + a.string() + "' --layers beauty,normal,depth --json");
     EXPECT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find("\"rmse\": 0,"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("\"hdr_flip\": null"), std::string::npos)
+        << "FLIP compares colour only: " << r.output;
+    r = run("diff '" + a.string() + "' '" + a.string() + "' --json");
+    EXPECT_NE(r.output.find("\"hdr_flip\": 0.000000"), std::string::npos) << r.output;
+    r = run("diff '" + a.string() + "' '" + b.string() + "' --metric flip --fail-above 1e-9");
+    EXPECT_EQ(r.exit_code, 1) << "different seeds differ perceptibly: " << r.output;
+    EXPECT_NE(r.output.find("HDR-FLIP"), std::string::npos) << r.output;
+    r = run("diff '" + a.string() + "' '" + b.string() +
+            "' --layers normal --metric flip --fail-above 1");
+    EXPECT_EQ(r.exit_code, 2) << "FLIP of a non-colour layer is refused: " << r.output;
 
     r = run("diff '" + a.string() + "' '" + b.string() + "' --fail-above 1e-9");
     EXPECT_EQ(r.exit_code, 1) << "different seeds differ: " << r.output;

@@ -315,6 +315,38 @@ TEST(SceneFile, TextureWithAnAbsurdDisplayWindowIsRefused) {
     fs::remove_all(dir);
 }
 
+// A bare file name where a texture may go is short for {"texture": name}: the same texture, and
+// the same messages at the same path when the file is missing.
+TEST(SceneFile, BareFileNameIsATexture) {
+    const fs::path dir = scratch_dir();
+    const fs::path exr = dir / "grey.exr";
+    {
+        auto out = OIIO::ImageOutput::create(exr.string());
+        ASSERT_TRUE(out);
+        std::vector<float> pixels(4 * 4 * 3, 0.5f);
+        ASSERT_TRUE(out->open(exr.string(), OIIO::ImageSpec(4, 4, 3, OIIO::TypeDesc::FLOAT)));
+        ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()));
+        out->close();
+    }
+    const fs::path bare = write_file(dir / "bare.json", R"({
+      "materials": {"m": {"bsdf": {"type": "diffuse", "reflectance": "grey.exr"},
+                          "detail": [{"type": "normal_map", "texture": "grey.exr"}]}},
+      "objects": [{"shape": "plane", "material": "m"}]})");
+    const Scene scene = load_scene(bare.string());
+    // Two registrations of the one image: the reflectance is sRGB-decoded, the normal map raw.
+    ASSERT_EQ(scene.textures->size(), 2u);
+    for (size_t i = 0; i < 2; ++i)
+        EXPECT_EQ(scene.textures->desc(TextureId(i)).path, exr.lexically_normal().string());
+    EXPECT_NE(scene.textures->desc(0).srgb, scene.textures->desc(1).srgb);
+    const fs::path missing = write_file(dir / "missing.json", R"({
+      "materials": {"m": {"bsdf": {"type": "diffuse", "reflectance": "nowhere.png"}}},
+      "objects": [{"shape": "plane", "material": "m"}]})");
+    EXPECT_CONTAINS(load_file_error(missing),
+                    "materials.m.bsdf.reflectance: expected a colour or a texture, got "
+                    "\"nowhere.png\", which names no image file");
+    fs::remove_all(dir);
+}
+
 TEST(SceneFile, ErrorsNameTheFileAndThePath) {
     const std::string e = load_error(R"({"lights": [{"type": "point", "position": [0, 0, 0]},
         {"type": "point", "position": [0, 1, 0], "intensity": -3}]})",
