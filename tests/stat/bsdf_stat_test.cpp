@@ -370,8 +370,8 @@ TEST(GltfPbr, WhiteFurnaceMetal) {
 // half vectors whose reflection stays above the horizon, so a white metal reflects at most 1,
 // and at normal incidence it reflects the GGX mass of half vectors within 45 degrees of the
 // normal, 1 - alpha'^2 / (1 + alpha'^2), less the per-texel lobe's own masking (< 2 %;
-// measured 0.25 % and 1.1 %). sample() keeps sampling the widened GGX lobe: chi-square against pdf(), and the
-// Monte Carlo albedo against a quadrature of the new eval().
+// measured 0.25 % and 1.1 %). sample() keeps sampling the widened GGX lobe: chi-square against
+// pdf(), and the Monte Carlo albedo against a quadrature of the new eval().
 TEST(GltfPbr, FilteredNormalMapLayer) {
     for (const float variance : {0.02f, 0.2f}) {
         for (const float theta : {0.0f, 45.0f, 80.0f}) {
