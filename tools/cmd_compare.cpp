@@ -86,6 +86,9 @@ Runner add_compare_command(CLI::App& app) {
     cmd->add_option("--modes", co.modes, "Modes to compare")->delimiter(',')->capture_default_str();
     cmd->add_option("--reference", co.reference, "The mode the others are measured against")
         ->capture_default_str();
+    cmd->add_option("--reference-mesh", co.reference_mesh,
+                    "A high-poly glTF (.gltf/.glb) that replaces the scene's meshes in the "
+                    "reference render: the sculpt their maps were baked from (relief bake)");
     cmd->add_option("--elevations", co.elevations,
                     "Camera elevations in degrees above the target's horizon (90 = top view)")
         ->delimiter(',')

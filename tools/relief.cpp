@@ -37,6 +37,8 @@ int main(int argc, char** argv) {
     add(relief::tools::add_lint_command);
     add(relief::tools::add_height2normal_command);
     add(relief::tools::add_normal2height_command);
+    add(relief::tools::add_bake_command);
+    add(relief::tools::add_export_command);
     // A first word that names no command: say so (CLI11 would only say one is required).
     if (argc >= 2 && argv[1][0] != '-') {
         std::vector<std::string> names;

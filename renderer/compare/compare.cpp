@@ -25,6 +25,7 @@
 #include "renderer/scene/detail_mode.h"
 #include "renderer/scene/displace.h"
 #include "renderer/scene/load.h"
+#include "renderer/scene/mesh_reference.h"
 #include "renderer/util/atomic_file.h"
 #include "renderer/util/error.h"
 
@@ -276,6 +277,7 @@ void write_metrics(const CompareResult& r) {
     j["schema"] = "relief-compare/1";
     j["scene"] = r.scene_source;
     j["reference"] = r.options.reference;
+    if (!r.reference_meshes.empty()) j["reference_meshes"] = r.reference_meshes;
     j["modes"] = r.modes;
     j["settings"] = {{"width", r.width},
                      {"height", r.height},
@@ -326,6 +328,14 @@ void write_metrics(const CompareResult& r) {
 
 }  // namespace
 
+std::string CompareResult::reference_label() const {
+    if (reference_meshes.empty()) return options.reference;
+    std::string names;
+    for (const std::string& m : reference_meshes)
+        names += (names.empty() ? "" : ", ") + fs::path(m).filename().string();
+    return "high-poly mesh " + names;
+}
+
 CompareResult run_compare(const CompareOptions& o) {
     const auto t0 = std::chrono::steady_clock::now();
     auto say = [&](const std::string& s) {
@@ -334,7 +344,36 @@ CompareResult run_compare(const CompareOptions& o) {
     CompareResult result;
     result.options = o;
 
-    // Validate the modes before any work.
+    // The scene once, for its settings and the orbit.
+    Scene base = load_scene(o.scene);
+    result.scene_source = base.source;
+    if (!o.reference_mesh.empty()) {
+        if (!base.mesh_references.empty())
+            throw InputError("--reference-mesh: " + o.scene +
+                             " already names the reference of its objects (`reference`)");
+        if (!fs::is_regular_file(o.reference_mesh))
+            throw InputError("--reference-mesh: " + o.reference_mesh + ": file not found");
+        std::vector<uint32_t> every(base.meshes.size());
+        for (size_t i = 0; i < every.size(); ++i) every[i] = uint32_t(i);
+        add_mesh_reference(base, o.reference_mesh, mat4(1.0f), every);
+    }
+    // With high-poly meshes as the truth, the reference render swaps them in; what the
+    // reference mode would displace elsewhere in the scene is displaced as usual.
+    const bool mesh_reference = !base.mesh_references.empty();
+    std::string mesh_reference_key;
+    for (const MeshReference& ref : base.mesh_references) {
+        result.reference_meshes.push_back(ref.source);
+        std::error_code size_ec;
+        mesh_reference_key +=
+            "|" + ref.source + ":" + std::to_string(fs::file_size(ref.source, size_ec)) + ":" +
+            std::to_string(fs::last_write_time(ref.source, size_ec).time_since_epoch().count());
+    }
+    // A high-poly mesh is the truth itself: its renders are the reference "mesh", and every
+    // mode, true displacement of the baked height included, is measured against them.
+    const std::string ref_mode = mesh_reference ? "mesh" : o.reference;
+    result.options.reference = ref_mode;
+
+    // Validate the modes.
     const std::vector<std::string>& known = detail_modes();
     auto check_mode = [&](const std::string& variant, const char* what) {
         const std::string m = parse_detail_variant(variant).mode;
@@ -345,22 +384,19 @@ CompareResult run_compare(const CompareOptions& o) {
                              ")");
         }
     };
-    check_mode(o.reference, "--reference");
+    if (!mesh_reference) check_mode(ref_mode, "--reference");
     std::set<std::string> seen;
     for (const std::string& m : o.modes) {
         check_mode(m, "--modes");
-        if (m != o.reference && seen.insert(m).second) result.modes.push_back(m);
+        if (m != ref_mode && seen.insert(m).second) result.modes.push_back(m);
     }
     if (result.modes.empty())
-        throw InputError("--modes: nothing to compare with the reference mode " + o.reference);
+        throw InputError("--modes: nothing to compare with the reference mode " + ref_mode);
     if (!(o.reference_oversample >= 1.0f && o.reference_oversample <= 16.0f))
         throw InputError("--reference-oversample must be in [1, 16]");
     if (o.elevations.empty() || o.azimuths.empty())
         throw InputError("--elevations and --azimuths need at least one angle each");
 
-    // The scene once, for its settings and the orbit.
-    Scene base = load_scene(o.scene);
-    result.scene_source = base.source;
     RenderSettings settings = base.settings;
     if (o.spp) settings.spp = *o.spp;
     if (o.width) settings.width = *o.width;
@@ -392,7 +428,7 @@ CompareResult run_compare(const CompareOptions& o) {
     }
 
     // The units: the reference first, then every mode, each over every camera.
-    std::vector<std::string> render_modes{o.reference};
+    std::vector<std::string> render_modes{ref_mode};
     render_modes.insert(render_modes.end(), result.modes.begin(), result.modes.end());
     for (const std::string& mode : render_modes)
         for (const SweepCamera& cam : result.cameras) {
@@ -402,7 +438,7 @@ CompareResult run_compare(const CompareOptions& o) {
             const std::string stem = safe(mode) + "/" + safe(cam.name);
             u.exr = "renders/" + stem + ".exr";
             u.png = "renders/" + stem + ".png";
-            if (mode != o.reference) {
+            if (mode != ref_mode) {
                 u.heatmap = "heatmaps/" + safe(mode) + "_" + safe(cam.name) + ".png";
                 u.silhouette = "silhouettes/" + safe(mode) + "_" + safe(cam.name) + ".png";
             }
@@ -414,7 +450,7 @@ CompareResult run_compare(const CompareOptions& o) {
     // camera: one tessellated for half the resolution (micro-edges of about 2 px) and one
     // with another seed. Converged means that coarsening the tessellation changes the image
     // less than Monte Carlo noise does.
-    const bool check_reference = o.reference == "displacement";
+    const bool check_reference = ref_mode == "displacement" && !mesh_reference;
     size_t check_cam = 0;
     for (size_t c = 0; c < result.cameras.size(); ++c)
         if (std::abs(result.cameras[c].elevation) < std::abs(result.cameras[check_cam].elevation))
@@ -424,7 +460,7 @@ CompareResult run_compare(const CompareOptions& o) {
         for (const char* variant : {"coarse", "reseed"}) {
             CompareUnit u = result.units[check_cam];
             u.exr =
-                "renders/" + safe(o.reference) + "/" + safe(u.camera.name) + "_" + variant + ".exr";
+                "renders/" + safe(ref_mode) + "/" + safe(u.camera.name) + "_" + variant + ".exr";
             u.png = u.exr.substr(0, u.exr.size() - 4) + ".png";
             u.convergence.clear();
             checks.push_back(u);
@@ -434,7 +470,8 @@ CompareResult run_compare(const CompareOptions& o) {
     std::string mode_scene_mode;
     // A reference without displaced geometry would make every number meaningless.
     auto require_displaced = [&](const CompareUnit& u) {
-        if (u.mode == "displacement" && u.convergence.rfind("not displaced", 0) == 0)
+        if (u.mode == "displacement" && !mesh_reference &&
+            u.convergence.rfind("not displaced", 0) == 0)
             throw InputError(o.scene +
                              ": --reference displacement: no material has a height "
                              "source to displace (see the notes above), so the reference would "
@@ -452,11 +489,12 @@ CompareResult run_compare(const CompareOptions& o) {
         const std::string exr = (dir / u.exr).string(), png = (dir / u.png).string();
         RenderSettings unit_settings = settings;
         if (variant == "reseed") unit_settings.seed = settings.seed + 1;
-        const std::string key =
-            unit_key(scene_text, unit_settings,
-                     u.mode + variant +
-                         (u.mode == o.reference ? "@" + csv_number(o.reference_oversample) : ""),
-                     u.camera);
+        const std::string key = unit_key(
+            scene_text, unit_settings,
+            u.mode + variant +
+                (u.mode == ref_mode ? "@" + csv_number(o.reference_oversample) + mesh_reference_key
+                                    : ""),
+            u.camera);
         const auto header = read_header(exr);
         const auto found = header.find("relief:compare_key");
         if (found != header.end() && found->second == key && fs::exists(png, ec)) {
@@ -484,11 +522,17 @@ CompareResult run_compare(const CompareOptions& o) {
         // mode; each unit renders a copy (plugins are shared, immutable).
         if (mode_scene_mode != u.mode) {
             mode_scene = base;
-            for (const std::string& note : apply_detail_mode(mode_scene, u.mode))
+            // The rest of the scene around a high-poly reference is displaced as the truth.
+            const std::string detail =
+                mesh_reference && u.mode == ref_mode ? "displacement" : u.mode;
+            for (const std::string& note : apply_detail_mode(mode_scene, detail))
                 say("note: " + u.mode + ": " + note);
             mode_scene_mode = u.mode;
         }
         Scene scene = mode_scene;
+        const bool reference = u.mode == ref_mode;
+        const size_t reference_triangles = reference ? use_mesh_references(scene) : 0;
+        scene.mesh_references.clear();
         scene.settings = unit_settings;
         apply_variant_settings(parse_detail_variant(u.mode), scene.settings);
         scene.settings.detail = u.mode;
@@ -497,7 +541,6 @@ CompareResult run_compare(const CompareOptions& o) {
         // Tessellating for a K times larger image makes the micro-edges 1/K px on screen, and
         // the reference also dices every visible height texel (docs/displacement.md's converged);
         // the check's coarse variant halves both.
-        const bool reference = u.mode == o.reference;
         const float tess = !reference            ? 1.0f
                            : variant == "coarse" ? 0.5f * o.reference_oversample
                                                  : o.reference_oversample;
@@ -506,8 +549,12 @@ CompareResult run_compare(const CompareOptions& o) {
             scene, u.camera.camera, std::max(1, int(std::lround(settings.width * tess))),
             std::max(1, int(std::lround(settings.height * tess))), texel_density);
         u.displacement = d.summary();
-        if (u.mode == o.reference && variant.empty()) {
-            if (u.mode == "displacement") {
+        if (u.mode == ref_mode && variant.empty()) {
+            if (mesh_reference) {
+                u.converged = true;
+                u.convergence = "the high-poly mesh: " + join_names(result.reference_meshes) +
+                                " (" + std::to_string(reference_triangles) + " triangles)";
+            } else if (u.mode == "displacement") {
                 convergence_verdict(d, u);
             } else {
                 u.converged = false;
@@ -551,7 +598,7 @@ CompareResult run_compare(const CompareOptions& o) {
     };
     for (size_t i = 0; i < n_units; ++i) {
         render_unit(result.units[i], i, "");
-        if (result.units[i].mode == o.reference) require_displaced(result.units[i]);
+        if (result.units[i].mode == ref_mode) require_displaced(result.units[i]);
     }
     for (size_t k = 0; k < checks.size(); ++k)
         render_unit(checks[k], n_units + k, k == 0 ? "coarse" : "reseed");
@@ -608,8 +655,7 @@ CompareResult run_compare(const CompareOptions& o) {
              {std::pair<const char*, double>{"coarse_relmse", c.coarse_relmse},
               {"seed_relmse", c.seed_relmse},
               {"coarse_differing_pixels", double(c.coarse_differing_pixels)}})
-            result.rows.push_back(
-                {o.reference, cam.name, cam.elevation, cam.azimuth, "all", name, v});
+            result.rows.push_back({ref_mode, cam.name, cam.elevation, cam.azimuth, "all", name, v});
         say("reference check: " + c.summary());
     }
     arena.execute([&] {

@@ -21,6 +21,9 @@ struct CompareOptions {
     std::string out_dir;
     std::vector<std::string> modes{"none", "normal", "bump", "parallax", "pom", "displacement"};
     std::string reference = "displacement";
+    /// A high-poly glTF that stands for every mesh of the scene in the reference render
+    /// (--reference-mesh); objects of a scene file can name their own (`reference`).
+    std::string reference_mesh;
     std::vector<float> elevations{90, 60, 30, 15, 5};
     std::vector<float> azimuths{0};  ///< degrees, offsets from the base camera's azimuth
     std::string camera;              ///< base camera (its target and distance); "" = first
@@ -89,6 +92,11 @@ struct CompareResult {
     std::vector<CompareUnit> units;  ///< reference units first, then modes x cameras
     std::vector<MetricRow> rows;
     ReferenceCheck reference_check;
+    /// The high-poly meshes of the reference render (files), empty when it is the reference
+    /// mode's own geometry.
+    std::vector<std::string> reference_meshes;
+    /// How the report names the reference: the mode, or the high-poly mesh(es).
+    std::string reference_label() const;
     size_t rendered = 0, resumed = 0;  ///< work items rendered now, found complete
     bool measured = false;             ///< metrics and report written (not a shard)
     double seconds = 0.0;

@@ -366,7 +366,7 @@ std::string cost_plot(const CompareResult& r, const std::string& region, const s
         s << "<line x1=\"" << px(ref_cost) << "\" x2=\"" << px(ref_cost) << "\" y1=\"" << T
           << "\" y2=\"" << H - B << "\" stroke=\"" << mode_colour(r.options.reference)
           << "\" stroke-dasharray=\"4 3\"/><text x=\"" << px(ref_cost) - 4 << "\" y=\"" << T + 12
-          << "\" text-anchor=\"end\">" << escape(r.options.reference) << "</text>";
+          << "\" text-anchor=\"end\">" << escape(r.reference_label()) << "</text>";
     // Modes drawn within 3 px of each other (e.g. normal and bump on procedural heights) share
     // one point and one label.
     std::vector<Point> merged;
@@ -460,7 +460,7 @@ void write_report(const CompareResult& r, const std::string& path) {
     h << "<h1>Relief comparison: " << escape(r.scene_source) << "</h1>\n";
     h << "<p>Modes <b>";
     for (size_t i = 0; i < r.modes.size(); ++i) h << (i ? ", " : "") << escape(r.modes[i]);
-    h << "</b> against the reference <b>" << escape(r.options.reference) << "</b>, "
+    h << "</b> against the reference <b>" << escape(r.reference_label()) << "</b>, "
       << r.cameras.size() << " cameras orbiting the scene camera's target; " << r.width << "&#215;"
       << r.height << " pixels, " << r.spp << " samples per pixel, seed " << r.seed
       << ", the same for every mode. Made in " << number(r.seconds, 3) << " s (" << r.rendered
@@ -532,7 +532,7 @@ void write_report(const CompareResult& r, const std::string& path) {
             h << "<td>" << number(r.mean(m, c.region, c.metric)) << "</td>";
         h << "</tr>\n";
     }
-    h << "<tr><td class=\"l\">" << escape(r.options.reference) << " (reference)</td>";
+    h << "<tr><td class=\"l\">" << escape(r.reference_label()) << " (reference)</td>";
     for (const Column& c : kColumns) {
         const double v = r.mean(r.options.reference, c.region, c.metric);
         h << "<td>" << (std::isfinite(v) ? number(v) : "") << "</td>";
@@ -575,7 +575,7 @@ void write_report(const CompareResult& r, const std::string& path) {
                       "minmax(0, %dpx))\">",
                       r.modes.size() + 1, r.width);
         h << grid << "<figure><img id=\"" << ref_id << "\" alt=\"reference\" src=\""
-          << data_uri(dir / ref->png) << "\"><figcaption>" << escape(r.options.reference)
+          << data_uri(dir / ref->png) << "\"><figcaption>" << escape(r.reference_label())
           << " (reference)</figcaption></figure>\n";
         for (const std::string& m : r.modes) {
             const CompareUnit* u = r.unit(m, cam.name);
@@ -593,7 +593,7 @@ void write_report(const CompareResult& r, const std::string& path) {
         h << "<div><div class=\"viewer\" data-ref=\"" << ref_id
           << "\"><img class=\"base\" alt=\"reference\"><img class=\"over\" alt=\"mode\"><span "
              "class=\"tag\" style=\"left:4px\">"
-          << escape(r.options.reference)
+          << escape(r.reference_label())
           << "</span><span class=\"tag right\" style=\"right:4px\"></span></div><br>"
           << "<input type=\"range\" min=\"0\" max=\"100\" value=\"50\" aria-label=\"split\"> "
           << "<select aria-label=\"mode\">";

@@ -88,49 +88,6 @@ struct EdgeKey {
     bool operator<(const EdgeKey& o) const { return a != o.a ? a < o.a : b < o.b; }
 };
 
-/// Welds vertices whose positions agree within 1e-6 of the mesh's bounding-box diagonal: id
-/// per vertex (the index of the first vertex of its group, in input order). Not only
-/// bit-identical ones: the sides of a seam often differ in the last bits (a cube's face
-/// corners at -0.5 + 1/3 and 0.5 - 2/3; most exporters), and an unwelded seam would be
-/// displaced twice, along two normals, and open wherever the relief pushes outwards.
-std::vector<uint32_t> weld_positions(const Mesh& mesh) {
-    vec3 lo(kInfinity), hi(-kInfinity);
-    for (const vec3& p : mesh.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
-    const float diagonal = mesh.positions.empty() ? 0.0f : glm::length(hi - lo);
-    const float eps = std::max(1e-6f * diagonal, 1e-30f);
-    // Cells of size eps: a vertex's group representative lies in one of its 27 neighbour cells.
-    struct CellHash {
-        size_t operator()(const glm::ivec3& c) const {
-            return (size_t(uint32_t(c.x)) * 73856093u) ^ (size_t(uint32_t(c.y)) * 19349663u) ^
-                   (size_t(uint32_t(c.z)) * 83492791u);
-        }
-    };
-    std::unordered_map<glm::ivec3, std::vector<uint32_t>, CellHash> cells;
-    const auto cell_of = [&](const vec3& p) {
-        const glm::dvec3 q = glm::floor(glm::dvec3(p - lo) / double(eps));
-        return glm::ivec3(glm::clamp(q, glm::dvec3(-2e9), glm::dvec3(2e9)));
-    };
-    std::vector<uint32_t> weld(mesh.positions.size());
-    for (size_t i = 0; i < mesh.positions.size(); ++i) {
-        const vec3& p = mesh.positions[i];
-        const glm::ivec3 c = cell_of(p);
-        uint32_t found = uint32_t(i);
-        for (int dz = -1; dz <= 1 && found == i; ++dz)
-            for (int dy = -1; dy <= 1 && found == i; ++dy)
-                for (int dx = -1; dx <= 1 && found == i; ++dx) {
-                    const auto it = cells.find(c + glm::ivec3(dx, dy, dz));
-                    if (it == cells.end()) continue;
-                    for (uint32_t r : it->second) {
-                        const vec3 d = glm::abs(mesh.positions[r] - p);
-                        if (d.x <= eps && d.y <= eps && d.z <= eps && r < found) found = r;
-                    }
-                }
-        weld[i] = found;
-        if (found == i) cells[c].push_back(uint32_t(i));
-    }
-    return weld;
-}
-
 /// Where a grid vertex lies: a corner or base-edge point shared with other triangles (slot into
 /// the shared accumulators), or the triangle's own.
 struct VertexPlace {
@@ -552,6 +509,47 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
 }
 
 }  // namespace
+
+// Not only bit-identical positions weld: the sides of a seam often differ in the last bits (a
+// cube's face corners at -0.5 + 1/3 and 0.5 - 2/3; most exporters), and an unwelded seam would
+// be displaced twice, along two normals, and open wherever the relief pushes outwards.
+std::vector<uint32_t> weld_positions(const Mesh& mesh) {
+    vec3 lo(kInfinity), hi(-kInfinity);
+    for (const vec3& p : mesh.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    const float diagonal = mesh.positions.empty() ? 0.0f : glm::length(hi - lo);
+    const float eps = std::max(1e-6f * diagonal, 1e-30f);
+    // Cells of size eps: a vertex's group representative lies in one of its 27 neighbour cells.
+    struct CellHash {
+        size_t operator()(const glm::ivec3& c) const {
+            return (size_t(uint32_t(c.x)) * 73856093u) ^ (size_t(uint32_t(c.y)) * 19349663u) ^
+                   (size_t(uint32_t(c.z)) * 83492791u);
+        }
+    };
+    std::unordered_map<glm::ivec3, std::vector<uint32_t>, CellHash> cells;
+    const auto cell_of = [&](const vec3& p) {
+        const glm::dvec3 q = glm::floor(glm::dvec3(p - lo) / double(eps));
+        return glm::ivec3(glm::clamp(q, glm::dvec3(-2e9), glm::dvec3(2e9)));
+    };
+    std::vector<uint32_t> weld(mesh.positions.size());
+    for (size_t i = 0; i < mesh.positions.size(); ++i) {
+        const vec3& p = mesh.positions[i];
+        const glm::ivec3 c = cell_of(p);
+        uint32_t found = uint32_t(i);
+        for (int dz = -1; dz <= 1 && found == i; ++dz)
+            for (int dy = -1; dy <= 1 && found == i; ++dy)
+                for (int dx = -1; dx <= 1 && found == i; ++dx) {
+                    const auto it = cells.find(c + glm::ivec3(dx, dy, dz));
+                    if (it == cells.end()) continue;
+                    for (uint32_t r : it->second) {
+                        const vec3 d = glm::abs(mesh.positions[r] - p);
+                        if (d.x <= eps && d.y <= eps && d.z <= eps && r < found) found = r;
+                    }
+                }
+        weld[i] = found;
+        if (found == i) cells[c].push_back(uint32_t(i));
+    }
+    return weld;
+}
 
 std::string DisplacementStats::summary() const {
     if (meshes == 0) return "";

@@ -2,10 +2,15 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "renderer/scene/scene.h"
 
 namespace relief {
+
+/// Welds vertices whose positions agree within 1e-6 of the mesh's bounding-box diagonal: the id
+/// per vertex is the index of the first vertex of its group, in input order.
+std::vector<uint32_t> weld_positions(const Mesh& mesh);
 
 /// What displacement built, for the render summary and the EXR header.
 struct DisplacementStats {

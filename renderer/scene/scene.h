@@ -216,6 +216,16 @@ struct RenderSettings {
     TextureFilter texture_filter = TextureFilter::Footprint;
 };
 
+/// The geometry that stands for some of a scene's meshes in `relief compare`'s reference
+/// render: the high-poly mesh their maps were baked from (an object's `reference`, or
+/// `--reference-mesh`). Its meshes are in world space and use a copy of the replaced meshes'
+/// material without its detail (renderer/scene/mesh_reference.h).
+struct MeshReference {
+    std::string source;              ///< the file, for messages and reports
+    std::vector<uint32_t> replaces;  ///< indices into Scene::meshes
+    std::vector<Mesh> meshes;
+};
+
 /// Everything a render needs, as plain data.
 struct Scene {
     std::string source;  ///< the file it came from
@@ -225,6 +235,7 @@ struct Scene {
     std::vector<Light> lights;
     std::shared_ptr<TextureStore> textures;
     RenderSettings settings;
+    std::vector<MeshReference> mesh_references;  ///< for compare's reference only
 
     /// Axis-aligned bounds of all mesh positions.
     void bounds(vec3& lo, vec3& hi) const;

@@ -21,6 +21,7 @@
 #include "renderer/scene/detail_mode.h"
 #include "renderer/scene/gltf_loader.h"
 #include "renderer/scene/json_reader.h"
+#include "renderer/scene/mesh_reference.h"
 #include "renderer/scene/shapes.h"
 #include "renderer/shading/plugin.h"
 
@@ -96,6 +97,9 @@ class SceneFileLoader {
     void read_environment(ObjectReader& r, Light& light);
     void check_render_camera();
     int material_ref(const json* v, const std::string& path);
+    /// An object's `reference`: the high-poly glTF that stands for its meshes in compare.
+    void read_reference(const json& v, const std::string& path,
+                        const std::optional<mat4>& transform, size_t first_mesh);
     std::string resolve(const std::string& file) const;
     bool check_file(const std::string& resolved, const std::string& path);
 
@@ -357,6 +361,7 @@ void SceneFileLoader::read_objects(const json& v) {
         if (!r.ok()) continue;
         const bool is_shape = r.has("shape"), is_gltf = r.has("gltf");
         const std::optional<mat4> transform = read_placement(r);
+        const size_t first_mesh = m_scene.meshes.size();
         if (is_shape && is_gltf) {
             m_ctx.error(r.path(), "has both \"shape\" and \"gltf\"; an object is one or the other");
             r.skip_unknown_keys();
@@ -369,7 +374,33 @@ void SceneFileLoader::read_objects(const json& v) {
                                       ") or \"gltf\" (a .gltf/.glb file)");
             r.skip_unknown_keys();
         }
+        if (const json* ref = r.find("reference"))
+            read_reference(*ref, r.path_of("reference"), transform, first_mesh);
         r.finish();
+    }
+}
+
+void SceneFileLoader::read_reference(const json& v, const std::string& path,
+                                     const std::optional<mat4>& transform, size_t first_mesh) {
+    std::string file;
+    if (!read_string(m_ctx, v, path, file)) return;
+    const std::string resolved = resolve(file);
+    const std::string ext = lower_extension(resolved);
+    if (ext != ".gltf" && ext != ".glb") {
+        m_ctx.error(path,
+                    "expected the high-poly mesh as a .gltf or .glb file, got \"" + file + "\"");
+        return;
+    }
+    if (!check_file(resolved, path)) return;
+    if (m_scene.meshes.size() == first_mesh) return;  // the object itself failed to load
+    std::vector<uint32_t> replaces;
+    for (size_t i = first_mesh; i < m_scene.meshes.size(); ++i) replaces.push_back(uint32_t(i));
+    try {
+        add_mesh_reference(m_scene, resolved, transform.value_or(mat4(1.0f)), replaces);
+    } catch (const InputError& e) {
+        m_ctx.error(path, indent_nested(e.what()));
+    } catch (const std::exception& e) {
+        m_ctx.error(path, "cannot load " + resolved + ": " + e.what());
     }
 }
 
@@ -518,6 +549,15 @@ void SceneFileLoader::read_gltf(ObjectReader& r, const std::optional<mat4>& tran
             }
         }
     }
+    int every = -1;  // "material": one scene material for every primitive of the file
+    if (const json* m = r.find("material")) {
+        if (r.find("materials"))
+            m_ctx.error(r.path_of("material"),
+                        "give either \"material\" (for the whole file) or \"materials\" "
+                        "(by glTF material name), not both");
+        else
+            every = material_ref(m, r.path_of("material"));
+    }
     if (!read_string(m_ctx, *r.find("gltf"), gpath, file)) return;
     const std::string resolved = resolve(file);
     const std::string ext = lower_extension(resolved);
@@ -535,6 +575,16 @@ void SceneFileLoader::read_gltf(ObjectReader& r, const std::optional<mat4>& tran
     } catch (const std::exception& e) {
         m_ctx.error(gpath, "cannot load " + resolved + ": " + e.what());
         return;
+    }
+    if (every >= 0) {
+        bool reported = false;
+        for (size_t k = 0; k < import.mesh_count; ++k) {
+            Mesh& mesh = m_scene.meshes[import.first_mesh + k];
+            mesh.material = every;
+            if (!reported)
+                reported = !check_uv_sets(mesh, every, r.path_of("material"),
+                                          "mesh \"" + mesh.name + "\" of " + file);
+        }
     }
     std::vector<std::string> names;
     for (size_t k = 0; k < import.material_count; ++k) {

@@ -1,0 +1,65 @@
+// renderer/bake/bake.h: baking a high-poly mesh into maps on a low-poly one (`relief bake`).
+//
+// Every texel of the LOW mesh's uv layout is sampled samples x samples times (stratified). At
+// each sample the LOW surface gives a point P, the ray normal n (the welded, area-averaged
+// vertex normal by default: the normal Relief's displacement moves vertices along, so that
+// hard edges do not split the projection) and the MikkTSpace frame Relief renders with. A ray
+// starts at P + front n and travels along -n for front + back (a cage at constant offset); its
+// first hit on HIGH gives:
+//  - the tangent-space normal c with normalize(c.x t + c.y b + c.z n_o) = HIGH's normal, where
+//    t, n_o are the unnormalised interpolated object-space tangent and normal and b = w (n_o x
+//    t): exactly the frame normal_map inverts per hit (docs/normal-mapping.md), so that the
+//    bake and the render share one basis;
+//  - the object-space normal (HIGH's normal in LOW's object space);
+//  - the signed distance d from P along n (outwards positive): the height, such that
+//    displacement's P + (h - midlevel) D n puts the surface back where HIGH is.
+// Samples of a texel are averaged; texels no LOW triangle covers are filled by dilation.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <vector>
+
+#include "renderer/scene/scene.h"
+
+namespace relief {
+
+struct BakeOptions {
+    int size = 2048;      ///< map width and height in texels
+    int samples = 4;      ///< per texel axis (samples^2 rays per texel)
+    int uv_set = 0;       ///< LOW's uv set the maps follow
+    float front = -1.0f;  ///< search distance outwards (world units); < 0: 2 % of LOW's diagonal
+    float back = -1.0f;   ///< search distance inwards; < 0: the same as front
+    bool averaged_normals = true;  ///< ray normals welded and averaged over coincident vertices
+    bool dx = false;               ///< tangent-space y down (DirectX) instead of up (glTF)
+    int padding = 16;              ///< dilation across island borders, in texels
+};
+
+/// The baked maps (row 0 at the image's top, as uv (0, 0) in glTF) and what the bake met.
+struct BakeResult {
+    int size = 0;
+    std::vector<float> normal_tangent;  ///< 3 per texel, unit vectors (components in [-1, 1])
+    std::vector<float> normal_object;   ///< 3 per texel, unit vectors
+    std::vector<float> distance;        ///< 1 per texel: signed world distance along n
+    std::vector<float> coverage;        ///< 1 per texel: fraction of samples on LOW
+    std::vector<float> hit;             ///< 1 per texel: fraction of its LOW samples that hit
+    float front = 0.0f, back = 0.0f;    ///< the search distances used
+    float distance_min = 0.0f, distance_max = 0.0f;  ///< over the samples that hit
+    size_t texels_covered = 0, rays = 0, misses = 0;
+    double overlap_fraction = 0.0;  ///< samples that more than one LOW triangle claims
+    double seconds = 0.0;           ///< tracing and filling, without building HIGH's BVH
+    double build_seconds = 0.0;     ///< building HIGH's BVH
+};
+
+/// Bakes `high` (every mesh of the scene) onto `low` (every mesh with the uv set). Throws
+/// InputError naming `low_name` when LOW has no such uv set, no normals or no area.
+/// `progress` (optional) receives the completed fraction.
+BakeResult bake_maps(const Scene& high, const Scene& low, const BakeOptions& options,
+                     const std::string& low_name,
+                     const std::function<void(double)>& progress = nullptr);
+
+/// The displacement `scale` D and `midlevel` that turn the baked distances into heights in
+/// [0, 1] (h = d / D + midlevel), with D the range of the distances (at least 1e-6).
+void height_scale(const BakeResult& result, float& scale, float& midlevel);
+
+}  // namespace relief

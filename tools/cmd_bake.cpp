@@ -1,0 +1,218 @@
+// tools/cmd_bake.cpp: `relief bake HIGH LOW -o DIR` - maps of a high-poly mesh on a low-poly
+// one's uv layout (docs/bake.md), and a scene that renders LOW with them.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+
+#include "renderer/bake/bake.h"
+#include "renderer/film/film.h"
+#include "renderer/scene/gltf_writer.h"
+#include "renderer/scene/load.h"
+#include "renderer/util/atomic_file.h"
+#include "renderer/util/error.h"
+#include "renderer/util/progress.h"
+#include "tools/commands.h"
+
+namespace relief::tools {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Loads a glTF mesh for baking; the message names which side it is.
+Scene load_mesh(const std::string& path, const char* role) {
+    const std::string ext = fs::path(path).extension().string();
+    if (ext != ".gltf" && ext != ".glb")
+        throw InputError(path + ": the " + std::string(role) +
+                         " mesh must be a .gltf or .glb file");
+    Scene scene = load_scene(path);
+    if (scene.meshes.empty()) throw InputError(path + ": has no meshes to bake");
+    return scene;
+}
+
+}  // namespace
+
+Runner add_bake_command(CLI::App& app) {
+    struct Options {
+        std::string high, low, out;
+        BakeOptions bake;
+        std::string ray_normals = "averaged", y = "gl";
+        int bits = 8;
+        bool quiet = false, write_gltf = false;
+    };
+    auto o = std::make_shared<Options>();
+    CLI::App* cmd = app.add_subcommand(
+        "bake",
+        "Bake a high-poly mesh into tangent- and object-space normal, height and coverage maps "
+        "on a low-poly mesh's uvs, in the frame Relief renders with");
+    cmd->add_option("high", o->high, "High-poly mesh (.gltf/.glb): the detail")->required();
+    cmd->add_option("low", o->low, "Low-poly mesh (.gltf/.glb) with uvs: the maps' layout")
+        ->required();
+    cmd->add_option("-o,--output", o->out, "Output folder (created)")->required();
+    cmd->add_option("--size", o->bake.size, "Map width and height in texels")
+        ->check(CLI::Range(8, 16384));
+    cmd->add_option("--samples", o->bake.samples, "Samples per texel axis (n x n rays a texel)")
+        ->check(CLI::Range(1, 4));
+    cmd->add_option("--uv", o->bake.uv_set, "LOW's uv set (TEXCOORD_n) the maps follow")
+        ->check(CLI::Range(0, kMaxUvSets - 1));
+    cmd->add_option("--front", o->bake.front,
+                    "Search distance outwards from LOW, world units (default 2% of LOW's "
+                    "bounding-box diagonal)")
+        ->check(CLI::Range(0.0, 1e9));
+    cmd->add_option("--back", o->bake.back,
+                    "Search distance inwards from LOW, world units (default: --front)")
+        ->check(CLI::Range(0.0, 1e9));
+    cmd->add_option("--ray-normals", o->ray_normals,
+                    "Ray directions: averaged (welded vertex normals: hard edges do not split "
+                    "the projection) or smooth (the mesh's own normals)")
+        ->check(CLI::IsMember({"averaged", "smooth"}));
+    cmd->add_option("--y", o->y, "Tangent-space green: gl (+Y up, glTF) or dx (+Y down)")
+        ->check(CLI::IsMember({"gl", "dx"}));
+    cmd->add_option("--padding", o->bake.padding, "Dilation across island borders, in texels")
+        ->check(CLI::Range(0, 1024));
+    cmd->add_option("--bits", o->bits, "Bits per channel of the PNG normal maps: 8 or 16")
+        ->check(CLI::IsMember({8, 16}));
+    cmd->add_flag("--write-gltf", o->write_gltf,
+                  "Also write low_baked.gltf (+ .bin): LOW's meshes with normal.png as their "
+                  "normalTexture");
+    cmd->add_flag("-q,--quiet", o->quiet, "No progress and no summary");
+    return [o]() {
+        o->bake.averaged_normals = o->ray_normals == "averaged";
+        o->bake.dx = o->y == "dx";
+        for (const std::string& input : {o->high, o->low})
+            if (!fs::is_regular_file(input)) throw InputError(input + ": file not found");
+        const Scene high = load_mesh(o->high, "high-poly");
+        const Scene low = load_mesh(o->low, "low-poly");
+        std::error_code ec;
+        fs::create_directories(o->out, ec);
+        if (!fs::is_directory(o->out))
+            throw InputError(o->out + ": cannot create the output folder");
+        const fs::path dir(o->out);
+        for (const std::string& input : {o->high, o->low})
+            for (const char* name : {"normal.png", "normal_object.png", "height.exr", "height.png",
+                                     "mask.png", "bake.json", "scene.json"})
+                check_not_input(input, (dir / name).string());
+
+        if (!o->quiet)
+            std::fprintf(stderr, "relief bake: %zu high-poly triangles onto %zu low-poly ones\n",
+                         high.triangle_count(), low.triangle_count());
+        // The bar starts with the rays, after HIGH's BVH is built, so that its ETA holds.
+        std::unique_ptr<Progress> progress;
+        std::once_flag started;
+        const BakeResult r = bake_maps(high, low, o->bake, o->low, [&](double f) {
+            std::call_once(started,
+                           [&] { progress = std::make_unique<Progress>("bake", o->quiet); });
+            progress->update(f);
+        });
+        if (progress) progress->finish();
+
+        const int n = r.size;
+        const size_t texels = size_t(n) * size_t(n);
+        std::vector<float> encoded(texels * 3);
+        for (size_t i = 0; i < texels * 3; ++i) encoded[i] = 0.5f * r.normal_tangent[i] + 0.5f;
+        write_unorm_image((dir / "normal.png").string(), n, n, {"R", "G", "B"}, encoded.data(),
+                          o->bits);
+        for (size_t i = 0; i < texels * 3; ++i) encoded[i] = 0.5f * r.normal_object[i] + 0.5f;
+        write_unorm_image((dir / "normal_object.png").string(), n, n, {"R", "G", "B"},
+                          encoded.data(), o->bits);
+        float scale = 0.0f, midlevel = 0.0f;
+        height_scale(r, scale, midlevel);
+        std::vector<float> height(texels);
+        for (size_t i = 0; i < texels; ++i)
+            height[i] = std::clamp(r.distance[i] / scale + midlevel, 0.0f, 1.0f);
+        write_float_image((dir / "height.exr").string(), n, n, {"Y"}, height.data());
+        write_unorm_image((dir / "height.png").string(), n, n, {"Y"}, height.data(), 16);
+        // The mask: white where every sample hit HIGH, red where LOW's samples missed it,
+        // black outside LOW's uv islands (partial coverage in between).
+        std::vector<float> mask(texels * 3);
+        for (size_t i = 0; i < texels; ++i) {
+            const float c = r.coverage[i], h = r.hit[i];
+            mask[i * 3 + 0] = c;
+            mask[i * 3 + 1] = c * h;
+            mask[i * 3 + 2] = c * h;
+        }
+        write_unorm_image((dir / "mask.png").string(), n, n, {"R", "G", "B"}, mask.data(), 8);
+
+        const std::string high_abs = fs::absolute(o->high).lexically_normal().string();
+        const std::string low_abs = fs::absolute(o->low).lexically_normal().string();
+        nlohmann::json info = {{"high", high_abs},
+                               {"low", low_abs},
+                               {"size", n},
+                               {"samples", o->bake.samples},
+                               {"uv", o->bake.uv_set},
+                               {"y", o->y},
+                               {"ray_normals", o->ray_normals},
+                               {"front", r.front},
+                               {"back", r.back},
+                               {"height", {{"scale", scale}, {"midlevel", midlevel}}},
+                               {"texels_covered", r.texels_covered},
+                               {"rays", r.rays},
+                               {"misses", r.misses},
+                               {"overlap_fraction", r.overlap_fraction},
+                               {"seconds", r.seconds},
+                               {"bvh_seconds", r.build_seconds}};
+        write_text_atomically((dir / "bake.json").string(), info.dump(2) + "\n");
+        // A scene that renders LOW with the maps, HIGH as the reference of `relief compare`.
+        const nlohmann::json scene = {
+            {"version", 1},
+            {"comment", "Written by relief bake: " + low_abs + " with the maps of " + high_abs},
+            {"render", {{"width", 640}, {"height", 480}, {"spp", 64}, {"camera", "framing"}}},
+            {"lights",
+             {{{"type", "sun"}, {"direction", {-0.5, -0.6, -0.6}}, {"irradiance", 3.0}},
+              {{"type", "environment"}, {"radiance", 0.3}}}},
+            {"materials",
+             {{"baked",
+               {{"bsdf",
+                 {{"type", "gltf_pbr"},
+                  {"base_color", {0.8, 0.8, 0.8}},
+                  {"metallic", 0.0},
+                  {"roughness", 0.5}}},
+                {"detail",
+                 {{{"type", "normal_map"},
+                   {"texture", {{"texture", "normal.png"}, {"uv", o->bake.uv_set}}},
+                   {"y", o->y}},
+                  {{"type", "displacement"},
+                   {"height", {{"texture", "height.exr"}, {"uv", o->bake.uv_set}}},
+                   {"scale", scale},
+                   {"midlevel", midlevel}}}}}}}},
+            {"objects", {{{"gltf", low_abs}, {"material", "baked"}, {"reference", high_abs}}}}};
+        write_text_atomically((dir / "scene.json").string(), scene.dump(2) + "\n");
+
+        if (o->write_gltf) {
+            if (o->y == "dx")
+                std::fprintf(stderr,
+                             "relief bake: warning: --write-gltf with --y dx: glTF's "
+                             "normalTexture is +Y up; the copy's normals will look inverted\n");
+            GltfWriteMaterial material;
+            material.name = "baked";
+            material.normal_texture = "normal.png";
+            material.normal_tex_coord = o->bake.uv_set;
+            write_gltf(low.meshes, (dir / "low_baked.gltf").string(), &material);
+        }
+        if (r.overlap_fraction > 0.001)
+            std::fprintf(stderr,
+                         "relief bake: warning: %.1f%% of the samples fall where LOW's uv "
+                         "triangles overlap; the first triangle's bake is kept there\n",
+                         100.0 * r.overlap_fraction);
+        if (!o->quiet) {
+            std::printf(
+                "baked %s onto %s: %d x %d, %zu texels covered, %zu rays, %zu misses (%.2f%%), "
+                "%.2f s (BVH %.2f s), %.1f Mrays/s\n",
+                o->high.c_str(), o->low.c_str(), n, n, r.texels_covered, r.rays, r.misses,
+                r.rays ? 100.0 * double(r.misses) / double(r.rays) : 0.0, r.seconds,
+                r.build_seconds, r.seconds > 0 ? double(r.rays) / r.seconds / 1e6 : 0.0);
+            std::printf("height: scale %.6g, midlevel %.6g (search %.4g out, %.4g in)\n", scale,
+                        midlevel, r.front, r.back);
+            std::printf(
+                "wrote %s/{normal,normal_object,mask,height}.png, height.exr, bake.json, "
+                "scene.json\n",
+                o->out.c_str());
+        }
+        return 0;
+    };
+}
+
+}  // namespace relief::tools
