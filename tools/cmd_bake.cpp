@@ -30,6 +30,9 @@ Scene load_mesh(const std::string& path, const char* role) {
                          " mesh must be a .gltf or .glb file");
     Scene scene = load_scene(path);
     if (scene.meshes.empty()) throw InputError(path + ": has no meshes to bake");
+    // Bake rays run along the grid of texels and meet shared edges exactly; traced watertight,
+    // as displaced geometry is, none slips through between two triangles.
+    for (Mesh& m : scene.meshes) m.displaced = true;
     return scene;
 }
 
@@ -60,7 +63,8 @@ Runner add_bake_command(CLI::App& app) {
         ->check(CLI::Range(0, kMaxUvSets - 1));
     cmd->add_option("--front", o->bake.front,
                     "Search distance outwards from LOW, world units (default 2% of LOW's "
-                    "bounding-box diagonal)")
+                    "bounding-box diagonal, or 1.05 x as far as HIGH's bounds reach out of "
+                    "LOW's)")
         ->check(CLI::Range(0.0, 1e9));
     cmd->add_option("--back", o->bake.back,
                     "Search distance inwards from LOW, world units (default: --front)")

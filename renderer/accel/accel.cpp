@@ -144,9 +144,10 @@ Accel::Accel(const Scene& scene) : m_impl(std::make_unique<Impl>()) {
     rtcSetDeviceMemoryMonitorFunction(m_impl->device, memory_monitor, &m_impl->memory);
     m_impl->source = &scene;
     m_impl->scene = rtcNewScene(m_impl->device);
-    // Displaced surfaces are the ground truth and must be closed for every ray: Embree's robust
-    // mode stops rays from slipping through shared edges (without it, 1 to 3 of 200 000 rays
-    // from inside a displaced cube escape). It costs a few percent, so only then.
+    // Displaced surfaces (and high-poly ground truths, Mesh::displaced) must be closed for
+    // every ray: Embree's robust mode stops rays from slipping through shared edges (without
+    // it, 1 to 3 of 200 000 rays from inside a displaced cube escape). It costs a few percent,
+    // so only then.
     const bool robust = std::any_of(scene.meshes.begin(), scene.meshes.end(),
                                     [](const Mesh& m) { return m.displaced; });
     rtcSetSceneFlags(m_impl->scene, robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);

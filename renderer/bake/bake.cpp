@@ -193,8 +193,14 @@ BakeResult bake_maps(const Scene& high, const Scene& low, const BakeOptions& o,
     if (tris.empty())
         throw InputError(low_name + ": every triangle has zero area in uv set " +
                          std::to_string(o.uv_set) + "; nothing to bake");
-    const float diagonal = glm::length(hi - lo);
-    r.front = o.front >= 0.0f ? o.front : 0.02f * diagonal;
+    // The default reach: 2 % of LOW's size, or more where HIGH's bounds stick out of LOW's (a
+    // relief that rises above a flat LOW); 5 % to spare.
+    vec3 high_lo, high_hi;
+    high.bounds(high_lo, high_hi);
+    const vec3 outside = glm::max(glm::max(lo - high_lo, high_hi - hi), vec3(0.0f));
+    const float reach =
+        std::max(0.02f * glm::length(hi - lo), 1.05f * std::max({outside.x, outside.y, outside.z}));
+    r.front = o.front >= 0.0f ? o.front : reach;
     r.back = o.back >= 0.0f ? o.back : r.front;
 
     // Bin the triangles by texel row, so that rows can be baked in parallel without races.

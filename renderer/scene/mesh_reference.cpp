@@ -24,7 +24,10 @@ void add_mesh_reference(Scene& scene, const std::string& path, const mat4& trans
     ref.source = path;
     ref.replaces = std::move(replaces);
     ref.meshes = std::move(high.meshes);
-    for (Mesh& m : ref.meshes) m.material = int(scene.materials.size() - 1);
+    for (Mesh& m : ref.meshes) {
+        m.material = int(scene.materials.size() - 1);
+        m.displaced = true;  // the ground truth: traced watertight, as displaced geometry is
+    }
     scene.mesh_references.push_back(std::move(ref));
 }
 

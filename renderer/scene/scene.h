@@ -78,7 +78,8 @@ struct Mesh {
         uint32_t first_triangle = 0;
     };
     std::vector<Grid> grids;
-    bool displaced = false;  ///< built by displacement: must be traced watertight
+    bool displaced = false;  ///< built by displacement, or a high-poly ground truth (bake,
+                             ///< compare's mesh reference): must be traced watertight
     bool padded = false;     ///< the last vertex only pads the arrays (Embree shares `positions`)
     std::shared_ptr<const SubdivDisplacement> subdiv;  ///< displaced by Embree, or null
     bool tangents_generated = false;  ///< by MikkTSpace at load (glTF: TANGENT missing)

@@ -6,12 +6,21 @@
 // normal_map exactly: the bake and the render share one frame.
 #include "renderer/bake/bake.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <random>
 
+#include "renderer/film/film.h"
 #include "renderer/film/height_maps.h"
+#include "renderer/integrators/surface.h"
 #include "renderer/scene/displace.h"
+#include "renderer/scene/load.h"
+#include "tests/common/run_command.h"
 #include "tests/render/render_fixture.h"
 
 namespace relief::test {
@@ -144,6 +153,181 @@ TEST(Bake, PaddingFillsOutsideTheIslandsAndBadLowMeshesAreRefused) {
     Scene flat = flat_plane();
     for (vec3& p : flat.meshes[0].positions) p.x = 0.0f;
     EXPECT_THROW(bake_maps(high, flat, o, "flat.glb"), InputError);
+}
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("relief-bake-test-" + std::to_string(getpid())) / name;
+    fs::create_directories(dir);
+    return dir;
+}
+
+/// A built-in sphere (radius 1, `resolution` segments) displaced by the `bumps` pattern at a
+/// uniform level, and the same sphere undisplaced: a curved HIGH and its LOW.
+void bumpy_sphere(int resolution, int level, Scene& high, Scene& low) {
+    for (Scene* s : {&high, &low}) {
+        *s = empty_scene();
+        const int material = add_material(*s, "diffuse", {{"reflectance", 0.5}});
+        if (s == &high)
+            add_detail(*s, material, "displacement",
+                       {{"pattern", "bumps"},
+                        {"pattern_repeat", {16, 8, 0}},
+                        {"scale", 0.04},
+                        {"midlevel", 0.0},
+                        {"tessellation", "uniform"},
+                        {"level", level}});
+        Mesh sphere = make_uv_sphere(1.0f, resolution);
+        sphere.material = material;
+        s->meshes.push_back(sphere);
+    }
+    displace_scene(high, look_at(vec3(0, 0, 4), vec3(0.0f), 40.0f), 256, 256);
+}
+
+/// Angles (degrees, sorted) between what the renderer shades on LOW with the baked map (the
+/// `normal` layer's n_detail, a point lookup) and HIGH's normal where the bake's ray meets it,
+/// at `count` random points of LOW at least `margin` texels (of a `size`-texel map) from any of
+/// LOW's edges in uv.
+std::vector<double> rendered_against_high(const Scene& high, const Scene& low_plain,
+                                          const std::string& map, const std::string& y, int count,
+                                          int size, float margin) {
+    Scene low = low_plain;
+    low.materials[0].detail = {
+        make_detail(low, "normal_map", {{"texture", {{"texture", map}}}, {"y", y}})};
+    Accel low_accel(low), high_accel(high);
+    const Mesh& m = low.meshes[0];
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+    std::vector<double> angles;
+    while (int(angles.size()) < count) {
+        const glm::uvec3 c = m.triangle(size_t(u01(rng) * float(m.triangle_count() - 1)));
+        float b1 = u01(rng), b2 = u01(rng);
+        if (b1 + b2 > 1.0f) b1 = 1.0f - b1, b2 = 1.0f - b2;
+        // Distance to each edge in texels: b_k times the triangle's height over edge k.
+        const vec2 t0 = m.uvs[0][c[0]] * float(size), t1 = m.uvs[0][c[1]] * float(size),
+                   t2 = m.uvs[0][c[2]] * float(size);
+        const float twice_area =
+            std::abs((t1.x - t0.x) * (t2.y - t0.y) - (t1.y - t0.y) * (t2.x - t0.x));
+        const float b[3] = {1.0f - b1 - b2, b1, b2};
+        const float edge[3] = {glm::length(t2 - t1), glm::length(t0 - t2), glm::length(t1 - t0)};
+        bool near_edge = false;
+        for (int k = 0; k < 3; ++k) near_edge |= b[k] * twice_area / edge[k] < margin;
+        if (near_edge) continue;
+        const vec3 p =
+            (1.0f - b1 - b2) * m.positions[c[0]] + b1 * m.positions[c[1]] + b2 * m.positions[c[2]];
+        const vec3 n = glm::normalize(p);  // the sphere's averaged normal
+        Ray ray;
+        ray.origin = p + 0.1f * n;
+        ray.dir = -n;
+        Hit hit;
+        if (!low_accel.intersect(ray, hit)) continue;
+        ShadingPoint sp;
+        make_shading_point(low, ray, nullptr, hit, NormalPolicy::Leave, sp);
+        Hit on_high;
+        if (!high_accel.intersect(ray, on_high)) continue;
+        const Mesh& h = high.meshes[on_high.mesh];
+        const glm::uvec3 hc = h.triangle(on_high.prim);
+        const float hb1 = on_high.barycentric.x, hb2 = on_high.barycentric.y;
+        const vec3 n_high = glm::normalize((1.0f - hb1 - hb2) * h.normals[hc[0]] +
+                                           hb1 * h.normals[hc[1]] + hb2 * h.normals[hc[2]]);
+        // Pole triangles' uv fans are degenerate for any map: keep to |y| < 0.9.
+        if (std::abs(p.y) > 0.9f) continue;
+        angles.push_back(
+            glm::degrees(std::acos(std::clamp(double(glm::dot(sp.n_detail, n_high)), -1.0, 1.0))));
+    }
+    std::sort(angles.begin(), angles.end());
+    return angles;
+}
+
+// The synced basis: LOW rendered with Relief's bake shows HIGH's normals, to a median under 0.5
+// degrees and a p99 under 3 (bilinear lookups of a 1024^2 map between texel centres; measured
+// 0 and 0.35). Points within 2 texels of LOW's edges are left out: HIGH's shading normals
+// (Relief's displacement) jump across base edges, because dP/du changes from one base triangle
+// to the next, and no map holds a jump (there the p99 is 5.6 degrees). Decoded with the other
+// green convention the same map is far off, so the test sees the frame.
+TEST(Bake, LowWithTheBakedMapShadesHighsNormals) {
+    Scene high, low;
+    bumpy_sphere(24, 48, high, low);
+    BakeOptions o;
+    o.size = 1024;
+    o.samples = 2;
+    o.front = o.back = 0.1f;
+    const BakeResult r = bake_maps(high, low, o, "sphere");
+    EXPECT_LT(double(r.misses), 1e-3 * double(r.rays));
+    std::vector<float> encoded(r.normal_tangent.size());
+    for (size_t i = 0; i < encoded.size(); ++i) encoded[i] = 0.5f * r.normal_tangent[i] + 0.5f;
+    const std::string map = (scratch("synced") / "normal.exr").string();
+    write_float_image(map, r.size, r.size, {"R", "G", "B"}, encoded.data());
+    const std::vector<double> gl = rendered_against_high(high, low, map, "gl", 4000, r.size, 2.0f);
+    const double median = gl[gl.size() / 2], p99 = gl[gl.size() * 99 / 100];
+    std::cout << "rendered vs high: median " << median << ", p99 " << p99 << " degrees\n";
+    EXPECT_LT(median, 0.5);
+    EXPECT_LT(p99, 3.0);
+    const std::vector<double> dx = rendered_against_high(high, low, map, "dx", 1000, r.size, 2.0f);
+    std::cout << "decoded as dx: median " << dx[dx.size() / 2] << " degrees\n";
+    EXPECT_GT(dx[dx.size() / 2], 5.0 * median + 1.0);
+}
+
+// The command line end to end: `relief export` writes HIGH (a displaced plane) and LOW as glTF,
+// `relief bake` bakes them into maps and a scene, and `relief compare` measures the modes of
+// that scene against HIGH itself ("mesh").
+TEST(BakeCli, ExportBakeAndCompareAgainstTheMesh) {
+    const fs::path dir = scratch("cli");
+    {
+        std::ofstream scene(dir / "plane.json");
+        scene << R"({"version": 1, "render": {"width": 64, "height": 64},
+          "cameras": [{"position": [0, 1.2, 1.2], "look_at": [0, 0, 0], "fov": 45}],
+          "materials": {"m": {"bsdf": {"type": "diffuse", "reflectance": 0.7},
+            "detail": [{"type": "displacement", "pattern": "bumps", "scale": 0.05,
+                        "midlevel": 0, "tessellation": "uniform", "level": 128}]}},
+          "objects": [{"shape": "plane", "size": 1, "material": "m"}]})";
+    }
+    const std::string relief = RELIEF_BINARY;
+    const auto in = [&](const char* name) { return "'" + (dir / name).string() + "'"; };
+    RunResult r = run_command(relief + " export " + in("plane.json") + " -o " + in("high.gltf") +
+                              " --detail displacement");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    r = run_command(relief + " export " + in("plane.json") + " -o " + in("low.gltf") +
+                    " --detail none");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    r = run_command(relief + " bake " + in("high.gltf") + " " + in("low.gltf") + " -o " +
+                    in("baked") + " --size 128 --samples 2 --write-gltf");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("0 misses"), std::string::npos) << r.output;
+    for (const char* f : {"normal.png", "normal_object.png", "height.exr", "height.png", "mask.png",
+                          "bake.json", "scene.json", "low_baked.gltf", "low_baked.bin"})
+        EXPECT_TRUE(fs::is_regular_file(dir / "baked" / f)) << f;
+    const nlohmann::json info = nlohmann::json::parse(std::ifstream(dir / "baked" / "bake.json"));
+    EXPECT_NEAR(info["height"]["scale"].get<double>(), 0.05, 0.005) << info.dump();
+    const Scene baked = load_scene((dir / "baked" / "scene.json").string());
+    ASSERT_EQ(baked.mesh_references.size(), 1u);
+    EXPECT_EQ(baked.mesh_references[0].replaces.size(), baked.meshes.size());
+    EXPECT_EQ(load_scene((dir / "baked" / "low_baked.gltf").string()).meshes.size(), 1u);
+
+    r = run_command(relief + " compare " + in("baked/scene.json") + " -o " + in("cmp") +
+                    " --size 48x48 --spp 2 --modes none,normal,displacement --elevations 45");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const nlohmann::json metrics =
+        nlohmann::json::parse(std::ifstream(dir / "cmp" / "metrics.json"));
+    EXPECT_EQ(metrics["reference"], "mesh");
+    EXPECT_EQ(metrics["modes"], nlohmann::json({"none", "normal", "displacement"}));
+    EXPECT_EQ(metrics["reference_meshes"].size(), 1u);
+
+    // Bad input: exit 2 and the file named.
+    r = run_command(relief + " bake " + in("missing.gltf") + " " + in("low.gltf") + " -o " +
+                    in("x"));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("missing.gltf: file not found"), std::string::npos) << r.output;
+    r = run_command(relief + " bake " + in("high.gltf") + " " + in("plane.json") + " -o " +
+                    in("x"));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("must be a .gltf or .glb"), std::string::npos) << r.output;
+    r = run_command(relief + " bake " + in("high.gltf") + " " + in("low.gltf") + " -o " + in("y") +
+                    " --uv 1");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("has no uv set 1"), std::string::npos) << r.output;
+    fs::remove_all(dir.parent_path());
 }
 
 }  // namespace
