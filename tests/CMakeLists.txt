@@ -103,6 +103,19 @@ add_test(NAME peers_cycles_normal_tangent
 set_tests_properties(peers_cycles_normal_tangent PROPERTIES LABELS peers SKIP_RETURN_CODE 77
                      TIMEOUT 600
                      ENVIRONMENT "RELIEF=$<TARGET_FILE:relief>;RELIEF_SHARED_DIR=${RELIEF_SHARED_DIR}")
+# relief bake against Cycles' "Selected to Active" tangent-space bake on a bumpy sphere and a
+# riveted panel built with relief export (scripts/peers/compare_bake.sh): fails when the maps
+# differ by a median of 0.5 degrees or a p99 of 3 over fully covered texels away from island
+# borders (measured at 512^2: median 0.107 / 0.028, p99 2.25 / 0.57), or when LOW rendered with
+# Relief's bake is further from HIGH than with Blender's (interior relMSE 0.00886 against 0.00887,
+# 0.00868 against 0.00869). 512^2, about 25 s (at 256^2 the sphere's p99 is 3.6: Cycles filters
+# each texel's 16 samples with its 1.5-px Blackman-Harris, Relief boxes them in the texel).
+# Skipped (77) without Blender.
+add_test(NAME peers_cycles_bake
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/peers/compare_bake.sh 512 2
+                 ${CMAKE_CURRENT_BINARY_DIR}/cycles-bake)
+set_tests_properties(peers_cycles_bake PROPERTIES LABELS peers SKIP_RETURN_CODE 77 TIMEOUT 600
+                     ENVIRONMENT RELIEF=$<TARGET_FILE:relief>)
 # The same check with a point light, a tilted rect light and a dim sky (scenes/peers/lamps.json):
 # Cycles' light units (relief_blender.py), the rect light's sampling and MIS, and that a ray
 # passes through a rect light as shadow rays do (until the seventh session the path ended at

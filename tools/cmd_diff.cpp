@@ -58,6 +58,76 @@ double mean_hdr_flip(const ImageData& test, const ImageData& reference,
     return error.data.empty() ? 0.0 : sum / double(error.data.size());
 }
 
+/// Angles between two tangent-space normal maps (RGB = 0.5 n + 0.5), in degrees, over the pixels
+/// that `mask` (optional: its first channel at least 0.999, eroded by `erode` pixels) keeps.
+struct AngleStats {
+    size_t pixels = 0;
+    double mean = 0, median = 0, p95 = 0, p99 = 0, max = 0;
+};
+
+AngleStats normal_map_angles(const ImageData& test, const ImageData& reference,
+                             const std::string& mask_path, int erode) {
+    const auto channel = [](const ImageData& image, const char* name) {
+        const auto it = std::find(image.channels.begin(), image.channels.end(), name);
+        if (it == image.channels.end())
+            throw InputError(image.path + ": a normal map needs channels R, G and B");
+        return size_t(it - image.channels.begin());
+    };
+    const size_t w = size_t(test.width), h = size_t(test.height);
+    std::vector<uint8_t> keep(w * h, 1);
+    if (!mask_path.empty()) {
+        const ImageData mask = read_image(mask_path);
+        if (mask.width != test.width || mask.height != test.height)
+            throw InputError(mask_path + ": the mask's size differs from the images'");
+        const size_t n = mask.channels.size();
+        for (size_t i = 0; i < w * h; ++i) keep[i] = mask.pixels[i * n] >= 0.999f;
+        for (int ring = 0; ring < erode; ++ring) {
+            std::vector<uint8_t> next = keep;
+            for (size_t y = 0; y < h; ++y)
+                for (size_t x = 0; x < w; ++x) {
+                    const size_t i = y * w + x;
+                    if (!keep[i]) continue;
+                    next[i] = x > 0 && x + 1 < w && y > 0 && y + 1 < h && keep[i - 1] &&
+                              keep[i + 1] && keep[i - w] && keep[i + w];
+                }
+            keep.swap(next);
+        }
+    }
+    size_t c_test[3], c_ref[3];
+    for (int c = 0; c < 3; ++c) {
+        const char name[2] = {"RGB"[c], 0};
+        c_test[c] = channel(test, name);
+        c_ref[c] = channel(reference, name);
+    }
+    std::vector<double> angles;
+    const size_t nt = test.channels.size(), nr = reference.channels.size();
+    for (size_t i = 0; i < w * h; ++i) {
+        if (!keep[i]) continue;
+        // In double: float rounding alone puts identical unit vectors 0.03 degrees apart.
+        glm::dvec3 a, b;
+        for (int c = 0; c < 3; ++c) {
+            a[c] = 2.0 * double(test.pixels[i * nt + c_test[c]]) - 1.0;
+            b[c] = 2.0 * double(reference.pixels[i * nr + c_ref[c]]) - 1.0;
+        }
+        const double la = glm::length(a), lb = glm::length(b);
+        if (!(la > 0.0 && lb > 0.0)) continue;
+        const double d = std::clamp(glm::dot(a, b) / (la * lb), -1.0, 1.0);
+        angles.push_back(std::acos(d) * 180.0 / 3.14159265358979323846);
+    }
+    AngleStats s;
+    s.pixels = angles.size();
+    if (angles.empty()) return s;
+    std::sort(angles.begin(), angles.end());
+    for (double a : angles) s.mean += a;
+    s.mean /= double(angles.size());
+    const auto at = [&](double q) { return angles[size_t(q * double(angles.size() - 1))]; };
+    s.median = at(0.5);
+    s.p95 = at(0.95);
+    s.p99 = at(0.99);
+    s.max = angles.back();
+    return s;
+}
+
 }  // namespace
 
 Runner add_diff_command(CLI::App& app) {
@@ -65,7 +135,9 @@ Runner add_diff_command(CLI::App& app) {
         std::string test, reference, error_out, metric = "rmse";
         std::vector<std::string> layers{"beauty"};
         std::optional<double> fail_above;
-        bool json = false;
+        bool json = false, normal_map = false;
+        std::string mask;
+        int erode = 0;
     };
     auto o = std::make_shared<Options>();
     CLI::App* cmd = app.add_subcommand(
@@ -88,6 +160,15 @@ Runner add_diff_command(CLI::App& app) {
         "--fail-above", o->fail_above,
         "Exit 1 when the metric exceeds this value (for psnr-below: when PSNR is below)");
     cmd->add_flag("--json", o->json, "Print the metrics as JSON");
+    cmd->add_flag("--normal-map", o->normal_map,
+                  "Compare two tangent-space normal maps (RGB = 0.5 n + 0.5): the angle between "
+                  "their normals per pixel (mean, median, p95, p99, max in degrees)");
+    cmd->add_option("--mask", o->mask,
+                    "With --normal-map: only pixels whose first channel here is 1 (e.g. relief "
+                    "bake's mask.png)");
+    cmd->add_option("--erode", o->erode,
+                    "With --mask: drop this many pixels along the mask's borders (island edges)")
+        ->check(CLI::Range(0, 64));
     return [o]() {
         if (o->fail_above && !std::isfinite(*o->fail_above))
             throw InputError("--fail-above must be a finite number (a NaN threshold never fails)");
@@ -101,6 +182,27 @@ Runner add_diff_command(CLI::App& app) {
         }
         const ImageData test = read_image(o->test);
         const ImageData reference = read_image(o->reference);
+        if (o->normal_map) {
+            if (test.width != reference.width || test.height != reference.height)
+                throw InputError(o->test + ": its size differs from " + o->reference + "'s");
+            const AngleStats a = normal_map_angles(test, reference, o->mask, o->erode);
+            if (o->json)
+                std::printf(
+                    "{\"pixels\": %zu, \"mean\": %.6g, \"median\": %.6g, \"p95\": %.6g, "
+                    "\"p99\": %.6g, \"max\": %.6g}\n",
+                    a.pixels, a.mean, a.median, a.p95, a.p99, a.max);
+            else
+                std::printf(
+                    "normal angles over %zu pixels: mean %.4g, median %.4g, p95 %.4g, "
+                    "p99 %.4g, max %.4g degrees\n",
+                    a.pixels, a.mean, a.median, a.p95, a.p99, a.max);
+            if (o->fail_above && a.median > *o->fail_above) {
+                std::fprintf(stderr, "relief diff: FAIL: median angle %.6g, threshold %.6g\n",
+                             a.median, *o->fail_above);
+                return 1;
+            }
+            return 0;
+        }
         const std::vector<std::string> channels = resolve_layers(reference, o->layers);
         std::vector<float> err;
         const DiffMetrics m = compare_images(test, reference, channels, &err);

@@ -314,6 +314,19 @@ TEST(BakeCli, ExportBakeAndCompareAgainstTheMesh) {
     EXPECT_EQ(metrics["modes"], nlohmann::json({"none", "normal", "displacement"}));
     EXPECT_EQ(metrics["reference_meshes"].size(), 1u);
 
+    // `relief diff --normal-map`: a map against itself is 0 degrees (to rounding) wherever the mask
+    // keeps; against the object-space map of the same bake (a plane: y and z swap roles) not.
+    const std::string normal = in("baked/normal.png"), mask = in("baked/mask.png");
+    r = run_command(relief + " diff " + normal + " " + normal + " --normal-map --mask " + mask +
+                    " --erode 2 --json");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const nlohmann::json same = nlohmann::json::parse(r.output);
+    EXPECT_LT(same["max"].get<double>(), 1e-4);  // double rounding of acos near 1
+    EXPECT_EQ(same["pixels"].get<int>(), 124 * 124);
+    r = run_command(relief + " diff " + normal + " " + in("baked/normal_object.png") +
+                    " --normal-map --fail-above 1");
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+
     // Bad input: exit 2 and the file named.
     r = run_command(relief + " bake " + in("missing.gltf") + " " + in("low.gltf") + " -o " +
                     in("x"));
