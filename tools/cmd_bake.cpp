@@ -40,7 +40,7 @@ Scene load_mesh(const std::string& path, const char* role) {
 
 Runner add_bake_command(CLI::App& app) {
     struct Options {
-        std::string high, low, out;
+        std::string high, low, out, cage;
         BakeOptions bake;
         std::string ray_normals = "averaged", y = "gl";
         int bits = 8;
@@ -69,6 +69,9 @@ Runner add_bake_command(CLI::App& app) {
     cmd->add_option("--back", o->bake.back,
                     "Search distance inwards from LOW, world units (default: --front)")
         ->check(CLI::Range(0.0, 1e9));
+    cmd->add_option("--cage", o->cage,
+                    "A cage mesh (.gltf/.glb with LOW's topology, enclosing HIGH): rays start "
+                    "on it and pass through LOW (--back still reaches beyond)");
     cmd->add_option("--ray-normals", o->ray_normals,
                     "Ray directions: averaged (welded vertex normals: hard edges do not split "
                     "the projection) or smooth (the mesh's own normals)")
@@ -90,6 +93,12 @@ Runner add_bake_command(CLI::App& app) {
             if (!fs::is_regular_file(input)) throw InputError(input + ": file not found");
         const Scene high = load_mesh(o->high, "high-poly");
         const Scene low = load_mesh(o->low, "low-poly");
+        Scene cage;
+        if (!o->cage.empty()) {
+            if (!fs::is_regular_file(o->cage)) throw InputError(o->cage + ": file not found");
+            cage = load_mesh(o->cage, "cage");
+            o->bake.cage = &cage;
+        }
         std::error_code ec;
         fs::create_directories(o->out, ec);
         if (!fs::is_directory(o->out))
@@ -142,22 +151,24 @@ Runner add_bake_command(CLI::App& app) {
 
         const std::string high_abs = fs::absolute(o->high).lexically_normal().string();
         const std::string low_abs = fs::absolute(o->low).lexically_normal().string();
-        nlohmann::json info = {{"high", high_abs},
-                               {"low", low_abs},
-                               {"size", n},
-                               {"samples", o->bake.samples},
-                               {"uv", o->bake.uv_set},
-                               {"y", o->y},
-                               {"ray_normals", o->ray_normals},
-                               {"front", r.front},
-                               {"back", r.back},
-                               {"height", {{"scale", scale}, {"midlevel", midlevel}}},
-                               {"texels_covered", r.texels_covered},
-                               {"rays", r.rays},
-                               {"misses", r.misses},
-                               {"overlap_fraction", r.overlap_fraction},
-                               {"seconds", r.seconds},
-                               {"bvh_seconds", r.build_seconds}};
+        nlohmann::json info = {
+            {"high", high_abs},
+            {"low", low_abs},
+            {"size", n},
+            {"samples", o->bake.samples},
+            {"uv", o->bake.uv_set},
+            {"y", o->y},
+            {"ray_normals", o->ray_normals},
+            {"cage", o->cage.empty() ? "" : fs::absolute(o->cage).lexically_normal().string()},
+            {"front", r.front},
+            {"back", r.back},
+            {"height", {{"scale", scale}, {"midlevel", midlevel}}},
+            {"texels_covered", r.texels_covered},
+            {"rays", r.rays},
+            {"misses", r.misses},
+            {"overlap_fraction", r.overlap_fraction},
+            {"seconds", r.seconds},
+            {"bvh_seconds", r.build_seconds}};
         write_text_atomically((dir / "bake.json").string(), info.dump(2) + "\n");
         // A scene that renders LOW with the maps, HIGH as the reference of `relief compare`.
         const nlohmann::json scene = {

@@ -22,6 +22,7 @@ namespace {
 /// interpolate.
 struct LowTriangle {
     const Mesh* mesh = nullptr;
+    const Mesh* cage = nullptr;  ///< the cage's mesh of the same topology, or null
     uint32_t v[3] = {0, 0, 0};
     vec2 uv[3];          ///< texel coordinates (x right, y down)
     vec3 ray_normal[3];  ///< unit world ray normals at the corners
@@ -155,8 +156,27 @@ BakeResult bake_maps(const Scene& high, const Scene& low, const BakeOptions& o,
     std::vector<std::vector<vec3>> normals(low.meshes.size());
     vec3 lo(kInfinity), hi(-kInfinity);
     double uv_area = 0.0, world_area = 0.0;
+    if (o.cage && o.cage->meshes.size() != low.meshes.size())
+        throw InputError(low_name + ": the cage has " + std::to_string(o.cage->meshes.size()) +
+                         " meshes, LOW " + std::to_string(low.meshes.size()) +
+                         "; a cage must have LOW's topology");
     for (size_t mi = 0; mi < low.meshes.size(); ++mi) {
         const Mesh& m = low.meshes[mi];
+        const Mesh* cage = o.cage ? &o.cage->meshes[mi] : nullptr;
+        if (cage && (cage->positions.size() != m.positions.size() ||
+                     cage->triangle_count() != m.triangle_count()))
+            throw InputError(low_name + ": the cage's mesh \"" + cage->name + "\" has " +
+                             std::to_string(cage->positions.size()) + " vertices and " +
+                             std::to_string(cage->triangle_count()) + " triangles, LOW's \"" +
+                             m.name + "\" " + std::to_string(m.positions.size()) + " and " +
+                             std::to_string(m.triangle_count()) +
+                             "; a cage must have LOW's topology");
+        if (cage)
+            for (size_t t = 0; t < m.triangle_count(); ++t)
+                if (cage->triangle(t) != m.triangle(t))
+                    throw InputError(low_name + ": the cage's triangle " + std::to_string(t) +
+                                     " joins other vertices than LOW's; a cage must have LOW's "
+                                     "topology");
         if (int(m.uvs.size()) <= o.uv_set)
             throw InputError(low_name + ": mesh \"" + m.name + "\" has no uv set " +
                              std::to_string(o.uv_set) + " (TEXCOORD_" + std::to_string(o.uv_set) +
@@ -171,6 +191,7 @@ BakeResult bake_maps(const Scene& high, const Scene& low, const BakeOptions& o,
             const glm::uvec3 c = m.triangle(t);
             LowTriangle lt;
             lt.mesh = &m;
+            lt.cage = cage;
             for (int k = 0; k < 3; ++k) {
                 lt.v[k] = c[k];
                 lt.uv[k] = uvs[c[k]] * float(size);
@@ -265,6 +286,8 @@ BakeResult bake_maps(const Scene& high, const Scene& low, const BakeOptions& o,
                 const size_t texel = size_t(y) * size_t(size) + size_t(x);
                 int count = 0;
                 vec3 frame_n[Accel::kPacketSize], frame_t[Accel::kPacketSize];
+                vec3 origin[Accel::kPacketSize], direction[Accel::kPacketSize];
+                vec3 point[Accel::kPacketSize], ray_n[Accel::kPacketSize];
                 float frame_w[Accel::kPacketSize];
                 const Mesh* meshes[Accel::kPacketSize];
                 for (int k = 0; k < per_texel; ++k) {
@@ -280,12 +303,28 @@ BakeResult bake_maps(const Scene& high, const Scene& low, const BakeOptions& o,
                     const float len = glm::length(n);
                     if (!(len > 0.0f)) continue;
                     n /= len;
-                    // The cage: from front above P inwards, as far as back below it.
+                    // The cage: from front above P inwards (or from the cage mesh's point
+                    // through P), as far as back below P.
                     Ray& ray = packet[count];
                     ray.origin = p + r.front * n;
                     ray.dir = -n;
                     ray.tmin = 0.0f;
                     ray.tmax = r.front + r.back;
+                    if (lt.cage) {
+                        const Mesh& c = *lt.cage;
+                        const vec3 q = b.x * c.positions[lt.v[0]] + b.y * c.positions[lt.v[1]] +
+                                       b.z * c.positions[lt.v[2]];
+                        const float reach = glm::length(p - q);
+                        if (reach > 0.0f) {
+                            ray.origin = q;
+                            ray.dir = (p - q) / reach;
+                            ray.tmax = reach + r.back;
+                        }
+                    }
+                    origin[count] = ray.origin;
+                    direction[count] = ray.dir;
+                    point[count] = p;
+                    ray_n[count] = n;
                     frame_n[count] = b.x * m.normals[lt.v[0]] + b.y * m.normals[lt.v[1]] +
                                      b.z * m.normals[lt.v[2]];
                     const vec4 t4 = b.x * m.tangents[lt.v[0]] + b.y * m.tangents[lt.v[1]] +
@@ -326,7 +365,9 @@ BakeResult bake_maps(const Scene& high, const Scene& low, const BakeOptions& o,
                     c.y *= flip_y;
                     sum_t += c;
                     sum_o += v;
-                    const float d = r.front - hits[k].t;  // along n, outwards positive
+                    // The hit's offset from P along n, outwards positive.
+                    const vec3 h = origin[k] + hits[k].t * direction[k];
+                    const float d = glm::dot(h - point[k], ray_n[k]);
                     sum_d += double(d);
                     local_min = std::min(local_min, d);
                     local_max = std::max(local_max, d);

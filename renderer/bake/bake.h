@@ -11,9 +11,11 @@
 //    t): exactly the frame normal_map inverts per hit (docs/normal-mapping.md), so that the
 //    bake and the render share one basis;
 //  - the object-space normal (HIGH's normal in LOW's object space);
-//  - the signed distance d from P along n (outwards positive): the height, such that
+//  - the signed distance d of the hit from P along n (outwards positive): the height, such that
 //    displacement's P + (h - midlevel) D n puts the surface back where HIGH is.
-// Samples of a texel are averaged; texels no LOW triangle covers are filled by dilation.
+// With a cage mesh (same topology as LOW) the ray starts at the cage's point of the same
+// triangle and barycentrics and passes through P instead. Samples of a texel are averaged;
+// texels no LOW triangle covers are filled by dilation.
 #pragma once
 
 #include <cstddef>
@@ -33,6 +35,10 @@ struct BakeOptions {
     bool averaged_normals = true;  ///< ray normals welded and averaged over coincident vertices
     bool dx = false;               ///< tangent-space y down (DirectX) instead of up (glTF)
     int padding = 16;              ///< dilation across island borders, in texels
+    /// A cage: a mesh of LOW's topology (same meshes, vertices, triangles) enclosing HIGH. Rays
+    /// then start on the cage and travel through P, as far as `back` beyond it; null: the
+    /// constant-offset cage along the ray normals.
+    const Scene* cage = nullptr;
 };
 
 /// The baked maps (row 0 at the image's top, as uv (0, 0) in glTF) and what the bake met.
@@ -52,7 +58,8 @@ struct BakeResult {
 };
 
 /// Bakes `high` (every mesh of the scene) onto `low` (every mesh with the uv set). Throws
-/// InputError naming `low_name` when LOW has no such uv set, no normals or no area.
+/// InputError naming `low_name` when LOW has no such uv set, no normals or no area, or when
+/// the cage's topology is not LOW's.
 /// `progress` (optional) receives the completed fraction.
 BakeResult bake_maps(const Scene& high, const Scene& low, const BakeOptions& options,
                      const std::string& low_name,

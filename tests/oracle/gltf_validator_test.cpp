@@ -93,3 +93,41 @@ TEST(GltfValidator, AgreesThatAttributeSetsStartAtZeroAndAreNumbered) {
 }
 
 }  // namespace
+
+// `relief export` (a displaced plane) and `relief bake --write-gltf` (its base plane with the
+// baked normalTexture) write glTF that the Khronos validator accepts with zero errors.
+TEST(GltfValidator, ExportedAndBakedGltfPassTheKhronosValidator) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("relief-validator-bake-" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    {
+        FILE* f = std::fopen((dir / "plane.json").c_str(), "w");
+        ASSERT_TRUE(f);
+        std::fputs(R"({"version": 1, "materials": {"m": {"bsdf": {"type": "diffuse"},
+          "detail": [{"type": "displacement", "pattern": "bumps", "scale": 0.05, "midlevel": 0,
+                      "tessellation": "uniform", "level": 32}]}},
+          "objects": [{"shape": "plane", "size": 1, "material": "m"}]})",
+                   f);
+        std::fclose(f);
+    }
+    const std::string relief = RELIEF_BINARY, d = dir.string();
+    int rc = -1;
+    std::string log = capture(
+        relief + " export " + d + "/plane.json -o " + d +
+            "/high.gltf --detail displacement 2>&1 && " + relief + " export " + d +
+            "/plane.json -o " + d + "/low.gltf --detail none 2>&1 && " + relief + " bake -q " + d +
+            "/high.gltf " + d + "/low.gltf -o " + d + "/baked --size 64 --write-gltf 2>&1",
+        rc);
+    ASSERT_EQ(rc, 0) << log;
+    for (const fs::path& file :
+         {dir / "high.gltf", dir / "low.gltf", dir / "baked/low_baked.gltf"}) {
+        const nlohmann::json report = validate(file);
+        ASSERT_TRUE(report.is_object());
+        std::printf("%s: %d errors, %d warnings\n", file.filename().c_str(),
+                    report["errors"].get<int>(), report["warnings"].get<int>());
+        for (const auto& m : report["messages"])
+            std::printf("  %s\n", m.get<std::string>().c_str());
+        EXPECT_EQ(report["errors"], 0) << report.dump(1);
+    }
+    fs::remove_all(dir);
+}

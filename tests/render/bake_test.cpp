@@ -153,6 +153,12 @@ TEST(Bake, PaddingFillsOutsideTheIslandsAndBadLowMeshesAreRefused) {
     Scene flat = flat_plane();
     for (vec3& p : flat.meshes[0].positions) p.x = 0.0f;
     EXPECT_THROW(bake_maps(high, flat, o, "flat.glb"), InputError);
+
+    // Two copies of the plane share one uv square: half the samples are claimed twice.
+    Scene twice = flat_plane();
+    twice.meshes.push_back(twice.meshes[0]);
+    const BakeResult overlapped = bake_maps(high, twice, o, "twice.glb");
+    EXPECT_NEAR(overlapped.overlap_fraction, 0.5, 1e-6);
 }
 
 namespace fs = std::filesystem;
@@ -267,6 +273,55 @@ TEST(Bake, LowWithTheBakedMapShadesHighsNormals) {
     const std::vector<double> dx = rendered_against_high(high, low, map, "dx", 1000, r.size, 2.0f);
     std::cout << "decoded as dx: median " << dx[dx.size() / 2] << " degrees\n";
     EXPECT_GT(dx[dx.size() / 2], 5.0 * median + 1.0);
+}
+
+// A cage of LOW's topology (here LOW scaled by 1.1: on a sphere the rays then run along the
+// same radial directions as the averaged normals) bakes what the constant-offset cage bakes, to
+// within a small fraction of the relief; a cage of other topology is refused.
+TEST(Bake, CageMeshOfLowsTopology) {
+    Scene high, low;
+    bumpy_sphere(16, 24, high, low);
+    BakeOptions o;
+    o.size = 256;
+    o.samples = 2;
+    o.front = o.back = 0.1f;
+    const BakeResult plain = bake_maps(high, low, o, "sphere");
+    Scene cage = low;
+    for (vec3& p : cage.meshes[0].positions) p *= 1.1f;
+    o.cage = &cage;
+    const BakeResult caged = bake_maps(high, low, o, "sphere");
+    EXPECT_EQ(caged.misses, plain.misses);
+    double sum_sq = 0.0;
+    size_t n = 0;
+    std::vector<double> angles;
+    for (size_t i = 0; i < plain.distance.size(); ++i) {
+        if (!(plain.coverage[i] == 1.0f && plain.hit[i] == 1.0f)) continue;
+        const double d = caged.distance[i] - plain.distance[i];
+        sum_sq += d * d;
+        ++n;
+        const vec3 a(plain.normal_tangent[3 * i], plain.normal_tangent[3 * i + 1],
+                     plain.normal_tangent[3 * i + 2]);
+        const vec3 b(caged.normal_tangent[3 * i], caged.normal_tangent[3 * i + 1],
+                     caged.normal_tangent[3 * i + 2]);
+        angles.push_back(glm::degrees(std::acos(std::clamp(double(glm::dot(a, b)), -1.0, 1.0))));
+    }
+    std::sort(angles.begin(), angles.end());
+    const double rmse = std::sqrt(sum_sq / double(n)) / 0.04;
+    std::cout << "cage against offset: height RMSE " << 100.0 * rmse << " % of D, normals median "
+              << angles[angles.size() / 2] << " degrees\n";
+    EXPECT_LT(rmse, 0.01);
+    EXPECT_LT(angles[angles.size() / 2], 0.5);
+
+    Scene other = empty_scene();
+    other.meshes.push_back(make_uv_sphere(1.1f, 20));
+    o.cage = &other;
+    try {
+        bake_maps(high, low, o, "sphere.glb");
+        FAIL() << "a cage of another topology must be refused";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("a cage must have LOW's topology"), std::string::npos)
+            << e.what();
+    }
 }
 
 // The command line end to end: `relief export` writes HIGH (a displaced plane) and LOW as glTF,
