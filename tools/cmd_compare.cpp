@@ -8,6 +8,7 @@
 #include <map>
 
 #include "renderer/compare/compare.h"
+#include "renderer/compare/metrics.h"
 #include "renderer/util/error.h"
 #include "renderer/util/progress.h"
 #include "tools/commands.h"
@@ -39,18 +40,10 @@ Threshold parse_threshold(const std::string& text, bool above) {
         t.region = t.metric.substr(at + 1);
         t.metric = t.metric.substr(0, at);
     }
-    static const char* kMetrics[] = {"rmse",         "relmse",        "psnr",
-                                     "ssim",         "flip",          "hdr_flip",
-                                     "normal_angle", "iou",           "differing_pixels",
-                                     "max_distance", "mean_distance", "render_seconds",
-                                     "build_seconds"};
-    bool known = false;
-    for (const char* m : kMetrics) known = known || t.metric == m;
-    if (!known)
-        throw InputError(
-            std::string(option) + " " + text + ": unknown metric \"" + t.metric +
-            "\" (rmse, relmse, psnr, ssim, flip, hdr_flip, normal_angle, iou, "
-            "differing_pixels, max_distance, mean_distance, render_seconds, build_seconds)");
+    const MetricInfo* metric = find_compare_metric(t.metric);
+    if (!metric || t.metric == "pixels")
+        throw InputError(std::string(option) + " " + text + ": unknown metric \"" + t.metric +
+                         "\" (" + compare_metric_names() + ")");
     if (t.region != "all" && t.region != "interior" && t.region != "silhouette")
         throw InputError(std::string(option) + " " + text + ": unknown region \"" + t.region +
                          "\" (all, interior, silhouette)");

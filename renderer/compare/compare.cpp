@@ -16,6 +16,7 @@
 
 #include "renderer/accel/accel.h"
 #include "renderer/compare/flip.h"
+#include "renderer/compare/metrics.h"
 #include "renderer/compare/pictures.h"
 #include "renderer/compare/report.h"
 #include "renderer/compare/ssim.h"
@@ -72,7 +73,8 @@ std::string ReferenceCheck::summary() const {
 }
 
 bool metric_higher_is_better(const std::string& metric) {
-    return metric == "psnr" || metric == "ssim" || metric == "iou";
+    const MetricInfo* m = find_compare_metric(metric);
+    return m && m->higher_is_better;
 }
 
 namespace {
@@ -202,7 +204,7 @@ std::vector<MetricRow> measure(const LoadedRender& ref, const LoadedRender& test
             for (int c = 0; c < 3; ++c) {
                 const double r = ref.rgb.data[p * 3 + c], t = test.rgb.data[p * 3 + c];
                 se += (t - r) * (t - r);
-                rel += (t - r) * (t - r) / (r * r + kCompareRelMseEpsilon);
+                rel += relmse_term(t, r);
                 const double dr = srgb_r.data[p * 3 + c], dt = srgb_t.data[p * 3 + c];
                 se_display += (dt - dr) * (dt - dr);
             }
@@ -324,6 +326,100 @@ void write_metrics(const CompareResult& r) {
                              {"metric", m.metric},
                              {"value", m.value}});
     write_text_atomically((dir / "metrics.json").string(), j.dump(1) + "\n");
+}
+
+}  // namespace
+
+namespace {
+
+/// The measuring stage: every mode x camera against the reference render of that camera (in
+/// parallel), the reference check's verdict, and the time rows; into result.rows.
+void measure_units(CompareResult& result, const std::vector<CompareUnit>& checks, size_t check_cam,
+                   float exposure, const std::function<void(const std::string&)>& say) {
+    const CompareOptions& o = result.options;
+    const std::string& ref_mode = o.reference;
+    const fs::path dir(o.out_dir);
+    const size_t n_units = result.units.size();
+    std::vector<std::vector<MetricRow>> per_unit(n_units);
+    const size_t n_cams = result.cameras.size();
+    std::vector<LoadedRender> refs(n_cams);
+    std::vector<std::string> errors(n_units);
+    const int threads = o.threads > 0 ? o.threads : tbb::this_task_arena::max_concurrency();
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+        tbb::parallel_for(size_t(0), n_cams, [&](size_t c) {
+            try {
+                refs[c] = load_render((dir / result.units[c].exr).string());
+            } catch (const std::exception& e) {
+                errors[c] = e.what();
+            }
+        });
+    });
+    for (const std::string& e : errors)
+        if (!e.empty()) throw InputError(e);
+    if (checks.size() == 2) {
+        const LoadedRender coarse = load_render((dir / checks[0].exr).string());
+        const LoadedRender reseed = load_render((dir / checks[1].exr).string());
+        const LoadedRender& fine = refs[check_cam];
+        auto relmse = [&](const LoadedRender& a) {
+            double s = 0.0;
+            for (size_t k = 0; k < fine.rgb.data.size(); ++k) {
+                const double r = fine.rgb.data[k], t = a.rgb.data[k];
+                s += relmse_term(t, r);
+            }
+            return s / double(fine.rgb.data.size());
+        };
+        ReferenceCheck& c = result.reference_check;
+        c.done = true;
+        c.camera = result.cameras[check_cam].name;
+        c.coarse_relmse = relmse(coarse);
+        c.seed_relmse = relmse(reseed);
+        for (size_t k = 0; k < fine.coverage.size(); ++k)
+            c.coarse_differing_pixels += (fine.coverage[k] > 0.5f) != (coarse.coverage[k] > 0.5f);
+        c.converged = c.coarse_relmse <= c.seed_relmse;
+        const SweepCamera& cam = result.cameras[check_cam];
+        for (const auto& [name, v] :
+             {std::pair<const char*, double>{"coarse_relmse", c.coarse_relmse},
+              {"seed_relmse", c.seed_relmse},
+              {"coarse_differing_pixels", double(c.coarse_differing_pixels)}})
+            result.rows.push_back({ref_mode, cam.name, cam.elevation, cam.azimuth, "all", name, v});
+        say("reference check: " + c.summary());
+    }
+    arena.execute([&] {
+        tbb::parallel_for(n_cams, n_units, [&](size_t i) {
+            const CompareUnit& u = result.units[i];
+            try {
+                const LoadedRender test = load_render((dir / u.exr).string());
+                per_unit[i] = measure(refs[i % n_cams], test, exposure, o.band_width,
+                                      (dir / u.heatmap).string(), (dir / u.silhouette).string());
+            } catch (const std::exception& e) {
+                errors[i] = e.what();
+            }
+        });
+    });
+    for (const std::string& e : errors)
+        if (!e.empty()) throw InputError(e);
+    for (size_t i = 0; i < n_cams; ++i) {
+        const CompareUnit& u = result.units[i];
+        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
+                               "render_seconds", u.render_seconds});
+        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
+                               "build_seconds", u.build_seconds});
+    }
+    for (size_t i = n_cams; i < n_units; ++i) {
+        const CompareUnit& u = result.units[i];
+        for (MetricRow row : per_unit[i]) {
+            row.mode = u.mode;
+            row.camera = u.camera.name;
+            row.elevation = u.camera.elevation;
+            row.azimuth = u.camera.azimuth;
+            result.rows.push_back(row);
+        }
+        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
+                               "render_seconds", u.render_seconds});
+        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
+                               "build_seconds", u.build_seconds});
+    }
 }
 
 }  // namespace
@@ -612,87 +708,7 @@ CompareResult run_compare(const CompareOptions& o) {
         return result;
     }
 
-    // Metrics: every mode x camera against the reference of that camera, in parallel.
-    std::vector<std::vector<MetricRow>> per_unit(n_units);
-    const size_t n_cams = result.cameras.size();
-    std::vector<LoadedRender> refs(n_cams);
-    std::vector<std::string> errors(n_units);
-    const int threads = o.threads > 0 ? o.threads : tbb::this_task_arena::max_concurrency();
-    tbb::task_arena arena(threads);
-    arena.execute([&] {
-        tbb::parallel_for(size_t(0), n_cams, [&](size_t c) {
-            try {
-                refs[c] = load_render((dir / result.units[c].exr).string());
-            } catch (const std::exception& e) {
-                errors[c] = e.what();
-            }
-        });
-    });
-    for (const std::string& e : errors)
-        if (!e.empty()) throw InputError(e);
-    if (checks.size() == 2) {
-        const LoadedRender coarse = load_render((dir / checks[0].exr).string());
-        const LoadedRender reseed = load_render((dir / checks[1].exr).string());
-        const LoadedRender& fine = refs[check_cam];
-        auto relmse = [&](const LoadedRender& a) {
-            double s = 0.0;
-            for (size_t k = 0; k < fine.rgb.data.size(); ++k) {
-                const double r = fine.rgb.data[k], t = a.rgb.data[k];
-                s += (t - r) * (t - r) / (r * r + kCompareRelMseEpsilon);
-            }
-            return s / double(fine.rgb.data.size());
-        };
-        ReferenceCheck& c = result.reference_check;
-        c.done = true;
-        c.camera = result.cameras[check_cam].name;
-        c.coarse_relmse = relmse(coarse);
-        c.seed_relmse = relmse(reseed);
-        for (size_t k = 0; k < fine.coverage.size(); ++k)
-            c.coarse_differing_pixels += (fine.coverage[k] > 0.5f) != (coarse.coverage[k] > 0.5f);
-        c.converged = c.coarse_relmse <= c.seed_relmse;
-        const SweepCamera& cam = result.cameras[check_cam];
-        for (const auto& [name, v] :
-             {std::pair<const char*, double>{"coarse_relmse", c.coarse_relmse},
-              {"seed_relmse", c.seed_relmse},
-              {"coarse_differing_pixels", double(c.coarse_differing_pixels)}})
-            result.rows.push_back({ref_mode, cam.name, cam.elevation, cam.azimuth, "all", name, v});
-        say("reference check: " + c.summary());
-    }
-    arena.execute([&] {
-        tbb::parallel_for(n_cams, n_units, [&](size_t i) {
-            const CompareUnit& u = result.units[i];
-            try {
-                const LoadedRender test = load_render((dir / u.exr).string());
-                per_unit[i] = measure(refs[i % n_cams], test, settings.exposure, o.band_width,
-                                      (dir / u.heatmap).string(), (dir / u.silhouette).string());
-            } catch (const std::exception& e) {
-                errors[i] = e.what();
-            }
-        });
-    });
-    for (const std::string& e : errors)
-        if (!e.empty()) throw InputError(e);
-    for (size_t i = 0; i < n_cams; ++i) {
-        const CompareUnit& u = result.units[i];
-        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
-                               "render_seconds", u.render_seconds});
-        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
-                               "build_seconds", u.build_seconds});
-    }
-    for (size_t i = n_cams; i < n_units; ++i) {
-        const CompareUnit& u = result.units[i];
-        for (MetricRow row : per_unit[i]) {
-            row.mode = u.mode;
-            row.camera = u.camera.name;
-            row.elevation = u.camera.elevation;
-            row.azimuth = u.camera.azimuth;
-            result.rows.push_back(row);
-        }
-        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
-                               "render_seconds", u.render_seconds});
-        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
-                               "build_seconds", u.build_seconds});
-    }
+    measure_units(result, checks, check_cam, settings.exposure, say);
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     write_metrics(result);
     write_report(result, (dir / "report.html").string());

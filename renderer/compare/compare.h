@@ -10,11 +10,12 @@
 #include <vector>
 
 #include "renderer/compare/sweep.h"
+#include "renderer/film/image_diff.h"
 
 namespace relief {
 
-/// Epsilon of relMSE, as in `relief diff` (image_diff.h).
-inline constexpr double kCompareRelMseEpsilon = 1e-2;
+/// Epsilon of relMSE: `relief diff`'s (image_diff.h, relmse_term).
+inline constexpr double kCompareRelMseEpsilon = kRelMseEpsilon;
 
 struct CompareOptions {
     std::string scene;
@@ -113,7 +114,7 @@ struct CompareResult {
 /// silhouettes/, metrics.csv, metrics.json and report.html. InputError on bad input.
 CompareResult run_compare(const CompareOptions& options);
 
-/// The metrics where larger is better (psnr, ssim, iou); the others are errors.
+/// The metrics where larger is better (psnr, ssim, iou; metrics.h); the others are errors.
 bool metric_higher_is_better(const std::string& metric);
 
 }  // namespace relief

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "renderer/compare/compare.h"
+#include "renderer/compare/metrics.h"
 #include "renderer/util/atomic_file.h"
 #include "renderer/util/error.h"
 
@@ -504,20 +505,23 @@ void write_report(const CompareResult& r, const std::string& path) {
       << "</p>\n";
 
     // Summary per mode.
+    // The columns: region and metric; the labels come from the metric table (metrics.h).
     struct Column {
         const char* region;
         const char* metric;
-        const char* label;
+        std::string label;
+    };
+    const auto column = [](const char* region, const char* metric) {
+        const MetricInfo* m = find_compare_metric(metric);
+        std::string label = m ? m->label : metric;
+        if (m && m->scope == MetricScope::Regions) label = std::string(region) + " " + label;
+        return Column{region, metric, label};
     };
     const Column kColumns[] = {
-        {"interior", "relmse", "interior relMSE"},
-        {"interior", "flip", "interior FLIP"},
-        {"interior", "ssim", "interior SSIM"},
-        {"interior", "normal_angle", "interior normal &#176;"},
-        {"silhouette", "flip", "silhouette FLIP"},
-        {"silhouette", "iou", "coverage IoU"},
-        {"silhouette", "max_distance", "outline distance px"},
-        {"all", "render_seconds", "render s"},
+        column("interior", "relmse"),         column("interior", "flip"),
+        column("interior", "ssim"),           column("interior", "normal_angle"),
+        column("silhouette", "flip"),         column("silhouette", "iou"),
+        column("silhouette", "max_distance"), column("all", "render_seconds"),
     };
     h << "<h2>Findings</h2><ul>\n";
     for (const std::string& f : findings(r)) h << "<li>" << f << "</li>\n";

@@ -99,7 +99,7 @@ DiffMetrics compare_images(const ImageData& test, const ImageData& reference,
                 const double d = std::abs(a - b);
                 const double d_safe = std::isfinite(d) ? d : 1e30;
                 sum_sq += d_safe * d_safe;
-                sum_rel += d_safe * d_safe / (b * b + kRelMseEpsilon);
+                sum_rel += relmse_term(b + d_safe, b);  // |a - b| = d_safe, finite
                 if (d_safe > m.max_error || m.values == 0) {
                     m.max_error = d_safe;
                     m.max_x = x;

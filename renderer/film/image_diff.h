@@ -9,6 +9,13 @@ namespace relief {
 /// Epsilon of relMSE = mean((a - b)^2 / (b^2 + eps)) (Rousselle et al. 2011); b is the reference.
 inline constexpr double kRelMseEpsilon = 1e-2;
 
+/// One value's term of relMSE, (t - r)^2 / (r^2 + epsilon): the one definition that relief
+/// diff, relief compare's metrics and its reference check share.
+inline double relmse_term(double test, double reference) {
+    const double d = test - reference;
+    return d * d / (reference * reference + kRelMseEpsilon);
+}
+
 struct DiffMetrics {
     double rmse = 0.0;
     double relmse = 0.0;
