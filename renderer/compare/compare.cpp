@@ -332,114 +332,22 @@ void write_metrics(const CompareResult& r) {
 
 namespace {
 
-/// The measuring stage: every mode x camera against the reference render of that camera (in
-/// parallel), the reference check's verdict, and the time rows; into result.rows.
-void measure_units(CompareResult& result, const std::vector<CompareUnit>& checks, size_t check_cam,
-                   float exposure, const std::function<void(const std::string&)>& say) {
-    const CompareOptions& o = result.options;
-    const std::string& ref_mode = o.reference;
-    const fs::path dir(o.out_dir);
-    const size_t n_units = result.units.size();
-    std::vector<std::vector<MetricRow>> per_unit(n_units);
-    const size_t n_cams = result.cameras.size();
-    std::vector<LoadedRender> refs(n_cams);
-    std::vector<std::string> errors(n_units);
-    const int threads = o.threads > 0 ? o.threads : tbb::this_task_arena::max_concurrency();
-    tbb::task_arena arena(threads);
-    arena.execute([&] {
-        tbb::parallel_for(size_t(0), n_cams, [&](size_t c) {
-            try {
-                refs[c] = load_render((dir / result.units[c].exr).string());
-            } catch (const std::exception& e) {
-                errors[c] = e.what();
-            }
-        });
-    });
-    for (const std::string& e : errors)
-        if (!e.empty()) throw InputError(e);
-    if (checks.size() == 2) {
-        const LoadedRender coarse = load_render((dir / checks[0].exr).string());
-        const LoadedRender reseed = load_render((dir / checks[1].exr).string());
-        const LoadedRender& fine = refs[check_cam];
-        auto relmse = [&](const LoadedRender& a) {
-            double s = 0.0;
-            for (size_t k = 0; k < fine.rgb.data.size(); ++k) {
-                const double r = fine.rgb.data[k], t = a.rgb.data[k];
-                s += relmse_term(t, r);
-            }
-            return s / double(fine.rgb.data.size());
-        };
-        ReferenceCheck& c = result.reference_check;
-        c.done = true;
-        c.camera = result.cameras[check_cam].name;
-        c.coarse_relmse = relmse(coarse);
-        c.seed_relmse = relmse(reseed);
-        for (size_t k = 0; k < fine.coverage.size(); ++k)
-            c.coarse_differing_pixels += (fine.coverage[k] > 0.5f) != (coarse.coverage[k] > 0.5f);
-        c.converged = c.coarse_relmse <= c.seed_relmse;
-        const SweepCamera& cam = result.cameras[check_cam];
-        for (const auto& [name, v] :
-             {std::pair<const char*, double>{"coarse_relmse", c.coarse_relmse},
-              {"seed_relmse", c.seed_relmse},
-              {"coarse_differing_pixels", double(c.coarse_differing_pixels)}})
-            result.rows.push_back({ref_mode, cam.name, cam.elevation, cam.azimuth, "all", name, v});
-        say("reference check: " + c.summary());
-    }
-    arena.execute([&] {
-        tbb::parallel_for(n_cams, n_units, [&](size_t i) {
-            const CompareUnit& u = result.units[i];
-            try {
-                const LoadedRender test = load_render((dir / u.exr).string());
-                per_unit[i] = measure(refs[i % n_cams], test, exposure, o.band_width,
-                                      (dir / u.heatmap).string(), (dir / u.silhouette).string());
-            } catch (const std::exception& e) {
-                errors[i] = e.what();
-            }
-        });
-    });
-    for (const std::string& e : errors)
-        if (!e.empty()) throw InputError(e);
-    for (size_t i = 0; i < n_cams; ++i) {
-        const CompareUnit& u = result.units[i];
-        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
-                               "render_seconds", u.render_seconds});
-        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
-                               "build_seconds", u.build_seconds});
-    }
-    for (size_t i = n_cams; i < n_units; ++i) {
-        const CompareUnit& u = result.units[i];
-        for (MetricRow row : per_unit[i]) {
-            row.mode = u.mode;
-            row.camera = u.camera.name;
-            row.elevation = u.camera.elevation;
-            row.azimuth = u.camera.azimuth;
-            result.rows.push_back(row);
-        }
-        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
-                               "render_seconds", u.render_seconds});
-        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
-                               "build_seconds", u.build_seconds});
-    }
-}
+/// What the planning stage decides, for the rendering stage: the scene loaded once, the
+/// settings every unit starts from, the high-poly reference if any, and the reference check.
+struct ComparePlan {
+    Scene base;
+    RenderSettings settings;
+    std::string scene_text;  ///< the scene file's text, part of every unit's resume key
+    bool mesh_reference = false;
+    std::string mesh_reference_key;   ///< the reference meshes' files, sizes and times
+    std::vector<CompareUnit> checks;  ///< the reference check's renders (coarse, reseed)
+    size_t check_cam = 0;             ///< the camera they use
+};
 
-}  // namespace
-
-std::string CompareResult::reference_label() const {
-    if (reference_meshes.empty()) return options.reference;
-    std::string names;
-    for (const std::string& m : reference_meshes)
-        names += (names.empty() ? "" : ", ") + fs::path(m).filename().string();
-    return "high-poly mesh " + names;
-}
-
-CompareResult run_compare(const CompareOptions& o) {
-    const auto t0 = std::chrono::steady_clock::now();
-    auto say = [&](const std::string& s) {
-        if (o.log) o.log(s);
-    };
-    CompareResult result;
-    result.options = o;
-
+/// The planning stage: validates the options, loads the scene (and any reference mesh), makes
+/// the camera sweep and the units (result.modes, cameras, units, image settings).
+ComparePlan plan_compare(CompareResult& result) {
+    const CompareOptions o = result.options;
     // The scene once, for its settings and the orbit.
     Scene base = load_scene(o.scene);
     result.scene_source = base.source;
@@ -541,7 +449,6 @@ CompareResult run_compare(const CompareOptions& o) {
             result.units.push_back(u);
         }
 
-    const size_t n_units = result.units.size();
     // The reference check renders two more images of the reference at the most grazing
     // camera: one tessellated for half the resolution (micro-edges of about 2 px) and one
     // with another seed. Converged means that coarsening the tessellation changes the image
@@ -561,6 +468,25 @@ CompareResult run_compare(const CompareOptions& o) {
             u.convergence.clear();
             checks.push_back(u);
         }
+    return ComparePlan{std::move(base),    settings,          scene_text, mesh_reference,
+                       mesh_reference_key, std::move(checks), check_cam};
+}
+
+/// The rendering stage: every unit not already complete (resumed by its key), this shard's
+/// only when sharded; then the reference check's renders.
+void render_units(ComparePlan& plan, CompareResult& result,
+                  const std::function<void(const std::string&)>& say) {
+    const CompareOptions& o = result.options;
+    const std::string& ref_mode = o.reference;
+    const Scene& base = plan.base;
+    const RenderSettings& settings = plan.settings;
+    const std::string& scene_text = plan.scene_text;
+    const bool mesh_reference = plan.mesh_reference;
+    const std::string& mesh_reference_key = plan.mesh_reference_key;
+    std::vector<CompareUnit>& checks = plan.checks;
+    const size_t n_units = result.units.size();
+    const fs::path dir(o.out_dir);
+    std::error_code ec;
     const size_t n_work = n_units + checks.size();
     Scene mode_scene;
     std::string mode_scene_mode;
@@ -702,13 +628,127 @@ CompareResult run_compare(const CompareOptions& o) {
         throw InputError(o.out_dir + ": --merge-only: " + std::to_string(missing.size()) + " of " +
                          std::to_string(n_work) + " units are not rendered (first: " +
                          missing.front() + "); run the missing shards, or drop --merge-only");
+}
+
+/// The measuring stage: every mode x camera against the reference render of that camera (in
+/// parallel), the reference check's verdict, and the time rows; into result.rows.
+void measure_units(CompareResult& result, const std::vector<CompareUnit>& checks, size_t check_cam,
+                   float exposure, const std::function<void(const std::string&)>& say) {
+    const CompareOptions& o = result.options;
+    const std::string& ref_mode = o.reference;
+    const fs::path dir(o.out_dir);
+    const size_t n_units = result.units.size();
+    std::vector<std::vector<MetricRow>> per_unit(n_units);
+    const size_t n_cams = result.cameras.size();
+    std::vector<LoadedRender> refs(n_cams);
+    std::vector<std::string> errors(n_units);
+    const int threads = o.threads > 0 ? o.threads : tbb::this_task_arena::max_concurrency();
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+        tbb::parallel_for(size_t(0), n_cams, [&](size_t c) {
+            try {
+                refs[c] = load_render((dir / result.units[c].exr).string());
+            } catch (const std::exception& e) {
+                errors[c] = e.what();
+            }
+        });
+    });
+    for (const std::string& e : errors)
+        if (!e.empty()) throw InputError(e);
+    if (checks.size() == 2) {
+        const LoadedRender coarse = load_render((dir / checks[0].exr).string());
+        const LoadedRender reseed = load_render((dir / checks[1].exr).string());
+        const LoadedRender& fine = refs[check_cam];
+        auto relmse = [&](const LoadedRender& a) {
+            double s = 0.0;
+            for (size_t k = 0; k < fine.rgb.data.size(); ++k) {
+                const double r = fine.rgb.data[k], t = a.rgb.data[k];
+                s += relmse_term(t, r);
+            }
+            return s / double(fine.rgb.data.size());
+        };
+        ReferenceCheck& c = result.reference_check;
+        c.done = true;
+        c.camera = result.cameras[check_cam].name;
+        c.coarse_relmse = relmse(coarse);
+        c.seed_relmse = relmse(reseed);
+        for (size_t k = 0; k < fine.coverage.size(); ++k)
+            c.coarse_differing_pixels += (fine.coverage[k] > 0.5f) != (coarse.coverage[k] > 0.5f);
+        c.converged = c.coarse_relmse <= c.seed_relmse;
+        const SweepCamera& cam = result.cameras[check_cam];
+        for (const auto& [name, v] :
+             {std::pair<const char*, double>{"coarse_relmse", c.coarse_relmse},
+              {"seed_relmse", c.seed_relmse},
+              {"coarse_differing_pixels", double(c.coarse_differing_pixels)}})
+            result.rows.push_back({ref_mode, cam.name, cam.elevation, cam.azimuth, "all", name, v});
+        say("reference check: " + c.summary());
+    }
+    arena.execute([&] {
+        tbb::parallel_for(n_cams, n_units, [&](size_t i) {
+            const CompareUnit& u = result.units[i];
+            try {
+                const LoadedRender test = load_render((dir / u.exr).string());
+                per_unit[i] = measure(refs[i % n_cams], test, exposure, o.band_width,
+                                      (dir / u.heatmap).string(), (dir / u.silhouette).string());
+            } catch (const std::exception& e) {
+                errors[i] = e.what();
+            }
+        });
+    });
+    for (const std::string& e : errors)
+        if (!e.empty()) throw InputError(e);
+    for (size_t i = 0; i < n_cams; ++i) {
+        const CompareUnit& u = result.units[i];
+        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
+                               "render_seconds", u.render_seconds});
+        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
+                               "build_seconds", u.build_seconds});
+    }
+    for (size_t i = n_cams; i < n_units; ++i) {
+        const CompareUnit& u = result.units[i];
+        for (MetricRow row : per_unit[i]) {
+            row.mode = u.mode;
+            row.camera = u.camera.name;
+            row.elevation = u.camera.elevation;
+            row.azimuth = u.camera.azimuth;
+            result.rows.push_back(row);
+        }
+        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
+                               "render_seconds", u.render_seconds});
+        result.rows.push_back({u.mode, u.camera.name, u.camera.elevation, u.camera.azimuth, "all",
+                               "build_seconds", u.build_seconds});
+    }
+}
+
+}  // namespace
+
+std::string CompareResult::reference_label() const {
+    if (reference_meshes.empty()) return options.reference;
+    std::string names;
+    for (const std::string& m : reference_meshes)
+        names += (names.empty() ? "" : ", ") + fs::path(m).filename().string();
+    return "high-poly mesh " + names;
+}
+
+CompareResult run_compare(const CompareOptions& o) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto say = [&](const std::string& s) {
+        if (o.log) o.log(s);
+    };
+    CompareResult result;
+    result.options = o;
+
+    const fs::path dir(o.out_dir);
+    ComparePlan plan = plan_compare(result);
+    render_units(plan, result, say);
+    const bool sharded = o.shard_count > 1;
     if (sharded) {
         result.seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return result;
     }
 
-    measure_units(result, checks, check_cam, settings.exposure, say);
+    measure_units(result, plan.checks, plan.check_cam, plan.settings.exposure, say);
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     write_metrics(result);
     write_report(result, (dir / "report.html").string());
