@@ -44,7 +44,7 @@ Runner add_bake_command(CLI::App& app) {
         BakeOptions bake;
         std::string ray_normals = "averaged", y = "gl";
         int bits = 8;
-        bool quiet = false, write_gltf = false;
+        bool quiet = false, write_gltf = false, exr = false;
     };
     auto o = std::make_shared<Options>();
     CLI::App* cmd = app.add_subcommand(
@@ -82,6 +82,9 @@ Runner add_bake_command(CLI::App& app) {
         ->check(CLI::Range(0, 1024));
     cmd->add_option("--bits", o->bits, "Bits per channel of the PNG normal maps: 8 or 16")
         ->check(CLI::IsMember({8, 16}));
+    cmd->add_flag("--exr", o->exr,
+                  "Also write the normal maps as float EXR (normal.exr, normal_object.exr; RGB = "
+                  "0.5 n + 0.5 as in the PNGs)");
     cmd->add_flag("--write-gltf", o->write_gltf,
                   "Also write low_baked.gltf (+ .bin): LOW's meshes with normal.png as their "
                   "normalTexture");
@@ -128,9 +131,14 @@ Runner add_bake_command(CLI::App& app) {
         for (size_t i = 0; i < texels * 3; ++i) encoded[i] = 0.5f * r.normal_tangent[i] + 0.5f;
         write_unorm_image((dir / "normal.png").string(), n, n, {"R", "G", "B"}, encoded.data(),
                           o->bits);
+        if (o->exr)
+            write_float_image((dir / "normal.exr").string(), n, n, {"R", "G", "B"}, encoded.data());
         for (size_t i = 0; i < texels * 3; ++i) encoded[i] = 0.5f * r.normal_object[i] + 0.5f;
         write_unorm_image((dir / "normal_object.png").string(), n, n, {"R", "G", "B"},
                           encoded.data(), o->bits);
+        if (o->exr)
+            write_float_image((dir / "normal_object.exr").string(), n, n, {"R", "G", "B"},
+                              encoded.data());
         float scale = 0.0f, midlevel = 0.0f;
         height_scale(r, scale, midlevel);
         std::vector<float> height(texels);

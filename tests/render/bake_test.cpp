@@ -347,7 +347,7 @@ TEST(BakeCli, ExportBakeAndCompareAgainstTheMesh) {
                     " --detail none");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     r = run_command(relief + " bake " + in("high.gltf") + " " + in("low.gltf") + " -o " +
-                    in("baked") + " --size 128 --samples 2 --write-gltf");
+                    in("baked") + " --size 128 --samples 2 --write-gltf --exr");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find("0 misses"), std::string::npos) << r.output;
     for (const char* f : {"normal.png", "normal_object.png", "height.exr", "height.png", "mask.png",
