@@ -350,8 +350,9 @@ TEST(BakeCli, ExportBakeAndCompareAgainstTheMesh) {
                     in("baked") + " --size 128 --samples 2 --write-gltf --exr");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find("0 misses"), std::string::npos) << r.output;
-    for (const char* f : {"normal.png", "normal_object.png", "height.exr", "height.png", "mask.png",
-                          "bake.json", "scene.json", "low_baked.gltf", "low_baked.bin"})
+    for (const char* f :
+         {"normal.png", "normal_object.png", "height.exr", "height.png", "mask.png", "bake.json",
+          "scene.json", "low_baked.gltf", "low_baked.bin", "normal.exr", "normal_object.exr"})
         EXPECT_TRUE(fs::is_regular_file(dir / "baked" / f)) << f;
     const nlohmann::json info = nlohmann::json::parse(std::ifstream(dir / "baked" / "bake.json"));
     EXPECT_NEAR(info["height"]["scale"].get<double>(), 0.05, 0.005) << info.dump();
