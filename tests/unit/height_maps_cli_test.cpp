@@ -230,3 +230,43 @@ TEST_F(HeightMapCli, RoundTripAndReportedDepth) {
 
 }  // namespace
 }  // namespace relief
+
+namespace relief {
+namespace {
+
+// A full disk (simulated by a file size limit: with SIGXFSZ ignored, writes past it fail with
+// EFBIG) cuts a PNG off while OIIO's writer still reports success. The write must fail with exit
+// 2 and a message, leave no file behind, and never replace a good older output.
+TEST(PngWrite, FullDiskIsAnErrorAndKeepsTheOlderFile) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("relief-fulldisk-" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    constexpr int kSize = 512;
+    std::vector<float> noise(size_t(kSize) * kSize);
+    uint32_t state = 12345;
+    for (float& v : noise) {
+        state = state * 1664525u + 1013904223u;
+        v = float(state >> 8) / float(1 << 24);
+    }
+    write_unorm_image((dir / "h.png").string(), kSize, kSize, {"Y"}, noise.data(), 8);
+    const std::string command = "height2normal " + q(dir / "h.png") + " -o " + q(dir / "n.png") +
+                                " --depth 0.02 --extent 1,1";
+    auto r = run(command);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const auto good = fs::file_size(dir / "n.png");
+    ASSERT_GT(good, 64u * 512u) << "the map must be larger than the limit below";
+    // 64 blocks of 512 bytes: far less than the map.
+    r = test::run_command("bash -c \"trap '' XFSZ; ulimit -f 64; " + std::string(RELIEF_BINARY) +
+                          " " + command + "\"");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("n.png: the file came out incomplete"), std::string::npos) << r.output;
+    EXPECT_EQ(fs::file_size(dir / "n.png"), good) << "the older map must stay as it was";
+    size_t temps = 0;
+    for (const auto& e : fs::directory_iterator(dir))
+        temps += e.path().filename().string()[0] == '.';
+    EXPECT_EQ(temps, 0u) << "no temporary file may stay behind";
+    fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace relief
