@@ -16,6 +16,7 @@
 
 #include "renderer/accel/accel.h"
 #include "renderer/compare/flip.h"
+#include "renderer/compare/lock.h"
 #include "renderer/compare/metrics.h"
 #include "renderer/compare/pictures.h"
 #include "renderer/compare/report.h"
@@ -344,6 +345,35 @@ struct ComparePlan {
     size_t check_cam = 0;             ///< the camera they use
 };
 
+/// The resume key of a unit (its EXR's relief:compare_key): what its render depends on.
+std::string plan_unit_key(const ComparePlan& plan, const CompareOptions& o, const CompareUnit& u,
+                          const std::string& variant) {
+    RenderSettings s = plan.settings;
+    if (variant == "reseed") s.seed = plan.settings.seed + 1;
+    return unit_key(plan.scene_text, s,
+                    u.mode + variant +
+                        (u.mode == o.reference
+                             ? "@" + csv_number(o.reference_oversample) + plan.mesh_reference_key
+                             : ""),
+                    u.camera);
+}
+
+/// The key of a whole run: its units' keys and the measuring settings. The shards of one job
+/// array share it (CompareLock).
+std::string plan_run_key(const ComparePlan& plan, const CompareResult& result) {
+    // Appended piece by piece: GCC 12 misreads "|" + std::string as an overlapping copy.
+    std::string all = csv_number(result.options.band_width);
+    for (const CompareUnit& u : result.units) {
+        all += '|';
+        all += plan_unit_key(plan, result.options, u, "");
+    }
+    for (size_t k = 0; k < plan.checks.size(); ++k) {
+        all += '|';
+        all += plan_unit_key(plan, result.options, plan.checks[k], k == 0 ? "coarse" : "reseed");
+    }
+    return fingerprint(all);
+}
+
 /// The planning stage: validates the options, loads the scene (and any reference mesh), makes
 /// the camera sweep and the units (result.modes, cameras, units, image settings).
 ComparePlan plan_compare(CompareResult& result) {
@@ -480,9 +510,7 @@ void render_units(ComparePlan& plan, CompareResult& result,
     const std::string& ref_mode = o.reference;
     const Scene& base = plan.base;
     const RenderSettings& settings = plan.settings;
-    const std::string& scene_text = plan.scene_text;
     const bool mesh_reference = plan.mesh_reference;
-    const std::string& mesh_reference_key = plan.mesh_reference_key;
     std::vector<CompareUnit>& checks = plan.checks;
     const size_t n_units = result.units.size();
     const fs::path dir(o.out_dir);
@@ -511,12 +539,7 @@ void render_units(ComparePlan& plan, CompareResult& result,
         const std::string exr = (dir / u.exr).string(), png = (dir / u.png).string();
         RenderSettings unit_settings = settings;
         if (variant == "reseed") unit_settings.seed = settings.seed + 1;
-        const std::string key = unit_key(
-            scene_text, unit_settings,
-            u.mode + variant +
-                (u.mode == ref_mode ? "@" + csv_number(o.reference_oversample) + mesh_reference_key
-                                    : ""),
-            u.camera);
+        const std::string key = plan_unit_key(plan, o, u, variant);
         const auto header = read_header(exr);
         const auto found = header.find("relief:compare_key");
         if (found != header.end() && found->second == key && fs::exists(png, ec)) {
@@ -740,6 +763,8 @@ CompareResult run_compare(const CompareOptions& o) {
 
     const fs::path dir(o.out_dir);
     ComparePlan plan = plan_compare(result);
+    // One run (or the shards of one job) per folder at a time.
+    const CompareLock lock(o.out_dir, plan_run_key(plan, result));
     render_units(plan, result, say);
     const bool sharded = o.shard_count > 1;
     if (sharded) {

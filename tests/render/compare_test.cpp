@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -236,6 +237,63 @@ TEST(Compare, ShardsAndAMergeGiveTheSingleRunsMetrics) {
               image_rows(read_json(single / "metrics.json")));
     for (const char* bad : {" --shard 2/2", " --shard 1", " --shard 0/2 --merge-only"})
         EXPECT_EQ(relief_cmd(base + bad).exit_code, 2) << bad;
+}
+
+TEST(Compare, ARunWithOtherSettingsCannotShareTheFolder) {
+    // Two runs with different settings into one folder would both exit 0 and leave metrics
+    // that match neither (--spp 8 and --spp 4: 263 and 656 of 703 values differed). While one
+    // runs, a run with other settings is refused (exit 2, naming the holder); shards of one job
+    // share the folder; locks of killed or lost runs are stale and removed.
+    const fs::path dir = temp_dir("locked");
+    const std::string base = "compare " + scene("brick_plane") + " -o " + dir.string() +
+                             " --modes normal,pom --elevations 45,10 --size 96x96 -q";
+    const std::string log = (dir.parent_path() / "locked-first.log").string();
+    // The first run, in the background; its lock appears before it renders anything.
+    test::run_command(std::string(RELIEF_BINARY) + " " + base + " --spp 64 >" + log +
+                      " 2>&1 & echo $! >" + log + ".pid");
+    bool locked = false;
+    for (int i = 0; i < 200 && !locked; ++i) {
+        for (const auto& e : fs::directory_iterator(dir))
+            locked |= e.path().filename().string().rfind(".relief-compare.lock.", 0) == 0;
+        if (!locked) usleep(50000);
+    }
+    ASSERT_TRUE(locked) << "the first run's lock did not appear";
+    const test::RunResult second = relief_cmd(base + " --spp 4");
+    EXPECT_EQ(second.exit_code, 2) << second.output;
+    EXPECT_NE(second.output.find("another relief compare with other settings is writing into "
+                                 "this folder (pid "),
+              std::string::npos)
+        << second.output;
+    // Wait for the first run; then the folder is free again.
+    std::string pid;
+    std::ifstream(log + ".pid") >> pid;
+    test::run_command("while kill -0 " + pid + " 2>/dev/null; do sleep 0.1; done");
+    EXPECT_TRUE(read_json(dir / "metrics.json")["settings"]["spp"] == 64);
+    // Stale locks: a lost host's (heartbeat a minute old) and a dead pid's on this host.
+    {
+        std::ofstream(dir / ".relief-compare.lock.lost-host.77")
+            << "key=other\nhost=lost-host\npid=77\nstarted=then\nstarted_ns=1\n";
+        fs::last_write_time(dir / ".relief-compare.lock.lost-host.77",
+                            fs::file_time_type::clock::now() - std::chrono::minutes(5));
+        char host[256] = {};
+        gethostname(host, sizeof host - 1);
+        std::ofstream(dir / (std::string(".relief-compare.lock.") + host + ".999999"))
+            << "key=other\nhost=" << host << "\npid=999999\nstarted=then\nstarted_ns=1\n";
+    }
+    const test::RunResult after = relief_cmd(base + " --spp 4");
+    EXPECT_EQ(after.exit_code, 0) << after.output;
+    size_t locks = 0;
+    for (const auto& e : fs::directory_iterator(dir))
+        locks += e.path().filename().string().rfind(".relief-compare.lock.", 0) == 0;
+    EXPECT_EQ(locks, 0u) << "stale locks are removed, and a finished run removes its own";
+    // The shards of one job run at the same time in one folder.
+    const fs::path shards = temp_dir("locked-shards");
+    const std::string job = std::string(RELIEF_BINARY) + " compare " + scene("brick_plane") +
+                            " -o " + shards.string() +
+                            " --modes normal --elevations 45 --size 48x48 --spp 2 -q --shard ";
+    const test::RunResult both =
+        test::run_command("(" + job + "0/2 & " + job + "1/2 & wait %1 && wait %2) 2>&1");
+    EXPECT_EQ(both.exit_code, 0) << both.output;
 }
 
 TEST(Compare, IdenticalTechniquesMeasureZero) {
