@@ -107,7 +107,10 @@ Runner add_bake_command(CLI::App& app) {
         if (!fs::is_directory(o->out))
             throw InputError(o->out + ": cannot create the output folder");
         const fs::path dir(o->out);
-        for (const std::string& input : {o->high, o->low})
+        std::vector<std::string> inputs = high.inputs;
+        inputs.insert(inputs.end(), low.inputs.begin(), low.inputs.end());
+        if (o->bake.cage) inputs.insert(inputs.end(), cage.inputs.begin(), cage.inputs.end());
+        for (const std::string& input : inputs)
             for (const char* name : {"normal.png", "normal_object.png", "height.exr", "height.png",
                                      "mask.png", "bake.json", "scene.json"})
                 check_not_input(input, (dir / name).string());

@@ -43,6 +43,10 @@ Runner add_export_command(CLI::App& app) {
         if (o->width) scene.settings.width = o->width;
         if (o->height) scene.settings.height = o->height;
         check_output_path(o->out);
+        const std::string bin = (std::filesystem::path(o->out).parent_path() /
+                                 (std::filesystem::path(o->out).stem().string() + ".bin"))
+                                    .string();
+        check_not_inputs(scene.inputs, {o->out, bin});
         const std::string displacement = prepare_detail(scene);
         write_gltf(scene.meshes, o->out);
         std::printf("wrote %s: %zu meshes, %zu triangles%s%s\n", o->out.c_str(),

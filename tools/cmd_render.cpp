@@ -34,9 +34,13 @@ Runner add_render_command(CLI::App& app) {
         const std::filesystem::path out_path(*out);
         if (out_path.extension() != ".exr")
             throw InputError(*out + ": the output must be an .exr file");
-        // Both outputs must be writable before the render starts (none is written otherwise).
+        // Both outputs must be writable before the render starts (none is written otherwise),
+        // and neither may be a file the scene was read from (a texture named like the preview).
+        const std::string png_out = std::filesystem::path(*out).replace_extension(".png").string();
         check_output_path(*out);
-        if (*png) check_output_path(std::filesystem::path(*out).replace_extension(".png").string());
+        if (*png) check_output_path(png_out);
+        check_not_inputs(scene.inputs, *png ? std::vector<std::string>{*out, png_out}
+                                            : std::vector<std::string>{*out});
 
         Accel accel(scene);
         Progress progress("render", opts->quiet);

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "renderer/util/error.h"
 
@@ -36,6 +37,13 @@ inline void check_not_input(const std::string& input, const std::string& output)
     if (same)
         throw InputError(output + ": the output is the input file " + input +
                          "; refusing to overwrite it");
+}
+
+/// check_not_input for every pair of a file the command read and a file it will write.
+inline void check_not_inputs(const std::vector<std::string>& inputs,
+                             const std::vector<std::string>& outputs) {
+    for (const std::string& output : outputs)
+        for (const std::string& input : inputs) check_not_input(input, output);
 }
 
 }  // namespace relief::tools

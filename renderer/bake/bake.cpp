@@ -314,11 +314,11 @@ BakeResult bake_maps(const Scene& high, const Scene& low, const BakeOptions& o,
                         const Mesh& c = *lt.cage;
                         const vec3 q = b.x * c.positions[lt.v[0]] + b.y * c.positions[lt.v[1]] +
                                        b.z * c.positions[lt.v[2]];
-                        const float reach = glm::length(p - q);
-                        if (reach > 0.0f) {
+                        const float to_low = glm::length(p - q);
+                        if (to_low > 0.0f) {
                             ray.origin = q;
-                            ray.dir = (p - q) / reach;
-                            ray.tmax = reach + r.back;
+                            ray.dir = (p - q) / to_low;
+                            ray.tmax = to_low + r.back;
                         }
                     }
                     origin[count] = ray.origin;

@@ -303,6 +303,9 @@ class GltfLoader {
         build_materials();
         traverse();
         m_problems.throw_if_any("cannot load " + m_file);
+        m_scene.inputs.push_back(m_file);
+        for (const auto& [request, approved] : m_info.files)
+            m_scene.inputs.push_back(approved.path);
         return append();
     }
 

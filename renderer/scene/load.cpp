@@ -131,6 +131,12 @@ void prepare_tangents(Scene& scene) {
 
 Scene load_scene(const std::string& path) {
     Scene scene = load_by_extension(path);
+    scene.inputs.push_back(path);
+    // Texture images from files (in-memory ones live in the store's private folder).
+    for (size_t i = 0; i < scene.textures->size(); ++i) {
+        const std::string& file = scene.textures->desc(TextureId(i)).path;
+        if (std::filesystem::is_regular_file(file)) scene.inputs.push_back(file);
+    }
     check_world_extent(scene);
     prepare_tangents(scene);
     return scene;

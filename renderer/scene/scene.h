@@ -237,6 +237,9 @@ struct Scene {
     std::shared_ptr<TextureStore> textures;
     RenderSettings settings;
     std::vector<MeshReference> mesh_references;  ///< for compare's reference only
+    /// Every file the scene was read from: scene files, glTF files, their buffers and images,
+    /// texture images. Outputs are checked against them (an output never replaces an input).
+    std::vector<std::string> inputs;
 
     /// Axis-aligned bounds of all mesh positions.
     void bounds(vec3& lo, vec3& hi) const;

@@ -8,6 +8,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "renderer/film/film.h"
+#include "renderer/scene/gltf_writer.h"
+#include "renderer/scene/shapes.h"
 #include "renderer/shading/plugin_docs.h"
 #include "tests/common/run_command.h"
 
@@ -349,6 +352,36 @@ TEST(Cli, PluginDocsAreInSyncWithSchemas) {
     EXPECT_EQ(r.exit_code, 0);
     EXPECT_NE(r.output.find("gltf_pbr"), std::string::npos);
     EXPECT_NE(r.output.find("diffuse"), std::string::npos);
+}
+
+// An output never replaces an input: with -o DIR/T.exr the preview is DIR/T.png, and a model
+// whose normal texture is DIR/T.png must be refused (exit 2, naming it) before anything is
+// written, and the texture left as it was. The same for relief export onto its own source.
+TEST(Cli, AnOutputThatIsAnInputIsRefused) {
+    const fs::path dir = temp_dir() / "output-is-input";
+    fs::create_directories(dir);
+    std::vector<float> flat(16 * 16 * 3);
+    for (size_t i = 0; i < flat.size(); ++i) flat[i] = i % 3 == 2 ? 1.0f : 0.5f;
+    relief::write_unorm_image((dir / "T.png").string(), 16, 16, {"R", "G", "B"}, flat.data(), 8);
+    relief::GltfWriteMaterial material;
+    material.normal_texture = "T.png";
+    relief::write_gltf({relief::make_plane(1.0f, 1)}, (dir / "T.gltf").string(), &material);
+    const auto before = fs::file_size(dir / "T.png");
+    const RunResult r = run("render '" + (dir / "T.gltf").string() + "' -o '" +
+                            (dir / "T.exr").string() + "' --width 16 --height 16 --spp 1 -q");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("T.png: the output is the input file"), std::string::npos) << r.output;
+    EXPECT_EQ(fs::file_size(dir / "T.png"), before);
+    EXPECT_FALSE(fs::exists(dir / "T.exr")) << "nothing may be written";
+    // --no-png writes no preview, so the same render is fine.
+    EXPECT_EQ(run("render '" + (dir / "T.gltf").string() + "' -o '" + (dir / "T.exr").string() +
+                  "' --width 16 --height 16 --spp 1 -q --no-png")
+                  .exit_code,
+              0);
+    const RunResult e =
+        run("export '" + (dir / "T.gltf").string() + "' -o '" + (dir / "T.gltf").string() + "'");
+    EXPECT_EQ(e.exit_code, 2) << e.output;
+    fs::remove_all(dir);
 }
 
 }  // namespace
