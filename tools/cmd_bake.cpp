@@ -51,6 +51,7 @@ Runner add_bake_command(CLI::App& app) {
         "bake",
         "Bake a high-poly mesh into tangent- and object-space normal, height and coverage maps "
         "on a low-poly mesh's uvs, in the frame Relief renders with");
+    add_asset_root_option(cmd);
     cmd->add_option("high", o->high, "High-poly mesh (.gltf/.glb): the detail")->required();
     cmd->add_option("low", o->low, "Low-poly mesh (.gltf/.glb) with uvs: the maps' layout")
         ->required();

@@ -70,6 +70,7 @@ Runner add_bench_command(CLI::App& app) {
     auto no_packets = std::make_shared<bool>(false);
     CLI::App* cmd = app.add_subcommand(
         "bench", "Rays/s of the full path tracer next to raw Embree traversal of the same rays");
+    add_asset_root_option(cmd);
     cmd->add_option("scene", opts->scene, "Scene file or glTF asset")->required();
     cmd->add_option("--repeats", *repeats,
                     "Timed rounds of path tracer and raw traversal (the best of each is reported)")

@@ -73,6 +73,7 @@ Runner add_compare_command(CLI::App& app) {
         "compare",
         "Render a scene in every detail mode over a camera sweep and measure each against the "
         "reference (true displacement): images, heat maps, silhouettes, metrics, report.html");
+    add_asset_root_option(cmd);
     cmd->add_option("scene", co.scene, "Scene file (.json) or glTF")->required();
     cmd->add_option("-o,--output", co.out_dir, "Output folder (created; a rerun resumes)")
         ->required();

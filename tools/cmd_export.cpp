@@ -23,6 +23,7 @@ Runner add_export_command(CLI::App& app) {
         "export",
         "Write the geometry of a scene as glTF (.gltf + .bin): its meshes as authored, or "
         "displaced (--detail displacement), in world space");
+    add_asset_root_option(cmd);
     cmd->add_option("scene", o->scene, "Scene file or glTF asset")->required();
     cmd->add_option("-o,--output", o->out, "Output .gltf (its buffer is written beside it)")
         ->required();

@@ -18,6 +18,7 @@ Runner add_lint_command(CLI::App& app) {
         "lint",
         "Report normal-mapping problems (DirectX green, sRGB normal maps, texels below the "
         "surface, missing uvs or tangents, mixed handedness); exit 1 when there are findings");
+    add_asset_root_option(cmd);
     cmd->add_option("model", o->model, "glTF model (.gltf or .glb)")->required();
     cmd->add_flag("--json", o->json, "Print the findings as JSON");
     return [o]() {

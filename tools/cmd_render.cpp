@@ -19,6 +19,7 @@ namespace relief::tools {
 Runner add_render_command(CLI::App& app) {
     CLI::App* cmd =
         app.add_subcommand("render", "Render a scene file (.json) or a glTF (.gltf/.glb)");
+    add_asset_root_option(cmd);
     auto opts = std::make_shared<RenderCliOptions>();
     auto out = std::make_shared<std::string>();
     auto png = std::make_shared<bool>(true);

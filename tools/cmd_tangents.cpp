@@ -60,6 +60,7 @@ Runner add_tangents_command(CLI::App& app) {
         "tangents",
         "Report where each primitive's tangents come from and how sound they are; write a copy "
         "with MikkTSpace tangents added");
+    add_asset_root_option(cmd);
     cmd->add_option("model", o->model, "glTF model (.gltf or .glb)")->required();
     cmd->add_flag("--json", o->json, "Print the report as JSON");
     cmd->add_option("--write", o->write,

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "renderer/scene/gltf_uri.h"
 #include "renderer/util/error.h"
 
 namespace relief::tools {
@@ -37,6 +38,18 @@ inline void check_not_input(const std::string& input, const std::string& output)
     if (same)
         throw InputError(output + ": the output is the input file " + input +
                          "; refusing to overwrite it");
+}
+
+/// `--asset-root DIR` (repeatable) on a command that loads glTF files: folders outside each
+/// asset's own from which its uris may read (a texture folder shared beside the models). Set
+/// as the option is parsed, before the command runs.
+inline void add_asset_root_option(CLI::App* cmd) {
+    cmd->add_option_function<std::vector<std::string>>(
+           "--asset-root",
+           [](const std::vector<std::string>& roots) { gltf::set_asset_roots(roots); },
+           "A folder outside a glTF asset's own that its uris may read (repeatable); without it "
+           "uris, \"..\" and symbolic links may not leave the asset's folder")
+        ->check(CLI::ExistingDirectory);
 }
 
 /// check_not_input for every pair of a file the command read and a file it will write.

@@ -20,6 +20,35 @@ using nlohmann::json;
 
 namespace {
 
+/// True when `file` (normalised) lies in `root` or below it.
+bool inside(const fs::path& file, const fs::path& root) {
+    if (root.empty()) return false;
+    auto f = file.begin();
+    for (auto r = root.begin(); r != root.end(); ++r, ++f) {
+        if (r->empty()) continue;  // a trailing separator
+        if (f == file.end() || *f != *r) return false;
+    }
+    return true;
+}
+
+std::vector<std::string>& roots_storage() {
+    static std::vector<std::string> roots;
+    return roots;
+}
+
+/// True when the real path of `file` is inside one of the asset roots.
+bool inside_asset_roots(const fs::path& file) {
+    std::error_code ec;
+    const fs::path real = fs::weakly_canonical(file, ec);
+    if (ec) return false;
+    for (const std::string& root : roots_storage()) {
+        const fs::path r = fs::canonical(root, ec);
+        if (!ec && inside(real, r)) return true;
+    }
+    return false;
+}
+
+
 int hex_value(char c) {
     if (c >= '0' && c <= '9') return c - '0';
     if (c >= 'a' && c <= 'f') return c - 'a' + 10;
@@ -105,6 +134,10 @@ bool fs_write_file(std::string* err, const std::string& path, const std::vector<
 
 }  // namespace
 
+void set_asset_roots(const std::vector<std::string>& roots) { roots_storage() = roots; }
+
+const std::vector<std::string>& asset_roots() { return roots_storage(); }
+
 std::string tinygltf_request_path(const std::string& base_dir, const std::string& uri) {
     // Mirrors tinygltf 2.7's dlib::urldecode ('+' becomes a space) and JoinPath.
     std::string decoded;
@@ -171,21 +204,31 @@ std::string UriChecker::resolve_uri(const std::string& uri, const std::string& p
                 ++depth;
             if (depth < 0) break;
         }
-        if (depth < 0) {
-            error(path, shown + " leaves the asset's folder through \"..\"");
-            return "";
-        }
         const fs::path file = (fs::path(m_ctx.base_dir) / decoded).lexically_normal();
         std::error_code ec;
         const fs::file_status status = fs::status(file, ec);
-        if (!fs::exists(status))
+        const std::string hint = asset_roots().empty()
+                                     ? "; allow a folder with --asset-root"
+                                     : "; it is in no --asset-root either";
+        if (depth < 0 && !inside_asset_roots(file)) {
+            error(path, shown + " leaves the asset's folder through \"..\"" + hint);
+        } else if (!fs::exists(status)) {
             error(path, "file not found: " + file.string());
-        else if (fs::is_directory(status))
+        } else if (fs::is_directory(status)) {
             error(path, file.string() + " is a directory, not a file");
-        else if (!fs::is_regular_file(status))
+        } else if (!fs::is_regular_file(status)) {
             error(path, file.string() + " is not a regular file");
-        else
+        } else if (const fs::path real = fs::canonical(file, ec);
+                   ec || (!inside(real, fs::canonical(m_ctx.base_dir, ec)) &&
+                          !inside_asset_roots(real))) {
+            // Without this, a link inside the folder was followed anywhere (/etc/passwd read
+            // as a buffer, a value of it quoted in the error).
+            error(path, shown + " is a symbolic link to " + real.string() +
+                            ", outside the asset's folder" + hint);
+        } else {
             return file.string();
+        }
+        return "";
     }
     return "";
 }

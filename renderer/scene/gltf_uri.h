@@ -9,6 +9,7 @@
 #include <initializer_list>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "renderer/scene/gltf_private.h"
 #include "renderer/util/error.h"
@@ -32,9 +33,10 @@ class UriChecker {
                                            std::initializer_list<const char*> mimes) const;
 
     /// Resolves a relative file uri inside the asset's folder; "" after reporting at `path`.
-    /// Refused: a scheme, an absolute path, ".." above the folder, a NUL byte (plain or
-    /// percent-encoded), a malformed percent escape, and anything but an existing regular file.
-    /// The check is lexical; symbolic links are followed.
+    /// Refused: a scheme, an absolute path, a NUL byte (plain or percent-encoded), a malformed
+    /// percent escape, anything but an existing regular file, and a file whose real path (all
+    /// symbolic links followed) lies outside the asset's folder and every asset_roots() folder
+    /// (".." above the folder, or a link out of it).
     std::string resolve_uri(const std::string& uri, const std::string& path) const;
 
     /// Lets tinygltf read `file` when it requests `uri` (buffers: `byte_length` bytes); reports
@@ -51,6 +53,11 @@ class UriChecker {
     DocumentInfo& m_info;
     ProblemList& m_problems;
 };
+
+/// Folders besides each asset's own from which its uris may read (`--asset-root`: texture
+/// folders that asset libraries share beside their models). Set before anything is loaded.
+void set_asset_roots(const std::vector<std::string>& roots);
+const std::vector<std::string>& asset_roots();
 
 /// The path tinygltf 2.7 requests for a uri: base_dir joined with its own percent-decoding.
 std::string tinygltf_request_path(const std::string& base_dir, const std::string& uri);

@@ -13,6 +13,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <set>
 
+#include "renderer/scene/gltf_uri.h"
 #include "renderer/shading/plugin.h"
 #include "renderer/util/error.h"
 
@@ -572,6 +573,43 @@ TEST(GltfLoader, UrisArePercentDecodedAndPlusIsLiteral) {
     const std::string message = load_error((dir / "uri.gltf").string());
     fs::remove_all(dir);
     EXPECT_EQ(message, "");
+}
+
+// A symbolic link inside the asset's folder was followed anywhere (/etc/passwd was read as a
+// buffer). Real paths must stay inside the folder, or inside an --asset-root; "..", refused on
+// its own, may then reach a texture folder shared beside the models.
+TEST(GltfLoader, SymlinksAndDotDotStayInsideTheAssetFolderOrAnAssetRoot) {
+    const fs::path root =
+        fs::temp_directory_path() / ("relief-gltf-links-" + std::to_string(getpid()));
+    const fs::path models = root / "models", shared = root / "shared";
+    fs::create_directories(models);
+    fs::create_directories(shared);
+    fs::copy_file(fixture("interleaved.bin"), shared / "data.bin");
+    fs::create_symlink(shared / "data.bin", models / "link.bin");
+    std::ifstream in(fixture("interleaved.gltf"));
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto with_uri = [&](const std::string& uri, const std::string& name) {
+        std::string t = text;
+        t.replace(t.find("interleaved.bin"), 15, uri);
+        std::ofstream(models / name) << t;
+        return (models / name).string();
+    };
+    const std::string linked = with_uri("link.bin", "linked.gltf");
+    const std::string dotdot = with_uri("../shared/data.bin", "dotdot.gltf");
+    std::string message = load_error(linked);
+    EXPECT_NE(message.find("buffers[0].uri: \"link.bin\" is a symbolic link to " +
+                           fs::canonical(shared / "data.bin").string() +
+                           ", outside the asset's folder; allow a folder with --asset-root"),
+              std::string::npos)
+        << message;
+    message = load_error(dotdot);
+    EXPECT_NE(message.find("leaves the asset's folder through \"..\""), std::string::npos)
+        << message;
+    gltf::set_asset_roots({shared.string()});
+    EXPECT_EQ(load_error(linked), "");
+    EXPECT_EQ(load_error(dotdot), "");
+    gltf::set_asset_roots({});
+    fs::remove_all(root);
 }
 
 /// The Khronos TextureCoordinateTest sample (shared data), as .gltf and as .glb.
