@@ -48,7 +48,6 @@ bool inside_asset_roots(const fs::path& file) {
     return false;
 }
 
-
 int hex_value(char c) {
     if (c >= '0' && c <= '9') return c - '0';
     if (c >= 'a' && c <= 'f') return c - 'a' + 10;
@@ -207,9 +206,8 @@ std::string UriChecker::resolve_uri(const std::string& uri, const std::string& p
         const fs::path file = (fs::path(m_ctx.base_dir) / decoded).lexically_normal();
         std::error_code ec;
         const fs::file_status status = fs::status(file, ec);
-        const std::string hint = asset_roots().empty()
-                                     ? "; allow a folder with --asset-root"
-                                     : "; it is in no --asset-root either";
+        const std::string hint = asset_roots().empty() ? "; allow a folder with --asset-root"
+                                                       : "; it is in no --asset-root either";
         if (depth < 0 && !inside_asset_roots(file)) {
             error(path, shown + " leaves the asset's folder through \"..\"" + hint);
         } else if (!fs::exists(status)) {
