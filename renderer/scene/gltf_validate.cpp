@@ -78,6 +78,7 @@ struct ViewInfo {
     bool ok = false;
     uint64_t length = 0;
     uint64_t stride = 0;
+    uint64_t offset = 0;  ///< byteOffset into its buffer
 };
 
 struct AccessorInfo {
@@ -325,7 +326,7 @@ class DocumentChecker {
                                   " bytes)");
                 return;
             }
-            view = ViewInfo{true, *length, stride.value_or(0)};
+            view = ViewInfo{true, *length, stride.value_or(0), offset.value_or(0)};
         });
     }
 
@@ -382,6 +383,24 @@ class DocumentChecker {
                     m_check.error(join_path(join_path("bufferViews", *view), "byteStride"),
                                   "is " + std::to_string(v.stride) + " bytes, less than the " +
                                       std::to_string(element) + "-byte elements of " + path);
+                    return;
+                }
+                // glTF 2.0, 3.6.2.4: an accessor's offset into its view, and into its buffer,
+                // is a multiple of its component size (tinygltf reads misaligned data as is).
+                const uint64_t component = element_size("SCALAR", int(*ct));
+                if (offset.value_or(0) % component != 0) {
+                    m_check.error(join_path(path, "byteOffset"),
+                                  "is " + std::to_string(*offset) + ", not a multiple of the " +
+                                      std::to_string(component) + "-byte component size");
+                    return;
+                }
+                if ((v.offset + offset.value_or(0)) % component != 0) {
+                    m_check.error(join_path(join_path("bufferViews", *view), "byteOffset"),
+                                  "is " + std::to_string(v.offset) + ", so " + path +
+                                      " starts at byte " +
+                                      std::to_string(v.offset + offset.value_or(0)) +
+                                      " of its buffer, not a multiple of its " +
+                                      std::to_string(component) + "-byte component size");
                     return;
                 }
                 if (!fits(*view, offset.value_or(0), *n, element, v.stride ? v.stride : element,

@@ -433,6 +433,11 @@ const BadCase kBadCases[] = {
      "meshes[0].primitives[0].attributes.POSITION: index 9 is out of range"},
     {"accessor_past_end.gltf", "accessors[0].count: the accessor's data"},
     {"view_past_buffer.gltf", "bufferViews[0].byteLength: bytes 0 + 4096 run past the end"},
+    {"accessor_misaligned.gltf",
+     "accessors[1].byteOffset: is 2, not a multiple of the 4-byte component size"},
+    {"view_misaligned.gltf",
+     "bufferViews[1].byteOffset: is 34, so accessors[1] starts at byte 34 of its buffer, not a "
+     "multiple of its 4-byte component size"},
     {"overflow_count.gltf", "accessors[0].count: the accessor's data"},
     {"wrong_type.gltf", "accessors[0].count: expected a non-negative integer, got \"three\""},
     {"negative_index.gltf", "meshes[0].primitives[0].indices: expected an index into accessors"},
