@@ -347,6 +347,38 @@ TEST(SceneFile, BareFileNameIsATexture) {
     fs::remove_all(dir);
 }
 
+// A JPEG cut off part-way decodes without an error (libjpeg fills the rest with grey), and a cut
+// PNG sends OIIO down a path that leaks; both are refused on their missing end marker, naming
+// the file and the parameter.
+TEST(SceneFile, TruncatedJpegAndPngTexturesAreRefused) {
+    const fs::path dir = scratch_dir();
+    std::vector<unsigned char> pixels(64 * 64 * 3);
+    uint32_t state = 7;
+    for (unsigned char& p : pixels)
+        p = (unsigned char)((state = state * 1664525u + 1013904223u) >> 24);
+    for (const char* name : {"cut.jpg", "cut.png"}) {
+        const fs::path image = dir / name;
+        {
+            auto out = OIIO::ImageOutput::create(image.string());
+            ASSERT_TRUE(out);
+            ASSERT_TRUE(
+                out->open(image.string(), OIIO::ImageSpec(64, 64, 3, OIIO::TypeDesc::UINT8)));
+            ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, pixels.data()));
+            out->close();
+        }
+        fs::resize_file(image, fs::file_size(image) * 6 / 10);
+        const fs::path scene_path = write_file(dir / "cut.json", std::string(R"({
+          "materials": {"m": {"bsdf": {"type": "diffuse", "reflectance": {"texture": ")") +
+                                                                     name + R"("}}}},
+          "objects": [{"shape": "plane", "material": "m"}]})");
+        const std::string e = load_file_error(scene_path);
+        EXPECT_CONTAINS(e, "materials.m.bsdf.reflectance.texture: ");
+        EXPECT_CONTAINS(e, std::string(name) + ": the ");
+        EXPECT_CONTAINS(e, " file is cut off (its end marker is missing)");
+    }
+    fs::remove_all(dir);
+}
+
 TEST(SceneFile, ErrorsNameTheFileAndThePath) {
     const std::string e = load_error(R"({"lights": [{"type": "point", "position": [0, 0, 0]},
         {"type": "point", "position": [0, 1, 0], "intensity": -3}]})",
