@@ -4,12 +4,11 @@
 #include <OpenImageIO/imageio.h>
 
 #include <cassert>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <stdexcept>
 
 #include "renderer/util/atomic_file.h"
+#include "renderer/util/image_end.h"
 
 namespace relief {
 
@@ -79,26 +78,6 @@ void Film::resolve() {
 
 namespace {
 
-/// True when a just-written PNG or JPEG file ends as a complete one does: PNG with its IEND
-/// chunk (length 0, "IEND", CRC AE 42 60 82), JPEG with its EOI marker (FF D9). A file cut off
-/// by a full disk has neither. (Checked on the bytes: decoding would make libpng print its own
-/// complaint.) Other formats pass.
-bool ends_complete(const std::string& file, const std::string& format) {
-    static const unsigned char kIend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};
-    static const unsigned char kEoi[2] = {0xFF, 0xD9};
-    const unsigned char* tail = format == "png" ? kIend : format == "jpeg" ? kEoi : nullptr;
-    if (!tail) return true;
-    const size_t n = format == "png" ? sizeof kIend : sizeof kEoi;
-    std::ifstream in(file, std::ios::binary | std::ios::ate);
-    if (!in) return false;
-    const std::streamoff size = in.tellg();
-    if (size < std::streamoff(n)) return false;
-    in.seekg(size - std::streamoff(n));
-    unsigned char got[12] = {};
-    in.read(reinterpret_cast<char*>(got), std::streamsize(n));
-    return bool(in) && std::memcmp(got, tail, n) == 0;
-}
-
 /// Opens, writes and closes `path` (via a temporary file) with `spec`.
 void write_spec(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc type,
                 const void* pixels) {
@@ -110,7 +89,7 @@ void write_spec(const std::string& path, const OIIO::ImageSpec& spec, OIIO::Type
         // OIIO's PNG (and JPEG) writers do not report a failed write: on a full disk the file
         // comes out cut off and close() still succeeds. Their ends are checked before the
         // rename, so a bad file never replaces a good one. (EXR and TIFF report their errors.)
-        if (!ends_complete(tmp, out->format_name()))
+        if (image_cut_off(tmp, out->format_name()))
             throw std::runtime_error("cannot write " + path +
                                      ": the file came out incomplete (is the disk full, or a "
                                      "file size limit reached?)");

@@ -8,11 +8,11 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <set>
 
 #include "renderer/util/error.h"
+#include "renderer/util/image_end.h"
 #include "renderer/util/image_size.h"
 
 namespace relief {
@@ -78,35 +78,6 @@ static OIIO::TextureOpt::Wrap to_oiio(Wrap w) {
     return TextureOpt::WrapPeriodic;
 }
 
-namespace {
-
-/// Refuses a JPEG or PNG file whose end marker is missing: a JPEG's EOI (FF D9), a PNG's IEND
-/// chunk, within the last 4 KiB (trailing bytes after them are tolerated, as decoders do).
-void check_image_end(const std::string& path) {
-    std::ifstream in(path, std::ios::binary | std::ios::ate);
-    if (!in) return;  // the header check reports unreadable files
-    const std::streamoff size = in.tellg();
-    if (size < 8) return;
-    char head[4] = {};
-    in.seekg(0);
-    in.read(head, 4);
-    const bool jpeg = (unsigned char)head[0] == 0xFF && (unsigned char)head[1] == 0xD8;
-    const bool png =
-        (unsigned char)head[0] == 0x89 && head[1] == 'P' && head[2] == 'N' && head[3] == 'G';
-    if (!jpeg && !png) return;
-    const std::streamoff n = std::min<std::streamoff>(size, 4096);
-    std::string tail(size_t(n), '\0');
-    in.seekg(size - n);
-    in.read(tail.data(), n);
-    const bool complete =
-        jpeg ? tail.find("\xFF\xD9") != std::string::npos : tail.find("IEND") != std::string::npos;
-    if (!complete)
-        throw InputError(path + ": the " + std::string(jpeg ? "JPEG" : "PNG") +
-                         " file is cut off (its end marker is missing); export it again");
-}
-
-}  // namespace
-
 TextureId TextureStore::add(const TextureDesc& desc) {
     for (size_t i = 0; i < m_descs.size(); ++i) {
         const TextureDesc& d = m_descs[i];
@@ -133,7 +104,10 @@ TextureId TextureStore::add(const TextureDesc& desc) {
 
     // A JPEG cut off part-way decodes without an error (libjpeg only warns and fills the rest
     // with grey), so its end is checked on the bytes.
-    check_image_end(desc.path);
+    if (const std::string format = png_or_jpeg(desc.path);
+        !format.empty() && image_cut_off(desc.path, format))
+        throw InputError(desc.path + ": the " + std::string(format == "png" ? "PNG" : "JPEG") +
+                         " file is cut off (its end marker is missing); export it again");
     // Read every pixel once now: a truncated file must fail here, not in the middle of a
     // render (OIIO reports "premature end" only through the error state).
     OIIO::ImageBuf buf(desc.path);
