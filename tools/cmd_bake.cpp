@@ -111,10 +111,12 @@ Runner add_bake_command(CLI::App& app) {
         std::vector<std::string> inputs = high.inputs;
         inputs.insert(inputs.end(), low.inputs.begin(), low.inputs.end());
         if (o->bake.cage) inputs.insert(inputs.end(), cage.inputs.begin(), cage.inputs.end());
-        for (const std::string& input : inputs)
-            for (const char* name : {"normal.png", "normal_object.png", "height.exr", "height.png",
-                                     "mask.png", "bake.json", "scene.json"})
-                check_not_input(input, (dir / name).string());
+        std::vector<std::string> outputs;
+        for (const char* name : {"normal.png", "normal_object.png", "normal.exr",
+                                 "normal_object.exr", "height.exr", "height.png", "mask.png",
+                                 "bake.json", "scene.json", "low_baked.gltf", "low_baked.bin"})
+            outputs.push_back((dir / name).string());
+        check_not_inputs(inputs, outputs);
 
         if (!o->quiet)
             std::fprintf(stderr, "relief bake: %zu high-poly triangles onto %zu low-poly ones\n",

@@ -56,33 +56,19 @@ bool barycentric_of(const LowTriangle& t, vec2 p, vec3& b) {
     return true;
 }
 
-/// The per-vertex ray normals of a LOW mesh in world space: its smooth normals, or (averaged)
-/// the normalised sum over each welded position of the unit smooth normals of its vertices,
-/// or face normals when it has none.
+/// The per-vertex ray normals of a LOW mesh (which bake_maps requires to have normals) in
+/// world space: its unit smooth normals, or (averaged) the normalised sum of them over each
+/// welded position.
 std::vector<vec3> ray_normals(const Mesh& mesh, bool averaged) {
-    std::vector<vec3> n(mesh.positions.size(), vec3(0.0f));
-    if (mesh.normals.empty()) {
-        for (size_t t = 0; t < mesh.triangle_count(); ++t) {
-            const glm::uvec3 c = mesh.triangle(t);
-            const vec3 f = glm::cross(mesh.positions[c[1]] - mesh.positions[c[0]],
-                                      mesh.positions[c[2]] - mesh.positions[c[0]]);
-            for (int k = 0; k < 3; ++k) n[c[k]] += f;  // area-weighted
-        }
-    } else {
-        for (size_t i = 0; i < n.size(); ++i) n[i] = mesh.world_normal(i);
-    }
-    if (averaged) {
-        const std::vector<uint32_t> weld = weld_positions(mesh);
-        std::vector<vec3> sum(n.size(), vec3(0.0f));
-        for (size_t i = 0; i < n.size(); ++i) {
-            const float len = glm::length(n[i]);
-            if (len > 0.0f) sum[weld[i]] += n[i] / len;
-        }
-        for (size_t i = 0; i < n.size(); ++i) n[i] = sum[weld[i]];
-    }
-    for (vec3& v : n) {
-        const float len = glm::length(v);
-        v = len > 0.0f ? v / len : vec3(0.0f);
+    std::vector<vec3> n(mesh.positions.size());
+    for (size_t i = 0; i < n.size(); ++i) n[i] = mesh.world_normal(i);
+    if (!averaged) return n;
+    const std::vector<uint32_t> weld = weld_positions(mesh);
+    std::vector<vec3> sum(n.size(), vec3(0.0f));
+    for (size_t i = 0; i < n.size(); ++i) sum[weld[i]] += n[i];
+    for (size_t i = 0; i < n.size(); ++i) {
+        const float len = glm::length(sum[weld[i]]);
+        n[i] = len > 0.0f ? sum[weld[i]] / len : vec3(0.0f);
     }
     return n;
 }

@@ -1,9 +1,9 @@
 // renderer/bake/bake.h: baking a high-poly mesh into maps on a low-poly one (`relief bake`).
 //
 // Every texel of the LOW mesh's uv layout is sampled samples x samples times (stratified). At
-// each sample the LOW surface gives a point P, the ray normal n (the welded, area-averaged
-// vertex normal by default: the normal Relief's displacement moves vertices along, so that
-// hard edges do not split the projection) and the MikkTSpace frame Relief renders with. A ray
+// each sample the LOW surface gives a point P, the ray normal n (by default the vertex normals
+// averaged over each welded position, so that hard edges do not split the projection) and the
+// MikkTSpace frame Relief renders with. A ray
 // starts at P + front n and travels along -n for front + back (a cage at constant offset); its
 // first hit on HIGH gives:
 //  - the tangent-space normal c with normalize(c.x t + c.y b + c.z n_o) = HIGH's normal, where

@@ -11,7 +11,6 @@
 // later (by the start times in the locks) yields.
 #pragma once
 
-#include <atomic>
 #include <condition_variable>
 #include <mutex>
 #include <string>
