@@ -6,7 +6,6 @@
 // a flat map changes nothing, bit for bit; and on a glossy plane seen at a grazing angle, where
 // every pixel covers dozens of texels, 4 spp with filtering is closer to a point-sampled
 // high-spp reference than 4 spp without (the sparkle of the unfiltered image is its error).
-#include <OpenImageIO/imageio.h>
 #include <unistd.h>
 
 #include <cstring>
@@ -14,6 +13,7 @@
 #include <iostream>
 #include <random>
 
+#include "renderer/film/film.h"
 #include "renderer/integrators/surface.h"
 #include "renderer/scene/detail_mode.h"
 #include "tests/render/render_fixture.h"
@@ -37,10 +37,7 @@ std::string write_normal_map(const std::string& name, int size, NormalFn normal)
         fs::temp_directory_path() / ("relief-filtering-test-" + std::to_string(getpid()));
     fs::create_directories(dir);
     const std::string path = (dir / (name + ".exr")).string();
-    auto out = OIIO::ImageOutput::create(path);
-    EXPECT_TRUE(out && out->open(path, OIIO::ImageSpec(size, size, 3, OIIO::TypeDesc::FLOAT)));
-    EXPECT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, rgb.data()));
-    out->close();
+    write_float_image(path, size, size, {"R", "G", "B"}, rgb.data());
     return path;
 }
 

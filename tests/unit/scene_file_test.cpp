@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "renderer/film/film.h"
 #include "renderer/scene/load.h"
 #include "renderer/shading/plugin.h"
 #include "renderer/util/error.h"
@@ -358,14 +359,7 @@ TEST(SceneFile, TruncatedJpegAndPngTexturesAreRefused) {
         p = (unsigned char)((state = state * 1664525u + 1013904223u) >> 24);
     for (const char* name : {"cut.jpg", "cut.png"}) {
         const fs::path image = dir / name;
-        {
-            auto out = OIIO::ImageOutput::create(image.string());
-            ASSERT_TRUE(out);
-            ASSERT_TRUE(
-                out->open(image.string(), OIIO::ImageSpec(64, 64, 3, OIIO::TypeDesc::UINT8)));
-            ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, pixels.data()));
-            out->close();
-        }
+        write_rgb8_image(image.string(), 64, 64, pixels.data());
         fs::resize_file(image, fs::file_size(image) * 6 / 10);
         const fs::path scene_path = write_file(dir / "cut.json", std::string(R"({
           "materials": {"m": {"bsdf": {"type": "diffuse", "reflectance": {"texture": ")") +
