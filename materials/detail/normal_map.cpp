@@ -58,7 +58,8 @@ class NormalMap final : public DetailPlugin {
     /// With filtering, also the slope variance per axis inside the footprint (else 0).
     vec3 decode(const ShadingPoint& sp, float& variance) const;
     TextureParam bake_pattern(const Params& params) const;
-    /// Builds in `textures` the decoded float texture that m_filtering reads (file comment).
+    /// Builds in `textures` the decoded float texture that m_filtering reads (file comment);
+    /// none without filtering or a texture.
     TextureParam build_filtered(TextureStore& textures) const;
 
     TextureParam m_texture;
@@ -172,8 +173,7 @@ NormalMap::NormalMap(const Params& params)
         throw ParamError("filtering",
                          "`lean` filters tangent-space slopes; an object-space map takes "
                          "`toksvig`");
-    if (m_filtering != NormalFiltering::None && m_texture.has_texture())
-        m_filtered = build_filtered(params.textures());
+    m_filtered = build_filtered(params.textures());
 }
 
 std::shared_ptr<const DetailPlugin> NormalMap::with_filtering(NormalFiltering filtering,
@@ -182,13 +182,12 @@ std::shared_ptr<const DetailPlugin> NormalMap::with_filtering(NormalFiltering fi
     // An object-space map has no tangent-space slopes: LEAN falls back to Toksvig there.
     copy->m_filtering =
         filtering == NormalFiltering::Lean && m_object_space ? NormalFiltering::Toksvig : filtering;
-    copy->m_filtered = TextureParam{};
-    if (copy->m_filtering != NormalFiltering::None && m_texture.has_texture())
-        copy->m_filtered = copy->build_filtered(textures);
+    copy->m_filtered = copy->build_filtered(textures);
     return copy;
 }
 
 TextureParam NormalMap::build_filtered(TextureStore& store) const {
+    if (m_filtering == NormalFiltering::None || !m_texture.has_texture()) return TextureParam{};
     int width = 0, height = 0, channels = 0;
     std::vector<float> texels;
     store.read_pixels(m_texture.texture, width, height, channels, texels);
