@@ -106,7 +106,7 @@ set_tests_properties(peers_cycles_normal_tangent PROPERTIES LABELS peers SKIP_RE
 # relief bake against Cycles' "Selected to Active" tangent-space bake on a bumpy sphere and a
 # riveted panel built with relief export (scripts/peers/compare_bake.sh): fails when the maps
 # differ by a median of 0.5 degrees or a p99 of 3 over fully covered texels away from island
-# borders (measured at 512^2: median 0.107 / 0.028, p99 2.25 / 0.57), or when LOW rendered with
+# borders (measured at 512^2: median 0.108 / 0.030, p99 2.25 / 0.57), or when LOW rendered with
 # Relief's bake is further from HIGH than with Blender's (interior relMSE 0.00886 against 0.00887,
 # 0.00868 against 0.00869). 512^2, about 25 s (at 256^2 the sphere's p99 is 3.6: Cycles filters
 # each texel's 16 samples with its 1.5-px Blackman-Harris, Relief boxes them in the texel).

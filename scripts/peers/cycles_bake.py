@@ -10,15 +10,14 @@
 # EXTRUSION outside LOW along its smooth normals and look inwards, as Relief's cage does.
 # Blender's tangents are its own MikkTSpace of the imported mesh. The image is written as a 16-bit
 # PPM (top row first, as glTF's uv (0, 0)), the margin (dilation) 16 px by extension.
+import os
 import sys
 
 import bpy
 import numpy
 
-# Debian 12's Blender 3.4 glTF importer uses numpy.bool, an alias that Debian's numpy 1.24 no
-# longer has.
-if not hasattr(numpy, "bool"):
-    numpy.bool = bool
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from relief_blender import import_gltf  # noqa: E402
 
 high_path, low_path, out, size, extrusion, max_distance, samples, threads = sys.argv[
     sys.argv.index("--") + 1:]
@@ -31,7 +30,8 @@ scene.render.engine = "CYCLES"
 scene.cycles.device = "CPU"
 scene.cycles.samples = samples
 # Debian's Blender is built without OpenImageDenoise: with denoising on (the default) Cycles
-# stops before the first sample and the bake is an image of zero normals.
+# stops before the first sample and the bake is an image of zero normals. (Not setup_cycles:
+# its render settings, bounces and clamping among them, move the bake's figures by a few %.)
 scene.cycles.use_denoising = False
 scene.cycles.use_adaptive_sampling = False
 scene.render.threads_mode = "FIXED"
@@ -40,7 +40,7 @@ scene.render.threads = threads
 
 def import_mesh(path):
     before = set(bpy.data.objects)
-    bpy.ops.import_scene.gltf(filepath=path)
+    import_gltf(path)
     objects = [o for o in bpy.data.objects if o not in before and o.type == "MESH"]
     if len(objects) != 1:
         sys.exit(f"cycles_bake.py: {path}: expected one mesh object, got {len(objects)}")

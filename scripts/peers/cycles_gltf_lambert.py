@@ -14,7 +14,7 @@ import sys
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from relief_blender import add_camera, add_light, setup_cycles  # noqa: E402
+from relief_blender import add_camera, add_light, import_gltf, setup_cycles  # noqa: E402
 
 args = sys.argv[sys.argv.index("--") + 1:]
 scene_path, gltf, reflectance, out = args[0], args[1], float(args[2]), args[3]
@@ -24,13 +24,7 @@ with open(scene_path) as f:
 
 scene = setup_cycles(spec, out, spp, threads, seed)
 
-# Debian 12's Blender 3.4 glTF importer uses numpy.bool, an alias that Debian's numpy 1.24 no
-# longer has; the importer means the builtin.
-import numpy  # noqa: E402
-
-if not hasattr(numpy, "bool"):
-    numpy.bool = bool
-bpy.ops.import_scene.gltf(filepath=gltf)
+import_gltf(gltf)
 for material in bpy.data.materials:
     if not material.use_nodes:
         continue

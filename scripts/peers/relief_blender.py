@@ -7,6 +7,16 @@ import bpy
 from mathutils import Matrix, Vector
 
 
+def import_gltf(path):
+    """Blender's glTF importer on PATH. Debian 12's Blender 3.4 importer uses numpy.bool, an
+    alias that Debian's numpy 1.24 no longer has (the importer means the builtin)."""
+    import numpy
+
+    if not hasattr(numpy, "bool"):
+        numpy.bool = bool
+    bpy.ops.import_scene.gltf(filepath=path)
+
+
 def setup_cycles(spec, out, spp, threads, seed, feature_set="SUPPORTED"):
     """An empty Blender scene rendered by Cycles on the CPU under Relief's sampling contract:
     SPP samples and SEED, no adaptive sampling and no denoising, the scene file's resolution
