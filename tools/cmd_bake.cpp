@@ -117,6 +117,7 @@ Runner add_bake_command(CLI::App& app) {
                                  "bake.json", "scene.json", "low_baked.gltf", "low_baked.bin"})
             outputs.push_back((dir / name).string());
         check_not_inputs(inputs, outputs);
+        for (const std::string& out : outputs) check_output_path(out);
 
         if (!o->quiet)
             std::fprintf(stderr, "relief bake: %zu high-poly triangles onto %zu low-poly ones\n",
@@ -131,6 +132,9 @@ Runner add_bake_command(CLI::App& app) {
         });
         if (progress) progress->finish();
 
+        // Every map, sidecar and copy is replaced together, once all are written: a failed
+        // write leaves the older bake whole.
+        OutputGroup written;
         const int n = r.size;
         const size_t texels = size_t(n) * size_t(n);
         std::vector<float> encoded(texels * 3);
@@ -221,6 +225,7 @@ Runner add_bake_command(CLI::App& app) {
             material.normal_tex_coord = o->bake.uv_set;
             write_gltf(low.meshes, (dir / "low_baked.gltf").string(), &material);
         }
+        written.commit();
         if (r.overlap_fraction > 0.001)
             std::fprintf(stderr,
                          "relief bake: warning: %.1f%% of the samples fall where LOW's uv "

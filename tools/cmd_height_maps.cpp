@@ -9,6 +9,7 @@
 #include "renderer/film/film.h"
 #include "renderer/film/height_maps.h"
 #include "renderer/film/image_diff.h"
+#include "renderer/util/atomic_file.h"
 #include "renderer/util/error.h"
 #include "renderer/util/progress.h"
 #include "tools/commands.h"
@@ -137,6 +138,7 @@ Runner add_height2normal_command(CLI::App& app) {
         ->check(CLI::IsMember({8, 16}));
     return [o]() {
         check_not_input(o->input, o->output);
+        check_output_path(o->output);
         output_kind(o->output);
         if (!o->depth && !o->strength)
             throw InputError(
@@ -249,6 +251,7 @@ Runner add_normal2height_command(CLI::App& app) {
                      "normalised to [0,1] and the matching depth is reported)");
     return [o]() {
         check_not_input(o->input, o->output);
+        check_output_path(o->output);
         if (o->depth && !(*o->depth > 0.0 && std::isfinite(*o->depth)))
             throw InputError("--depth must be a finite number > 0");
         if (o->strength && !(*o->strength > 0.0 && std::isfinite(*o->strength)))

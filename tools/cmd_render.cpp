@@ -53,12 +53,15 @@ Runner add_render_command(CLI::App& app) {
         stats.displacement = displacement;
         progress.finish();
 
+        // The EXR and its preview are replaced together: both or neither.
+        OutputGroup outputs;
         write_exr(film, *out, scene.settings.half_float, render_metadata(scene, stats));
         std::string png_path;
         if (*png) {
-            png_path = std::filesystem::path(*out).replace_extension(".png").string();
+            png_path = png_out;
             write_png_preview(film, png_path, scene.settings.exposure);
         }
+        outputs.commit();
         for (const std::string& e : scene.textures->take_errors())
             std::fprintf(stderr, "relief: warning: texture read failed: %s\n", e.c_str());
         if (stats.bad_samples)

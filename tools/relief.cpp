@@ -11,12 +11,15 @@
 
 #include "renderer/scene/json_reader.h"
 #include "renderer/util/error.h"
+#include "renderer/util/process.h"
 #include "tools/commands.h"
 
 int main(int argc, char** argv) {
     // Denormals flushed to zero (Embree tutorials): avoids slow paths in traversal and shading.
     _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
     _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+    // A run stopped by Ctrl-C, `kill` or a closed terminal removes the files it was writing.
+    relief::install_signal_cleanup();
 
     CLI::App app{"Relief: a path tracer for comparing surface-detail techniques", "relief"};
     app.require_subcommand(1);
@@ -71,6 +74,16 @@ int main(int argc, char** argv) {
         return 2;
     } catch (const relief::InputError& e) {
         std::fprintf(stderr, "relief: error: %s\n", e.what());
+        return 2;
+    } catch (const std::bad_alloc&) {
+        // Which scene was too big: the command line names it (and its size options).
+        std::string command = "relief";
+        for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
+        std::fprintf(stderr,
+                     "relief: error: out of memory running `%s`: the scene needs more memory "
+                     "than this machine can give (lower --width/--height, the displacement's "
+                     "tessellation or the texture sizes); no output was written\n",
+                     command.c_str());
         return 2;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "relief: error: %s\n", e.what());

@@ -30,6 +30,7 @@
 #include "renderer/scene/mesh_reference.h"
 #include "renderer/util/atomic_file.h"
 #include "renderer/util/error.h"
+#include "renderer/util/image_end.h"
 
 namespace relief {
 
@@ -175,6 +176,23 @@ LoadedRender load_render(const std::string& path) {
     }
     return r;
 }
+
+}  // namespace
+
+std::string check_compare_unit(const std::string& exr, const std::string& png) {
+    try {
+        const LoadedRender r = load_render(exr);
+        if (r.width <= 0 || r.height <= 0) return exr + ": has no pixels";
+    } catch (const std::exception& e) {
+        return e.what();
+    }
+    std::error_code ec;
+    if (!fs::is_regular_file(png, ec)) return png + ": missing";
+    if (image_cut_off(png, "png")) return png + ": cut off (no IEND chunk at its end)";
+    return "";
+}
+
+namespace {
 
 /// The metrics of one test render against the reference render of the same camera.
 std::vector<MetricRow> measure(const LoadedRender& ref, const LoadedRender& test, float exposure,
@@ -542,7 +560,15 @@ void render_units(ComparePlan& plan, CompareResult& result,
         const std::string key = plan_unit_key(plan, o, u, variant);
         const auto header = read_header(exr);
         const auto found = header.find("relief:compare_key");
-        if (found != header.end() && found->second == key && fs::exists(png, ec)) {
+        // A unit whose header is whole but whose pixels are cut off (a write killed on a file
+        // system that does not order its writes) is rendered again, not reused.
+        std::string damage;
+        if (found != header.end() && found->second == key) {
+            damage = check_compare_unit(exr, png);
+            if (!damage.empty())
+                say("warning: " + u.exr + " is damaged (" + damage + "); rendering it again");
+        }
+        if (found != header.end() && found->second == key && damage.empty()) {
             u.resumed = true;
             auto get = [&](const char* k) {
                 const auto it = header.find(k);

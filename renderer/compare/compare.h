@@ -114,6 +114,11 @@ struct CompareResult {
 /// silhouettes/, metrics.csv, metrics.json and report.html. InputError on bad input.
 CompareResult run_compare(const CompareOptions& options);
 
+/// Why a rendered unit (its layered EXR and PNG preview) cannot be reused, or "" when it is
+/// whole: every channel compare reads is present and every pixel decodes, and the PNG ends
+/// with its IEND chunk. A resumed run checks each unit it would reuse.
+std::string check_compare_unit(const std::string& exr, const std::string& png);
+
 /// The metrics where larger is better (psnr, ssim, iou; metrics.h); the others are errors.
 bool metric_higher_is_better(const std::string& metric);
 

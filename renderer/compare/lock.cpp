@@ -1,7 +1,6 @@
 // renderer/compare/lock.cpp
 #include "renderer/compare/lock.h"
 
-#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -12,6 +11,7 @@
 
 #include "renderer/util/atomic_file.h"
 #include "renderer/util/error.h"
+#include "renderer/util/process.h"
 
 namespace relief {
 
@@ -20,15 +20,6 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kPrefix = ".relief-compare.lock.";
-
-std::string host_name() {
-    char name[256] = {};
-    if (gethostname(name, sizeof name - 1) != 0) return "unknown-host";
-    std::string s(name);
-    for (char& c : s)
-        if (c == '/' || c == ' ') c = '_';
-    return s;
-}
 
 struct LockInfo {
     std::string key, host, started;
@@ -61,9 +52,7 @@ bool stale(const fs::path& path, const LockInfo& info, const std::string& host) 
     if (ec) return true;  // vanished meanwhile
     const auto age = fs::file_time_type::clock::now() - written;
     if (age > std::chrono::seconds(CompareLock::kStaleSeconds)) return true;
-    if (info.host == host && info.pid > 0 && kill(pid_t(info.pid), 0) != 0 && errno == ESRCH)
-        return true;
-    return false;
+    return info.host == host && process_gone(info.host, info.pid);
 }
 
 std::string now_text() {
@@ -86,6 +75,7 @@ CompareLock::CompareLock(const std::string& dir, const std::string& run_key) {
     text << "key=" << run_key << "\nhost=" << host << "\npid=" << getpid()
          << "\nstarted=" << now_text() << "\nstarted_ns=" << started_ns << "\n";
     write_text_atomically(m_path, text.str());
+    remove_on_signal(m_path);
     // Now that this run is visible, look at the others.
     std::error_code ec;
     for (const auto& entry : fs::directory_iterator(dir, ec)) {
@@ -103,6 +93,7 @@ CompareLock::CompareLock(const std::string& dir, const std::string& run_key) {
             info.started_ns < started_ns || (info.started_ns == started_ns && other < name);
         if (later) {
             fs::remove(m_path, ec);
+            forget_on_signal(m_path);
             throw InputError(dir +
                              ": another relief compare with other settings is writing "
                              "into this folder (pid " +
@@ -132,6 +123,7 @@ CompareLock::~CompareLock() {
     if (m_heartbeat.joinable()) m_heartbeat.join();
     std::error_code ec;
     fs::remove(m_path, ec);
+    forget_on_signal(m_path);
 }
 
 }  // namespace relief

@@ -84,8 +84,14 @@ void write_spec(const std::string& path, const OIIO::ImageSpec& spec, OIIO::Type
     write_atomically(path, [&](const std::string& tmp) {
         auto out = OIIO::ImageOutput::create(path);
         if (!out) throw std::runtime_error("cannot write " + path + ": " + OIIO::geterror());
-        if (!out->open(tmp, spec) || !out->write_image(type, pixels) || !out->close())
-            throw std::runtime_error("cannot write " + path + ": " + out->geterror());
+        if (!out->open(tmp, spec) || !out->write_image(type, pixels) || !out->close()) {
+            // OIIO names the temporary file; the user knows the output's name.
+            std::string why = out->geterror();
+            for (size_t at = why.find(tmp); at != std::string::npos; at = why.find(tmp, at))
+                why.replace(at, tmp.size(), path);
+            throw std::runtime_error("cannot write " + path + ": " + why +
+                                     " (is the disk full, or a file size limit reached?)");
+        }
         // OIIO's PNG (and JPEG) writers do not report a failed write: on a full disk the file
         // comes out cut off and close() still succeeds. Their ends are checked before the
         // rename, so a bad file never replaces a good one. (EXR and TIFF report their errors.)

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "renderer/util/error.h"
+#include "renderer/util/image_end.h"
 #include "renderer/util/image_size.h"
 
 namespace relief {
@@ -21,6 +22,7 @@ ImageData read_image(const std::string& path, int max_side, long long max_pixels
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec))
         throw InputError(path + ": image file not found");
+    check_not_cut_off(path);
     OIIO::ImageBuf buf(path);
     if (!buf.init_spec(path, 0, 0) || buf.has_error())
         throw InputError(path + ": cannot read image: " + buf.geterror());

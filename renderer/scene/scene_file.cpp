@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <map>
@@ -86,9 +87,18 @@ class SceneFileLoader {
                                         std::vector<UvRead>& uv_reads);
     bool check_uv_sets(const Mesh& mesh, int material, const std::string& path,
                        const std::string& what);
+    /// Checks every object and queues its build in m_builds; nothing is loaded yet.
     void read_objects(const json& v);
-    void read_shape(ObjectReader& r, const std::optional<mat4>& transform);
-    void read_gltf(ObjectReader& r, const std::optional<mat4>& transform);
+    /// Builds the queued objects in order: the glTF files are loaded here.
+    void build_objects();
+    /// The mesh of a shape object, to be appended by its build.
+    std::function<void()> read_shape(ObjectReader& r, const std::optional<mat4>& transform);
+    /// Checks a glTF object's keys and file; its build loads the file.
+    std::function<void()> read_gltf(ObjectReader& r, const std::optional<mat4>& transform);
+    /// A glTF object's build: appends the file's meshes and applies its material choices.
+    void import_gltf(const std::string& gpath, const std::string& file, const std::string& resolved,
+                     const mat4& transform, int every, const std::string& every_path,
+                     const std::vector<std::tuple<std::string, std::string, int>>& overrides);
     std::optional<mat4> read_placement(ObjectReader& r);
     std::optional<mat3> read_rotation(const json& v, const std::string& path);
     void read_cameras(const json& v);
@@ -98,8 +108,9 @@ class SceneFileLoader {
     void check_render_camera();
     int material_ref(const json* v, const std::string& path);
     /// An object's `reference`: the high-poly glTF that stands for its meshes in compare.
-    void read_reference(const json& v, const std::string& path,
-                        const std::optional<mat4>& transform, size_t first_mesh);
+    /// Checked now; the returned build loads it for the meshes from `first_mesh` on.
+    std::function<void(size_t first_mesh)> read_reference(const json& v, const std::string& path,
+                                                          const std::optional<mat4>& transform);
     std::string resolve(const std::string& file) const;
     bool check_file(const std::string& resolved, const std::string& path);
 
@@ -110,6 +121,8 @@ class SceneFileLoader {
     std::optional<json> m_render_camera;  ///< render.camera, checked once cameras exist
     std::string m_render_camera_path;
     bool m_has_environment = false;
+    std::vector<std::function<void()>> m_builds;  ///< one per object, in the file's order
+    bool m_objects_built = false;                 ///< false when their checks failed
 };
 
 void SceneFileLoader::load(const json& root) {
@@ -126,6 +139,9 @@ void SceneFileLoader::load(const json& root) {
     if (const json* v = top.find("render")) read_render(*v);
     if (const json* v = top.find("materials")) read_materials(*v);
     if (const json* v = top.find("objects")) read_objects(*v);
+    // The glTF files are loaded only when every object checked out: a scene with thousands
+    // of objects lists its problems at once, before seconds of loading.
+    if (m_ctx.problems().empty()) build_objects();
     if (const json* v = top.find("cameras")) read_cameras(*v);
     if (const json* v = top.find("lights")) read_lights(*v);
     top.finish();
@@ -361,47 +377,62 @@ void SceneFileLoader::read_objects(const json& v) {
         if (!r.ok()) continue;
         const bool is_shape = r.has("shape"), is_gltf = r.has("gltf");
         const std::optional<mat4> transform = read_placement(r);
-        const size_t first_mesh = m_scene.meshes.size();
+        std::function<void()> geometry;
         if (is_shape && is_gltf) {
             m_ctx.error(r.path(), "has both \"shape\" and \"gltf\"; an object is one or the other");
             r.skip_unknown_keys();
         } else if (is_shape) {
-            read_shape(r, transform);
+            geometry = read_shape(r, transform);
         } else if (is_gltf) {
-            read_gltf(r, transform);
+            geometry = read_gltf(r, transform);
         } else {
             m_ctx.error(r.path(), "needs \"shape\" (one of " + join_names(kShapes) +
                                       ") or \"gltf\" (a .gltf/.glb file)");
             r.skip_unknown_keys();
         }
+        std::function<void(size_t)> reference;
         if (const json* ref = r.find("reference"))
-            read_reference(*ref, r.path_of("reference"), transform, first_mesh);
+            reference = read_reference(*ref, r.path_of("reference"), transform);
         r.finish();
+        m_builds.push_back([this, geometry, reference] {
+            const size_t first_mesh = m_scene.meshes.size();
+            if (geometry) geometry();
+            if (reference) reference(first_mesh);
+        });
     }
 }
 
-void SceneFileLoader::read_reference(const json& v, const std::string& path,
-                                     const std::optional<mat4>& transform, size_t first_mesh) {
+void SceneFileLoader::build_objects() {
+    for (const std::function<void()>& build : m_builds) build();
+    m_builds.clear();
+    m_objects_built = true;
+}
+
+std::function<void(size_t)> SceneFileLoader::read_reference(const json& v, const std::string& path,
+                                                            const std::optional<mat4>& transform) {
     std::string file;
-    if (!read_string(m_ctx, v, path, file)) return;
+    if (!read_string(m_ctx, v, path, file)) return {};
     const std::string resolved = resolve(file);
     const std::string ext = lower_extension(resolved);
     if (ext != ".gltf" && ext != ".glb") {
         m_ctx.error(path,
                     "expected the high-poly mesh as a .gltf or .glb file, got \"" + file + "\"");
-        return;
+        return {};
     }
-    if (!check_file(resolved, path)) return;
-    if (m_scene.meshes.size() == first_mesh) return;  // the object itself failed to load
-    std::vector<uint32_t> replaces;
-    for (size_t i = first_mesh; i < m_scene.meshes.size(); ++i) replaces.push_back(uint32_t(i));
-    try {
-        add_mesh_reference(m_scene, resolved, transform.value_or(mat4(1.0f)), replaces);
-    } catch (const InputError& e) {
-        m_ctx.error(path, indent_nested(e.what()));
-    } catch (const std::exception& e) {
-        m_ctx.error(path, "cannot load " + resolved + ": " + e.what());
-    }
+    if (!check_file(resolved, path)) return {};
+    const mat4 m = transform.value_or(mat4(1.0f));
+    return [this, path, resolved, m](size_t first_mesh) {
+        if (m_scene.meshes.size() == first_mesh) return;  // the object itself failed to load
+        std::vector<uint32_t> replaces;
+        for (size_t i = first_mesh; i < m_scene.meshes.size(); ++i) replaces.push_back(uint32_t(i));
+        try {
+            add_mesh_reference(m_scene, resolved, m, replaces);
+        } catch (const InputError& e) {
+            m_ctx.error(path, indent_nested(e.what()));
+        } catch (const std::exception& e) {
+            m_ctx.error(path, "cannot load " + resolved + ": " + e.what());
+        }
+    };
 }
 
 std::optional<mat4> SceneFileLoader::read_placement(ObjectReader& r) {
@@ -496,11 +527,12 @@ std::optional<mat3> SceneFileLoader::read_rotation(const json& v, const std::str
     return mat3(glm::rotate(mat4(1.0f), glm::radians(float(angle)), glm::normalize(axis)));
 }
 
-void SceneFileLoader::read_shape(ObjectReader& r, const std::optional<mat4>& transform) {
+std::function<void()> SceneFileLoader::read_shape(ObjectReader& r,
+                                                  const std::optional<mat4>& transform) {
     std::string shape;
     if (!read_enum(m_ctx, *r.find("shape"), r.path_of("shape"), kShapes, "shape", shape)) {
         r.skip_unknown_keys();
-        return;
+        return {};
     }
     const Range positive = Range::above(0.0);
     const Range resolution_range =
@@ -527,10 +559,12 @@ void SceneFileLoader::read_shape(ObjectReader& r, const std::optional<mat4>& tra
     mesh.material = material_ref(r.require("material"), r.path_of("material"));
     check_uv_sets(mesh, mesh.material, r.path_of("material"), "the " + shape);
     if (transform) transform_mesh(mesh, *transform);
-    m_scene.meshes.push_back(std::move(mesh));
+    auto built = std::make_shared<Mesh>(std::move(mesh));
+    return [this, built] { m_scene.meshes.push_back(std::move(*built)); };
 }
 
-void SceneFileLoader::read_gltf(ObjectReader& r, const std::optional<mat4>& transform) {
+std::function<void()> SceneFileLoader::read_gltf(ObjectReader& r,
+                                                 const std::optional<mat4>& transform) {
     std::string file;
     const std::string gpath = r.path_of("gltf");
     // Overrides are checked against the scene's materials even when the import fails.
@@ -558,17 +592,28 @@ void SceneFileLoader::read_gltf(ObjectReader& r, const std::optional<mat4>& tran
         else
             every = material_ref(m, r.path_of("material"));
     }
-    if (!read_string(m_ctx, *r.find("gltf"), gpath, file)) return;
+    if (!read_string(m_ctx, *r.find("gltf"), gpath, file)) return {};
     const std::string resolved = resolve(file);
     const std::string ext = lower_extension(resolved);
     if (ext != ".gltf" && ext != ".glb") {
         m_ctx.error(gpath, "expected a .gltf or .glb file, got \"" + file + "\"");
-        return;
+        return {};
     }
-    if (!check_file(resolved, gpath)) return;
+    if (!check_file(resolved, gpath)) return {};
+    const std::string every_path = r.path_of("material");
+    const mat4 m = transform.value_or(mat4(1.0f));
+    return [this, gpath, file, resolved, m, every, every_path, overrides] {
+        import_gltf(gpath, file, resolved, m, every, every_path, overrides);
+    };
+}
+
+void SceneFileLoader::import_gltf(
+    const std::string& gpath, const std::string& file, const std::string& resolved,
+    const mat4& transform, int every, const std::string& every_path,
+    const std::vector<std::tuple<std::string, std::string, int>>& overrides) {
     GltfImport import;
     try {
-        import = append_gltf(resolved, transform.value_or(mat4(1.0f)), m_scene);
+        import = append_gltf(resolved, transform, m_scene);
     } catch (const InputError& e) {
         m_ctx.error(gpath, indent_nested(e.what()));
         return;
@@ -582,7 +627,7 @@ void SceneFileLoader::read_gltf(ObjectReader& r, const std::optional<mat4>& tran
             Mesh& mesh = m_scene.meshes[import.first_mesh + k];
             mesh.material = every;
             if (!reported)
-                reported = !check_uv_sets(mesh, every, r.path_of("material"),
+                reported = !check_uv_sets(mesh, every, every_path,
                                           "mesh \"" + mesh.name + "\" of " + file);
         }
     }
@@ -637,6 +682,8 @@ void SceneFileLoader::read_cameras(const json& v) {
             ok = read_string(m_ctx, *g, r.path_of("gltf_camera"), wanted);
             const auto it = std::find_if(imported.begin(), imported.end(),
                                          [&](const Camera& c) { return c.name == wanted; });
+            // Without the glTF objects (their checks failed) there is nothing to look up.
+            if (ok && it == imported.end() && !m_objects_built) ok = false;
             if (ok && it == imported.end()) {
                 std::vector<std::string> available;
                 for (const Camera& c : imported) available.push_back(c.name);

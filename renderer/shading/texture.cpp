@@ -104,10 +104,7 @@ TextureId TextureStore::add(const TextureDesc& desc) {
 
     // A JPEG cut off part-way decodes without an error (libjpeg only warns and fills the rest
     // with grey), so its end is checked on the bytes.
-    if (const std::string format = png_or_jpeg(desc.path);
-        !format.empty() && image_cut_off(desc.path, format))
-        throw InputError(desc.path + ": the " + std::string(format == "png" ? "PNG" : "JPEG") +
-                         " file is cut off (its end marker is missing); export it again");
+    check_not_cut_off(desc.path);
     // Read every pixel once now: a truncated file must fail here, not in the middle of a
     // render (OIIO reports "premature end" only through the error state).
     OIIO::ImageBuf buf(desc.path);

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <fstream>
 
+#include "renderer/util/error.h"
+
 namespace relief {
 
 std::string png_or_jpeg(const std::string& path) {
@@ -27,6 +29,14 @@ bool image_cut_off(const std::string& path, const std::string& format) {
     in.read(tail.data(), n);
     if (!in) return true;
     return tail.find(format == "png" ? "IEND" : "\xFF\xD9") == std::string::npos;
+}
+
+void check_not_cut_off(const std::string& path) {
+    const std::string format = png_or_jpeg(path);
+    if (!format.empty() && image_cut_off(path, format))
+        throw InputError(path + ": the " + std::string(format == "png" ? "PNG" : "JPEG") +
+                         " file is cut off (its end marker is missing); write or export it "
+                         "again");
 }
 
 }  // namespace relief

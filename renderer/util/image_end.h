@@ -18,4 +18,8 @@ std::string png_or_jpeg(const std::string& path);
 /// one included); false for any other format.
 bool image_cut_off(const std::string& path, const std::string& format);
 
+/// InputError naming `path` when it is a PNG or JPEG that is cut off; checked before decoding,
+/// so that libpng never prints its own complaint beside Relief's message.
+void check_not_cut_off(const std::string& path);
+
 }  // namespace relief

@@ -207,6 +207,26 @@ TEST(Compare, AKilledRunResumesToTheSameResult) {
               image_rows(read_json(whole / "metrics.json")));
 }
 
+TEST(Compare, ADamagedUnitIsRenderedAgainNotReused) {
+    // A unit EXR whose header (with its resume key) is whole but whose pixels are cut off, as a
+    // killed write on a file system that does not order its writes leaves it, used to be
+    // reused, and every rerun then failed. A resumed run checks each unit before reuse.
+    const fs::path dir = temp_dir("damaged");
+    const std::string cmd = "compare " + scene("brick_plane") + " -o " + dir.string() +
+                            " --modes normal,pom --elevations 45 --size 64x64 --spp 2";
+    const test::RunResult first = relief_cmd(cmd + " -q");
+    ASSERT_EQ(first.exit_code, 0) << first.output;
+    const auto whole = image_rows(read_json(dir / "metrics.json"));
+    const fs::path unit = dir / "renders" / "pom" / "e45_a0.exr";
+    ASSERT_TRUE(fs::exists(unit));
+    fs::resize_file(unit, fs::file_size(unit) * 7 / 10);
+    const test::RunResult again = relief_cmd(cmd);
+    ASSERT_EQ(again.exit_code, 0) << again.output;
+    EXPECT_NE(again.output.find(" is damaged ("), std::string::npos) << again.output;
+    EXPECT_EQ(count_lines(again.output, "relief compare: rendered "), 1) << again.output;
+    EXPECT_EQ(image_rows(read_json(dir / "metrics.json")), whole);
+}
+
 TEST(Compare, ShardsAndAMergeGiveTheSingleRunsMetrics) {
     // Two shards render disjoint halves of the work (8 items: 3 modes x 2 cameras and the two
     // check renders), a merge renders nothing and measures; the result is the single run's.

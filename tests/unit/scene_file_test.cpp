@@ -527,7 +527,8 @@ TEST(SceneFile, GltfObjectsAreImportedAndTheirMaterialsOverriddenByName) {
 }
 
 // A texture's uv set must exist on every mesh given its material (tests/fixtures/bad/scene/
-// missing_uv_set.json for the refusals); a mesh with the set takes it.
+// missing_uv_set.json and missing_uv_set_shape.json for the refusals); a mesh with the set takes
+// it.
 TEST(SceneFile, MaterialsReadingASecondUvSetNeedMeshesThatHaveIt) {
     const fs::path dir = scratch_dir();
     for (const char* f : {"materials.gltf", "checker.png"})
@@ -678,6 +679,39 @@ INSTANTIATE_TEST_SUITE_P(Files, BadSceneCorpus, ::testing::ValuesIn(corpus()),
                          });
 
 TEST(BadSceneCorpusFiles, CoverEveryKindOfMistake) { EXPECT_GE(corpus().size(), 20u); }
+
+}  // namespace
+}  // namespace relief
+
+namespace relief {
+namespace {
+
+// The objects are checked before any glTF file is loaded: a scene with thousands of objects
+// lists its problems at once instead of after seconds of loading. Here the broken glTF (its
+// JSON is cut off) is not even read while another object is wrong; once that is fixed, it is.
+TEST(SceneFile, ObjectProblemsAreReportedBeforeAnyGltfIsLoaded) {
+    const fs::path dir = scratch_dir() / "early";
+    fs::create_directories(dir);
+    write_file(dir / "broken.gltf", R"({"asset": {"version": "2.0"}, "meshes": [)");
+    auto scene = [&](const char* material) {
+        return write_file(dir / "early.json", std::string(R"({
+          "materials": {"m": {"bsdf": {"type": "diffuse"}}},
+          "objects": [{"gltf": "broken.gltf"}, {"gltf": "broken.gltf", "materials": {"x": "m"}},
+                      {"shape": "plane", "material": ")") +
+                                                  material + R"("}],
+          "cameras": [{"gltf_camera": "from the glTF"}]})");
+    };
+    const std::string early = load_file_error(scene("no-such-material"));
+    EXPECT_CONTAINS(early, "objects[2].material: ");
+    EXPECT_CONTAINS(early, "no-such-material");
+    EXPECT_EQ(early.find("broken.gltf"), std::string::npos) << "no glTF may be loaded: " << early;
+    EXPECT_EQ(early.find("gltf_camera"), std::string::npos)
+        << "the glTF cameras are unknown until the files load: " << early;
+    const std::string late = load_file_error(scene("m"));
+    EXPECT_CONTAINS(late, "objects[0].gltf: ");
+    EXPECT_CONTAINS(late, "broken.gltf");
+    fs::remove_all(dir);
+}
 
 }  // namespace
 }  // namespace relief
