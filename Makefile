@@ -2,14 +2,18 @@
 #   make demo   installs what is missing, builds Release, renders the built-in demo scene and
 #               compares the detail techniques on a brick plane (report.html)
 #   make test   installs what is missing, builds, runs every test
-# Other targets: build, sanitize (address+undefined build running the tests), bench, format.
+# Other targets: build, sanitize (address+undefined build running the tests), fuzz (libFuzzer
+# targets for FUZZ_SECONDS each, default 60), tsan (ThreadSanitizer build running the render
+# and compare tests), bench, format.
 
 BUILD ?= build
 JOBS ?= $(shell nproc)
 DEMO_OUT ?= out/demo.exr
 DEMO_COMPARE ?= out/demo-compare
 
-.PHONY: deps configure build demo test sanitize bench format clean
+.PHONY: deps configure build demo test sanitize fuzz tsan bench format clean
+
+FUZZ_SECONDS ?= 60
 
 deps:
 	@scripts/install-deps.sh
@@ -37,6 +41,9 @@ sanitize: deps
 	@cmake --build build-asan -j $(JOBS)
 	@cd build-asan && ASAN_OPTIONS=new_delete_type_mismatch=0 ctest --output-on-failure -j 2
 
+fuzz: deps
+	@scripts/fuzz.sh $(FUZZ_SECONDS)
+
 bench: build
 	$(BUILD)/tools/relief bench scenes/demo.json --width 512 --height 512 --spp 16
 
@@ -44,4 +51,4 @@ format:
 	@clang-format -i $$(git ls-files '*.cpp' '*.h')
 
 clean:
-	rm -rf $(BUILD) build-asan out
+	rm -rf $(BUILD) build-asan build-fuzz build-tsan out

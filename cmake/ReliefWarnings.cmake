@@ -11,3 +11,7 @@ if(RELIEF_SANITIZE)
                          -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(relief_sanitize INTERFACE -fsanitize=${RELIEF_SANITIZE})
 endif()
+if(RELIEF_FUZZ)
+  # Coverage for libFuzzer's guidance in every library; only the fuzz targets link its main.
+  target_compile_options(relief_sanitize INTERFACE -fsanitize=fuzzer-no-link)
+endif()

@@ -9,7 +9,7 @@ packages=(
   libglm-dev libtbb-dev libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   libfmt-dev python3 python3-numpy clang-format git chromium fonts-dejavu-core
   slurmctld slurmd slurm-client munge
-  blender embree-tools
+  blender embree-tools clang-14 libfuzzer-14-dev
 )
 
 missing=()
