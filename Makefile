@@ -39,7 +39,8 @@ sanitize: deps
 	@cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DRELIEF_SANITIZE=address,undefined >/dev/null
 	@cmake --build build-asan -j $(JOBS)
-	@cd build-asan && ASAN_OPTIONS=new_delete_type_mismatch=0 ctest --output-on-failure -j 2
+	@cd build-asan && ASAN_OPTIONS=new_delete_type_mismatch=0 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizers/lsan.supp ctest --output-on-failure -j 2
 
 fuzz: deps
 	@scripts/fuzz.sh $(FUZZ_SECONDS)

@@ -9,6 +9,7 @@
 
 #include "renderer/util/error.h"
 #include "renderer/util/image_end.h"
+#include "renderer/util/image_read.h"
 #include "renderer/util/image_size.h"
 
 namespace relief {
@@ -23,21 +24,16 @@ ImageData read_image(const std::string& path, int max_side, long long max_pixels
     if (!std::filesystem::is_regular_file(path, ec))
         throw InputError(path + ": image file not found");
     check_not_cut_off(path);
-    OIIO::ImageBuf buf(path);
-    if (!buf.init_spec(path, 0, 0) || buf.has_error())
-        throw InputError(path + ": cannot read image: " + buf.geterror());
-    const OIIO::ImageSpec& spec = buf.spec();
-    check_image_size(path, spec.width, spec.height, spec.full_width, spec.full_height, spec.depth,
-                     max_side, max_pixels);
-    if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT) || buf.has_error())
-        throw InputError(path + ": cannot read image: " + buf.geterror());
+    ImagePixels read = read_image_pixels(path, [&](const ImagePixels& h) {
+        check_image_size(path, h.width, h.height, h.full_width, h.full_height, h.depth, max_side,
+                         max_pixels);
+    });
     ImageData img;
     img.path = path;
-    img.width = spec.width;
-    img.height = spec.height;
-    img.channels = spec.channelnames;
-    img.pixels.resize(size_t(img.width) * img.height * img.channels.size());
-    buf.get_pixels(buf.roi(), OIIO::TypeDesc::FLOAT, img.pixels.data());
+    img.width = read.width;
+    img.height = read.height;
+    img.channels = std::move(read.channels);
+    img.pixels = std::move(read.pixels);
     return img;
 }
 

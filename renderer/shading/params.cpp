@@ -216,8 +216,9 @@ Params::Params(const PluginInfo& info, const json& values, const std::string& fi
         for (const auto& [key, v] : values.items()) {
             if (key == "type") continue;
             const std::string p = join_path(path, key);
+            const std::string& name = key;  // clang 14 cannot capture a structured binding
             const auto it = std::find_if(info.params.begin(), info.params.end(),
-                                         [&](const ParamSpec& s) { return s.name == key; });
+                                         [&](const ParamSpec& s) { return s.name == name; });
             if (it == info.params.end()) {
                 std::vector<std::string> names;
                 for (const ParamSpec& s : info.params) names.push_back(s.name);

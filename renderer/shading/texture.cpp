@@ -13,6 +13,7 @@
 
 #include "renderer/util/error.h"
 #include "renderer/util/image_end.h"
+#include "renderer/util/image_read.h"
 #include "renderer/util/image_size.h"
 
 namespace relief {
@@ -91,31 +92,28 @@ TextureId TextureStore::add(const TextureDesc& desc) {
             desc.path + ": " +
             (fs::exists(desc.path, ec) ? "not a regular file" : "image file not found"));
 
-    // Check the header before reading pixels: absurd sizes are refused.
-    auto input = OIIO::ImageInput::open(desc.path);
-    if (!input) throw InputError(desc.path + ": cannot read image: " + OIIO::geterror());
-    const OIIO::ImageSpec spec = input->spec();
-    input->close();
-    check_image_size(desc.path, spec.width, spec.height, spec.full_width, spec.full_height,
-                     spec.depth, kMaxTextureSize, kMaxTexturePixels);
-    if (spec.nchannels < 1 || spec.nchannels > 4)
-        throw InputError(desc.path + ": " + std::to_string(spec.nchannels) +
-                         " channels; textures need 1 to 4");
-
     // A JPEG cut off part-way decodes without an error (libjpeg only warns and fills the rest
     // with grey), so its end is checked on the bytes.
     check_not_cut_off(desc.path);
-    // Read every pixel once now: a truncated file must fail here, not in the middle of a
-    // render (OIIO reports "premature end" only through the error state).
-    OIIO::ImageBuf buf(desc.path);
-    if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT) || buf.has_error())
-        throw InputError(desc.path + ": cannot read image: " + buf.geterror());
+    // Every pixel is read once now, after the header is checked (absurd sizes are refused): a
+    // truncated file must fail here, not in the middle of a render.
+    const ImagePixels image = read_image_pixels(desc.path, [&](const ImagePixels& h) {
+        check_image_size(desc.path, h.width, h.height, h.full_width, h.full_height, h.depth,
+                         kMaxTextureSize, kMaxTexturePixels);
+        if (h.channels.size() < 1 || h.channels.size() > 4)
+            throw InputError(desc.path + ": " + std::to_string(h.channels.size()) +
+                             " channels; textures need 1 to 4");
+    });
+    const int nchannels = int(image.channels.size());
 
     std::string file = desc.path;
     if (desc.srgb) {
         // OIIO 2.4 filters stored values; decode sRGB before filtering by converting the image
         // once into a linear, tiled, MIP-mapped half-float texture.
-        const int colour_channels = std::min(spec.nchannels, 3);
+        OIIO::ImageBuf buf(
+            OIIO::ImageSpec(image.width, image.height, nchannels, OIIO::TypeDesc::FLOAT));
+        buf.set_pixels(buf.roi(), OIIO::TypeDesc::FLOAT, image.pixels.data());
+        const int colour_channels = std::min(nchannels, 3);
         const OIIO::ROI roi = buf.roi();
         for (OIIO::ImageBuf::Iterator<float> it(buf, roi); !it.done(); ++it)
             for (int c = 0; c < colour_channels; ++c) it[c] = srgb_to_linear(it[c]);
@@ -136,7 +134,7 @@ TextureId TextureStore::add(const TextureDesc& desc) {
     m_impl->handles.push_back(handle);
     m_impl->files.push_back(file);
     m_descs.push_back(desc);
-    m_channels.push_back(spec.nchannels);
+    m_channels.push_back(nchannels);
     return TextureId(m_descs.size() - 1);
 }
 
@@ -201,14 +199,16 @@ vec4 TextureStore::sample(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const
 
 void TextureStore::read_pixels(TextureId id, int& width, int& height, int& channels,
                                std::vector<float>& pixels) const {
-    OIIO::ImageBuf buf(m_impl->files[size_t(id)]);
-    if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT) || buf.has_error())
-        throw InputError(m_descs[size_t(id)].path + ": cannot read image: " + buf.geterror());
-    width = buf.spec().width;
-    height = buf.spec().height;
-    channels = buf.nchannels();
-    pixels.resize(size_t(width) * height * size_t(channels));
-    buf.get_pixels(buf.roi(), OIIO::TypeDesc::FLOAT, pixels.data());
+    ImagePixels image;
+    try {
+        image = read_image_pixels(m_impl->files[size_t(id)]);
+    } catch (const InputError& e) {
+        throw InputError(m_descs[size_t(id)].path + ": cannot read image: " + e.what());
+    }
+    width = image.width;
+    height = image.height;
+    channels = int(image.channels.size());
+    pixels = std::move(image.pixels);
 }
 
 void TextureStore::read_rgb(TextureId id, int& width, int& height, std::vector<float>& rgb) const {

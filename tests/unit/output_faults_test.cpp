@@ -265,3 +265,27 @@ TEST(Cli, ACutOffPngGetsOneMessage) {
 
 }  // namespace
 }  // namespace relief
+
+namespace relief {
+namespace {
+
+// OIIO keeps an ImageBuf's header in its process-wide ImageCache, by file name: a file
+// rewritten under its name (a compare unit rendered again) was decoded with the older size,
+// past the end of its buffer (the texture fuzzer found it as heap corruption). Images are read
+// straight from the file.
+TEST(ImageRead, AFileRewrittenUnderItsNameIsReadAnew) {
+    const fs::path dir = temp_dir("reread");
+    const std::string path = (dir / "image.png").string();
+    for (int size : {2, 16, 4}) {
+        const std::vector<float> grey(size_t(size) * size, 0.25f * float(size % 3));
+        write_unorm_image(path, size, size, {"Y"}, grey.data(), 8);
+        const ImageData img = read_image(path);
+        EXPECT_EQ(img.width, size);
+        EXPECT_EQ(img.height, size);
+        ASSERT_EQ(img.pixels.size(), size_t(size) * size);
+        EXPECT_NEAR(img.pixels.back(), 0.25f * float(size % 3), 1.0f / 255.0f);
+    }
+}
+
+}  // namespace
+}  // namespace relief
