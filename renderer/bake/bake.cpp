@@ -95,7 +95,7 @@ void dilate(int size, int padding, std::vector<float>& coverage, std::vector<flo
     for (size_t i = 0; i < coverage.size(); ++i) filled[i] = coverage[i] > 0.0f;
     for (int ring = 0; ring < padding; ++ring) {
         std::vector<uint8_t> next = filled;
-        bool any = false;
+        std::atomic<bool> any{false};  // set by every row that fills a texel
         tbb::parallel_for(0, size, [&](int y) {
             for (int x = 0; x < size; ++x) {
                 const size_t i = size_t(y) * size_t(size) + size_t(x);
@@ -121,7 +121,7 @@ void dilate(int size, int padding, std::vector<float>& coverage, std::vector<flo
                         (*images[k])[i * size_t(channels[k]) + size_t(c)] =
                             sum[slot++] / float(count);
                 next[i] = 1;
-                any = true;
+                any.store(true, std::memory_order_relaxed);
             }
         });
         filled.swap(next);

@@ -56,13 +56,16 @@ void remove_on_signal(const std::string& path) {
 
 void forget_on_signal(const std::string& path) {
     for (int i = 0; i < kSlots; ++i) {
+        // The slot is claimed (2 -> 1) before its path is read, so that no other thread can
+        // be writing it; a slot holding another path is handed back. (A signal meanwhile
+        // skips the claimed slot; a later run removes that file as a dead run's.)
         int expected = 2;
-        if (g_state[i].load() == 2 && path == g_paths[i] &&
-            g_state[i].compare_exchange_strong(expected, 1)) {
-            g_paths[i][0] = '\0';
+        if (!g_state[i].compare_exchange_strong(expected, 1)) continue;
+        if (path == g_paths[i]) {
             g_state[i].store(0);
             return;
         }
+        g_state[i].store(2);
     }
 }
 
