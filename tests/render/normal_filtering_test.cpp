@@ -126,7 +126,9 @@ TEST(NormalFiltering, FlatMapChangesNothing) {
     BsdfInstance b_reference;
     reference.material->bsdf->setup(reference, b_reference);
     for (const char* filtering : {"lean", "toksvig"}) {
-        const ShadingPoint sp = shade_centre(filtered_plane(flat, filtering, 0.3f), 0.5f);
+        // The scene outlives the shading point, whose material points into it.
+        const Scene scene = filtered_plane(flat, filtering, 0.3f);
+        const ShadingPoint sp = shade_centre(scene, 0.5f);
         EXPECT_EQ(sp.normal_variance, 0.0f) << filtering;
         EXPECT_EQ(sp.n_shading, reference.n_shading) << filtering;
         BsdfInstance b;
