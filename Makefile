@@ -45,6 +45,11 @@ sanitize: deps
 fuzz: deps
 	@scripts/fuzz.sh $(FUZZ_SECONDS)
 
+# ThreadSanitizer: the render and compare tests with every race reported (scripts/tsan.sh
+# builds an instrumented oneTBB from Debian's source package first).
+tsan: deps
+	@scripts/tsan.sh
+
 bench: build
 	$(BUILD)/tools/relief bench scenes/demo.json --width 512 --height 512 --spp 16
 
