@@ -7,10 +7,22 @@
 
 namespace relief {
 
+namespace {
+
+/// OIIO's messages can span lines ("PNG read error: ...\nPNG library error"): one line.
+std::string one_line(std::string text) {
+    while (!text.empty() && text.back() == '\n') text.pop_back();
+    for (size_t at = text.find('\n'); at != std::string::npos; at = text.find('\n', at))
+        text.replace(at, 1, "; ");
+    return text;
+}
+
+}  // namespace
+
 ImagePixels read_image_pixels(const std::string& path,
                               const std::function<void(const ImagePixels& header)>& check_size) {
     auto in = OIIO::ImageInput::open(path);
-    if (!in) throw InputError(path + ": cannot read image: " + OIIO::geterror());
+    if (!in) throw InputError(path + ": cannot read image: " + one_line(OIIO::geterror()));
     const OIIO::ImageSpec& spec = in->spec();
     ImagePixels img;
     img.width = spec.width;
@@ -25,12 +37,13 @@ ImagePixels read_image_pixels(const std::string& path,
     img.pixels.resize(size_t(spec.width) * size_t(spec.height) * size_t(spec.depth) *
                       size_t(spec.nchannels));
     if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data())) {
-        std::string why = in->geterror();
+        std::string why = one_line(in->geterror());
         if (why.empty()) why = "its pixels do not decode";
         throw InputError(path + ": cannot read image: " + why);
     }
     // Some readers report a premature end only through the error state.
-    if (in->has_error()) throw InputError(path + ": cannot read image: " + in->geterror());
+    if (in->has_error())
+        throw InputError(path + ": cannot read image: " + one_line(in->geterror()));
     in->close();
     return img;
 }

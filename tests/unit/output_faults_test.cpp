@@ -239,9 +239,9 @@ TEST(Cli, OutOfMemoryNamesTheSceneAndWritesNothing) {
     EXPECT_TRUE(hidden_files(dir).empty());
 }
 
-// A cut-off PNG is refused before it is decoded, so libpng prints nothing of its own: the
-// only line is Relief's.
-TEST(Cli, ACutOffPngGetsOneMessage) {
+// A cut-off PNG, or one with a damaged chunk (a flipped byte: its CRC fails), is refused before
+// it is decoded, so libpng prints nothing of its own: the only line is Relief's.
+TEST(Cli, ACutOffOrDamagedPngGetsOneMessage) {
     const fs::path dir = temp_dir("cutoff");
     std::vector<float> noise(128 * 128);
     uint32_t state = 7;
@@ -252,15 +252,21 @@ TEST(Cli, ACutOffPngGetsOneMessage) {
     write_unorm_image((dir / "whole.png").string(), 128, 128, {"Y"}, noise.data(), 8);
     const std::string whole = slurp(dir / "whole.png");
     std::ofstream(dir / "cut.png", std::ios::binary) << whole.substr(0, whole.size() / 2);
-    for (const std::string& cmd :
-         {"height2normal " + q(dir / "cut.png") + " -o " + q(dir / "n.png") + " --depth 0.1 -q",
-          "diff " + q(dir / "cut.png") + " " + q(dir / "whole.png")}) {
-        const test::RunResult r = test::run_command(std::string(RELIEF_BINARY) + " " + cmd);
-        EXPECT_EQ(r.exit_code, 2) << r.output;
-        EXPECT_NE(r.output.find("cut.png: the PNG file is cut off"), std::string::npos) << r.output;
-        EXPECT_EQ(r.output.find("libpng"), std::string::npos) << r.output;
-        EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
-    }
+    std::string flipped = whole;
+    flipped[flipped.find("IDAT") + 40] ^= 0x5A;
+    std::ofstream(dir / "flipped.png", std::ios::binary) << flipped;
+    for (const auto& [name, what] :
+         {std::pair<std::string, std::string>{"cut.png", "cut.png: the PNG file is cut off"},
+          {"flipped.png", "flipped.png: the PNG file is damaged (chunk IDAT at byte "}})
+        for (const std::string& cmd :
+             {"height2normal " + q(dir / name) + " -o " + q(dir / "n.png") + " --depth 0.1 -q",
+              "diff " + q(dir / name) + " " + q(dir / "whole.png")}) {
+            const test::RunResult r = test::run_command(std::string(RELIEF_BINARY) + " " + cmd);
+            EXPECT_EQ(r.exit_code, 2) << r.output;
+            EXPECT_NE(r.output.find(what), std::string::npos) << r.output;
+            EXPECT_EQ(r.output.find("libpng"), std::string::npos) << r.output;
+            EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+        }
 }
 
 }  // namespace
