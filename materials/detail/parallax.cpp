@@ -119,8 +119,13 @@ class Parallax final : public DetailPlugin {
     /// The relief's offset along N at uv (world units); -infinity where `discard` leaves no
     /// surface (outside the uv square).
     float surface(vec2 uv) const;
-    /// March steps for a ray at this cosine to N (Tatarchuk: more at grazing angles).
+    /// March steps for a ray at this cosine to N (Tatarchuk: more at grazing angles) across
+    /// the whole shell depth.
     int steps(float cos_theta) const;
+    /// The steps for a ray that crosses only `span` of the shell's depth (a secondary ray from
+    /// the relief surface to the shell's top or bottom): the same layer thickness in depth as
+    /// steps(), so a ray leaving a brick top near the shell top takes a step or two, not 32.
+    int steps(float cos_theta, float span) const;
     /// The first t in [t0, t1] where q0 + t w lies on or below the surface after `n` uniform
     /// steps and the refinement of `method`. `test_start`: the sample at t0 counts too (a ray
     /// entering at the shell top); otherwise the ray starts on the surface and leaves it.
@@ -242,6 +247,14 @@ int Parallax::steps(float cos_theta) const {
     const float n = float(m_settings.max_steps) +
                     (float(m_settings.min_steps) - float(m_settings.max_steps)) * c;
     return std::clamp(int(std::lround(n)), m_settings.min_steps, m_settings.max_steps);
+}
+
+int Parallax::steps(float cos_theta, float span) const {
+    const int n = steps(cos_theta);
+    const float depth = m_top - m_bottom;
+    if (!(depth > 0.0f)) return n;
+    const float fraction = std::clamp(std::abs(span) / depth, 0.0f, 1.0f);
+    return std::clamp(int(std::ceil(float(n) * fraction)), 1, n);
 }
 
 bool Parallax::march(vec2 uv0, const vec3& q0, const vec3& w, float t0, float t1, int n,
@@ -406,7 +419,7 @@ float Parallax::shell_transmission(const ShadingPoint& sp, const vec3& wi, vec3&
         return 0.0f;
     }
     if (m_settings.self_shadow == SelfShadow::None || !(t_exit > 0.0f)) return 1.0f;
-    const int n = steps(glm::dot(wi, frame.n));
+    const int n = steps(glm::dot(wi, frame.n), t_exit * w.z);
     const vec2 uv0 = sp.shell.uv[0];
     float visible = 1.0f;
     for (int k = 1; k <= n; ++k) {
@@ -441,8 +454,9 @@ bool Parallax::shell_bounce(ShadingPoint& sp, const vec3& wi, vec3& exit) const 
     t_end = std::max(t_end, 0.0f);
     if (!std::isfinite(t_end)) return false;
     float t = t_end;
-    bool hit = t_end > 0.0f && march(sp.shell.uv[0], q0, w, 0.0f, t_end,
-                                     steps(glm::dot(wi, frame.n)), false, secondary_method(), t);
+    bool hit = t_end > 0.0f &&
+               march(sp.shell.uv[0], q0, w, 0.0f, t_end, steps(glm::dot(wi, frame.n), t_end * w.z),
+                     false, secondary_method(), t);
     // Downwards the shell's bottom is on or below the relief (see apply), unless discarded there.
     if (!hit && w.z < 0.0f && t_end > 0.0f)
         hit = m_settings.border != UvBorder::Discard ||
