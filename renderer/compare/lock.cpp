@@ -46,13 +46,13 @@ LockInfo read_lock(const fs::path& path) {
 
 /// A lock whose holder cannot still be running: its heartbeat stopped, or its pid is gone on
 /// this host.
-bool stale(const fs::path& path, const LockInfo& info, const std::string& host) {
+bool stale(const fs::path& path, const LockInfo& info) {
     std::error_code ec;
     const auto written = fs::last_write_time(path, ec);
     if (ec) return true;  // vanished meanwhile
     const auto age = fs::file_time_type::clock::now() - written;
     if (age > std::chrono::seconds(CompareLock::kStaleSeconds)) return true;
-    return info.host == host && process_gone(info.host, info.pid);
+    return process_gone(info.host, info.pid);  // false for another host's pid
 }
 
 std::string now_text() {
@@ -82,7 +82,7 @@ CompareLock::CompareLock(const std::string& dir, const std::string& run_key) {
         const std::string other = entry.path().filename().string();
         if (other.rfind(kPrefix, 0) != 0 || other == name) continue;
         const LockInfo info = read_lock(entry.path());
-        if (stale(entry.path(), info, host)) {
+        if (stale(entry.path(), info)) {
             fs::remove(entry.path(), ec);
             continue;
         }

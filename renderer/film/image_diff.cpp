@@ -1,8 +1,6 @@
 // renderer/film/image_diff.cpp
 #include "renderer/film/image_diff.h"
 
-#include <OpenImageIO/imagebuf.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
