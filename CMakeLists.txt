@@ -23,6 +23,11 @@ if(RELIEF_FUZZ)
   endif()
 endif()
 option(RELIEF_NATIVE "Optimise for the building machine's CPU (-march=native); Relief is built where it runs" ON)
+# One floating-point contract for every file: no fused multiply-adds. The compiler would fuse
+# different products in different places (in vector and scalar loops, per -march), so a value
+# would depend on which loop computed it; MikkTSpace's discrete decisions (a zero uv area, a
+# handedness) need products rounded as the reference rounds them.
+add_compile_options(-ffp-contract=off)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(ReliefWarnings)

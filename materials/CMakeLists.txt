@@ -3,7 +3,3 @@
 file(GLOB_RECURSE RELIEF_PLUGIN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(relief_materials OBJECT ${RELIEF_PLUGIN_SOURCES})
 target_link_libraries(relief_materials PUBLIC relief_core PRIVATE relief_warnings)
-# Its sampling and evaluation are repeated in vector form by the path tracer's first vertex
-# (renderer/CMakeLists.txt): the same rounding, no fused multiply-adds.
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/bsdf/diffuse.cpp
-                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -9,12 +9,3 @@ target_compile_options(relief_core PUBLIC -fno-math-errno $<$<BOOL:${RELIEF_NATI
 target_link_libraries(relief_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json fmt::fmt TBB::tbb relief_sanitize
   PRIVATE relief_warnings embree OpenImageIO::OpenImageIO OpenEXR::OpenEXR TinyGLTF::TinyGLTF)
-# MikkTSpace's discrete decisions (zero uv area, handedness) must see the products rounded as
-# the reference rounds them; a fused multiply-add turns an exact zero into a tiny +-area.
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/scene/mikktspace.cpp
-                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
-# The path tracer's first vertex runs in vector form and one path at a time; both must round
-# alike, and GCC fuses different products into multiply-adds in vector and scalar code.
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/integrators/path.cpp
-                            ${CMAKE_CURRENT_SOURCE_DIR}/integrators/lights.cpp
-                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

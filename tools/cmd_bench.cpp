@@ -144,12 +144,6 @@ Runner add_bench_command(CLI::App& app) {
                     format_count(double(in_packets)).c_str());
         std::printf("path tracer      %.3f s  %s rays/s\n", best_render,
                     format_count(pt_rate).c_str());
-        if (ro.packets)
-            std::printf(
-                "vector vertices  %s of %s camera samples' first vertices (light "
-                "samples and BSDF sample in vector form)\n",
-                format_count(double(stats.vector_vertices)).c_str(),
-                format_count(double(stats.samples)).c_str());
         std::printf("raw Embree       %.3f s  %s rays/s  (same %zu rays one by one, %llu hits)\n",
                     best_raw, format_count(raw_rate).c_str(), count, (unsigned long long)checksum);
         if (in_packets) {

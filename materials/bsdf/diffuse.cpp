@@ -23,9 +23,6 @@ class Diffuse final : public BsdfPlugin {
 
     void setup(const ShadingPoint& sp, BsdfInstance& out) const override;
     bool reads_textures() const override { return m_reflectance.has_texture(); }
-    bool lambertian() const override {
-        return m_terminator == Terminator::None && !m_terminator_offset;
-    }
     bool offsets_shadow_origin() const override { return m_terminator_offset; }
     std::shared_ptr<const BsdfPlugin> with_terminator(Terminator t) const override {
         auto copy = std::make_shared<Diffuse>(*this);
@@ -36,12 +33,23 @@ class Diffuse final : public BsdfPlugin {
     float pdf(const BsdfInstance& b, const vec3& wo, const vec3& wi) const override;
     BsdfSample sample(const BsdfInstance& b, const vec3& wo, float u_lobe,
                       const vec2& u) const override;
+    void sample_lanes(const BsdfInstance* const* b, const vec3* wo, const float* u_lobe,
+                      const vec2* u, int n, BsdfSample* out) const override;
 
   private:
     // Instance layout: data[0..2] = reflectance (linear RGB, clamped to [0, 1]); with a
     // terminator term, data[3..5] = the smooth normal in the shading frame.
     static Color reflectance(const BsdfInstance& b) {
         return Color(b.data[0], b.data[1], b.data[2]);
+    }
+    /// sample() once its direction is warped (wi = sample_cosine_hemisphere(u)).
+    BsdfSample sample_towards(const BsdfInstance& b, const vec3& wo, const vec3& wi) const {
+        BsdfSample s;
+        if (wo.z <= 0.0f || wi.z <= 0.0f) return s;
+        s.wi = wi;
+        s.f = reflectance(b) * (kInvPi * shadowing(b, wi));
+        s.pdf = cosine_hemisphere_pdf(wi.z);
+        return s;
     }
     float shadowing(const BsdfInstance& b, const vec3& wi) const {
         if (m_terminator == Terminator::None) return 1.0f;
@@ -100,14 +108,21 @@ float Diffuse::pdf(const BsdfInstance&, const vec3& wo, const vec3& wi) const {
 }
 
 BsdfSample Diffuse::sample(const BsdfInstance& b, const vec3& wo, float, const vec2& u) const {
-    BsdfSample s;
-    if (wo.z <= 0.0f) return s;
-    const vec3 wi = sample_cosine_hemisphere(u);
-    if (wi.z <= 0.0f) return s;
-    s.wi = wi;
-    s.f = reflectance(b) * (kInvPi * shadowing(b, wi));
-    s.pdf = cosine_hemisphere_pdf(wi.z);
-    return s;
+    return sample_towards(b, wo, sample_cosine_hemisphere(u));
+}
+
+void Diffuse::sample_lanes(const BsdfInstance* const* b, const vec3* wo, const float*,
+                           const vec2* u, int n, BsdfSample* out) const {
+    // The warps of all lanes in one fixed-width loop (vector code), then the rest lane by lane.
+    vec2 lanes[kLanes];
+    for (int i = 0; i < kLanes; ++i) lanes[i] = i < n ? u[i] : vec2(0.5f);
+    float wi[3][kLanes];
+    for (int i = 0; i < kLanes; ++i) {
+        const vec3 w = sample_cosine_hemisphere(lanes[i]);
+        for (int c = 0; c < 3; ++c) wi[c][i] = w[c];
+    }
+    for (int i = 0; i < n && i < kLanes; ++i)
+        out[i] = sample_towards(*b[i], wo[i], vec3(wi[0][i], wi[1][i], wi[2][i]));
 }
 
 RELIEF_REGISTER_PLUGIN(Diffuse);

@@ -18,6 +18,10 @@ struct CameraRay {
     /// pixel, of a whole pixel whatever the footprint): Cycles' compact ray differential, which
     /// times the hit distance is the width of a pixel at the hit (ShadingPoint::pixel_width).
     float spread = 0.0f;
+    /// False for a zero footprint (TextureFilter::Point): dir_dx and dir_dy are the ray itself,
+    /// and the shading point gets no uv derivatives (their rounding residue would otherwise
+    /// reach the texture lookups as a tiny footprint, which OIIO magnifies bicubically).
+    bool footprint = true;
 };
 
 /// Precomputed pinhole projection for an image of the given size.
@@ -36,6 +40,7 @@ class PinholeCamera {
         m_corner = forward - right * (tan_half * aspect) + up * tan_half;
         m_footprint_dx = m_dx * footprint;
         m_footprint_dy = m_dy * footprint;
+        m_has_footprint = footprint > 0.0f;
         m_dx_len = glm::length(m_dx);
         m_dy_len = glm::length(m_dy);
         m_dx_unit = m_dx / m_dx_len;
@@ -59,6 +64,7 @@ class PinholeCamera {
         r.ray.tmin = m_znear / std::max(glm::dot(r.ray.dir, m_forward), 1e-6f);
         r.dir_dx = d + m_footprint_dx;
         r.dir_dy = d + m_footprint_dy;
+        r.footprint = m_has_footprint;
         return r;
     }
     /// generate() for film positions (x[i], y[i]) at once, lane by lane in loops of a fixed
@@ -89,6 +95,7 @@ class PinholeCamera {
             r.dir_dx = vec3(dir_dx[0][i], dir_dx[1][i], dir_dx[2][i]);
             r.dir_dy = vec3(dir_dy[0][i], dir_dy[1][i], dir_dy[2][i]);
             r.spread = spread[i];
+            r.footprint = m_has_footprint;
         }
     }
     const vec3& origin() const { return m_origin; }
@@ -98,7 +105,8 @@ class PinholeCamera {
     vec3 m_origin, m_corner, m_dx, m_dy, m_forward;
     vec3 m_footprint_dx, m_footprint_dy;  ///< m_dx, m_dy times the footprint
     vec3 m_dx_unit, m_dy_unit;            ///< their directions
-    float m_dx_len, m_dy_len;             ///< and lengths
+    bool m_has_footprint = true;
+    float m_dx_len, m_dy_len;  ///< and lengths
     float m_znear;
 };
 

@@ -35,7 +35,6 @@ struct RecordedRay {
 struct ThreadState {
     uint64_t rays = 0;
     uint64_t shadow_rays = 0;
-    uint64_t vector_vertices = 0;  ///< first vertices shaded in vector form (trace_path_packet)
     std::vector<RecordedRay>* record = nullptr;  ///< bench only
     TriangleSetup triangle;  ///< the last triangle shaded (make_shading_point's cache)
 };

@@ -163,6 +163,56 @@ float LightSet::env_pdf(const Env& env, const vec3& dir) const {
     return env.distribution.pdf(direction_to_latlong(d)) / (2.0f * kPi * kPi * sin_theta);
 }
 
+namespace {
+
+/// sample_uniform's values for every lane of u (kLanes of them), light kind K, into arrays of
+/// one component each: a fixed-width loop without a branch, which vectorizes.
+template <int K>
+void uniform_lanes(const LightSet::UniformLight& l, const vec2* u, float (*wi)[LightSet::kLanes]) {
+    using Kind = LightSet::UniformLight::Kind;
+    for (int i = 0; i < LightSet::kLanes; ++i) {
+        vec3 w;
+        if constexpr (K == int(Kind::Direction))
+            w = l.frame.z;
+        else if constexpr (K == int(Kind::Cone))
+            w = l.frame.to_world(sample_uniform_cone(u[i], l.cos_max));
+        else
+            w = sample_uniform_sphere(u[i]);
+        for (int c = 0; c < 3; ++c) wi[c][i] = w[c];
+    }
+}
+
+}  // namespace
+
+void LightSet::sample_lanes(size_t k, const vec3* p, const float* u_pick, const vec2* u, int n,
+                            LightSample* out, bool* ok) const {
+    using Kind = UniformLight::Kind;
+    if (k < m_uniform.size() && m_uniform[k].kind != Kind::None) {
+        const UniformLight& l = m_uniform[k];
+        vec2 lanes[kLanes];
+        for (int i = 0; i < kLanes; ++i) lanes[i] = i < n ? u[i] : vec2(0.0f);
+        float wi[3][kLanes];
+        if (l.kind == Kind::Direction)
+            uniform_lanes<int(Kind::Direction)>(l, lanes, wi);
+        else if (l.kind == Kind::Cone)
+            uniform_lanes<int(Kind::Cone)>(l, lanes, wi);
+        else
+            uniform_lanes<int(Kind::Sphere)>(l, lanes, wi);
+        for (int i = 0; i < n && i < kLanes; ++i) {
+            // sample_uniform's other fields.
+            LightSample& s = out[i];
+            s.wi = vec3(wi[0][i], wi[1][i], wi[2][i]);
+            s.li = l.li;
+            s.pdf = l.pdf;
+            s.delta = l.kind == Kind::Direction;
+            s.distance = kInfinity;
+            ok[i] = true;
+        }
+        return;
+    }
+    for (int i = 0; i < n; ++i) ok[i] = sample_any(k, p[i], u_pick[i], u[i], out[i]);
+}
+
 bool LightSet::sample_any(size_t k, const vec3& p, float u_pick, const vec2& u,
                           LightSample& out) const {
     if (m_lights.empty()) return false;

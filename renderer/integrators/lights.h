@@ -60,6 +60,14 @@ class LightSet {
         return sample_any(k, p, u_pick, u, out);
     }
 
+    /// sample() at n <= kLanes points at once: the same values, bit for bit (ok[i]: sample's
+    /// result). A light that needs nothing of the point is sampled for all lanes in a loop of
+    /// fixed width that the compiler turns into vector code (the camera_ray.h pattern); the
+    /// others go lane by lane.
+    static constexpr int kLanes = 16;
+    void sample_lanes(size_t k, const vec3* p, const float* u_pick, const vec2* u, int n,
+                      LightSample* out, bool* ok) const;
+
     /// Whether sample(k, ...) reads u_pick (a light is picked per sample) and u (it is not a
     /// delta light): the integrator skips the sampler dimensions it would not read.
     bool reads_pick(size_t) const { return !m_sample_all; }
@@ -71,9 +79,8 @@ class LightSet {
         return m_sample_all && m_lights[k].type != LightType::Environment;
     }
     /// A light whose samples need nothing of the shading point but the 2D value: a sun (a
-    /// direction, or a cone around it) or a constant environment (the sphere). The path
-    /// tracer's vector first vertex samples those itself, with the same warps and constants as
-    /// sample(); `kind` None for every other light, and when a light is picked per sample.
+    /// direction, or a cone around it) or a constant environment (the sphere); `kind` None for
+    /// every other light, and when a light is picked per sample.
     struct UniformLight {
         enum class Kind { None, Direction, Cone, Sphere } kind = Kind::None;
         Frame frame;           ///< Direction, Cone: z towards the light
@@ -81,9 +88,6 @@ class LightSet {
         Color li{0.0f};        ///< sample()'s LightSample::li
         float pdf = 0.0f;      ///< sample()'s LightSample::pdf
     };
-    UniformLight uniform_light(size_t k) const {
-        return k < m_uniform.size() ? m_uniform[k] : UniformLight{};
-    }
 
     /// Radiance arriving along an escaped ray (environment + sun discs), and the MIS pdf of
     /// light sampling having produced that direction (including the light choice).

@@ -109,7 +109,7 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
     const int tile_count = tiles_x * tiles_y;
     if (options.record) options.record->assign(size_t(tile_count), {});
 
-    std::atomic<uint64_t> rays{0}, shadow_rays{0}, vector_vertices{0}, bad{0};
+    std::atomic<uint64_t> rays{0}, shadow_rays{0}, bad{0};
     // Progress counts pixels: a tile reports after each 2^16 samples and when it is done, so
     // that a render of few tiles and many samples per pixel still shows progress.
     std::atomic<uint64_t> pixels_done{0};
@@ -198,7 +198,6 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
             }
         rays += ts.rays;
         shadow_rays += ts.shadow_rays;
-        vector_vertices += ts.vector_vertices;
         bad += tile_bad;
         {
             std::lock_guard<std::mutex> lock(report_mutex);
@@ -225,7 +224,6 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
     stats.samples = uint64_t(settings.width) * settings.height * uint64_t(settings.spp);
     stats.rays = rays;
     stats.shadow_rays = shadow_rays;
-    stats.vector_vertices = vector_vertices;
     stats.bad_samples = bad;
     stats.bad_x = bad_x;
     stats.bad_y = bad_y;

@@ -23,7 +23,6 @@ struct RenderStats {
     uint64_t shadow_rays = 0;  ///< occlusion rays
     /// Path integrator: camera hits whose next-event estimation and BSDF sample ran in vector
     /// form (Lambertian vertices outside relief shells, in packets).
-    uint64_t vector_vertices = 0;
     uint64_t bad_samples = 0;    ///< NaN/Inf radiance samples (discarded)
     int bad_x = -1, bad_y = -1;  ///< first pixel with a bad sample
     std::string camera;

@@ -211,7 +211,7 @@ void interpolate_shading_point(const Scene& scene, const Ray& ray, const CameraR
         const float d = glm::dot(ng, sp.p);
         const float den_x = glm::dot(ng, differentials->dir_dx);
         const float den_y = glm::dot(ng, differentials->dir_dy);
-        if (std::abs(den_x) > 1e-12f && std::abs(den_y) > 1e-12f) {
+        if (differentials->footprint && std::abs(den_x) > 1e-12f && std::abs(den_y) > 1e-12f) {
             const float tx = (d - glm::dot(ng, o)) / den_x;
             const float ty = (d - glm::dot(ng, o)) / den_y;
             if (std::isfinite(tx) && std::isfinite(ty)) {

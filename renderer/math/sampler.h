@@ -150,20 +150,13 @@ class PixelSampler {
         }
     }
 
-    /// get_2d at the lanes of a packet where `live` is true (lanes [0, count), count <= kBatch):
-    /// the same values, bit for bit, computed for all lanes at once in loops of a fixed width
-    /// (vector code), the dimension pair's seeds once. The live samplers must be samples of one
-    /// pixel, started together (start_batch) and standing at the same dimension, as a packet's
-    /// paths are from vertex to vertex; `first_live` is one of them. Writes ux and uy at every
-    /// lane (at a lane that is not live, some value) and moves only the live samplers on.
-    static void get_2d_lanes(PixelSampler* s, const bool* live, int count, int first_live,
-                             float* ux, float* uy) {
-        peek_2d_lanes(s, count, first_live, 0, ux, uy);
-        for (int i = 0; i < count; ++i) s[i].m_dimension += live[i] ? 2U : 0U;
-    }
-
-    /// What get_2d_lanes would give `ahead` dimensions further on, without moving the samplers:
-    /// get_2d's values at the live lanes after they have drawn or skipped `ahead` dimensions.
+    /// get_2d's values at the live lanes of a packet (lanes [0, count), count <= kBatch) after
+    /// they have drawn or skipped `ahead` dimensions, without moving the samplers: the same
+    /// values, bit for bit, computed for all lanes at once in loops of a fixed width (vector
+    /// code), the dimension pair's seeds once. The live samplers must be samples of one pixel,
+    /// started together (start_batch) and standing at the same dimension, as a packet's paths
+    /// are from vertex to vertex; `first_live` is one of them. Writes ux and uy at every lane
+    /// (at a lane that is not live, some value).
     static void peek_2d_lanes(const PixelSampler* s, int count, int first_live, uint32_t ahead,
                               float* ux, float* uy) {
         constexpr int W = kBatch;

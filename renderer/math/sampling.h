@@ -11,7 +11,7 @@ inline vec2 sample_concentric_disk(const vec2& u) {
     // theta = pi/4 (o.y / o.x), or pi/2 - pi/4 (o.x / o.y) whose cos and sin are the sin and
     // cos of pi/4 (o.x / o.y): either way one angle within +-pi/4. Selected without a branch
     // (which major axis is random), and the centre too (0 / 0 there, thrown away), so that a
-    // loop of these vectorizes (the path tracer's vector first vertex).
+    // loop of these vectorizes (BsdfPlugin::sample_lanes of `diffuse`).
     const bool x_major = std::abs(o.x) > std::abs(o.y);
     const float num = x_major ? o.y : o.x, den = x_major ? o.x : o.y;
     float s, c;

@@ -7,8 +7,8 @@
 // triangles are degenerate or "group with any", the handedness, which triangles pair across an
 // edge) follow the reference's rules exactly, in float arithmetic, so that the tangents agree
 // with other MikkTSpace implementations (tests/oracle). This file is compiled with
-// -ffp-contract=off (renderer/CMakeLists.txt): a fused multiply-add in the signed uv area
-// would turn an exactly zero area into a tiny one of either sign.
+// -ffp-contract=off (as the whole project is, CMakeLists.txt): a fused multiply-add in the signed
+// uv area would turn an exactly zero area into a tiny one of either sign.
 #include "renderer/scene/mikktspace.h"
 
 #include <algorithm>

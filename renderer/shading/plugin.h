@@ -47,6 +47,14 @@ class BsdfPlugin : public Plugin {
     /// `u_lobe` picks a lobe, `u` warps to a direction. Returns pdf == 0 on failure.
     virtual BsdfSample sample(const BsdfInstance& b, const vec3& wo, float u_lobe,
                               const vec2& u) const = 0;
+    /// sample() for the n <= kLanes lanes of a packet whose vertices have this BSDF: out[i] is
+    /// sample(*b[i], wo[i], u_lobe[i], u[i]), bit for bit. One by one unless a plugin runs its
+    /// own per-lane function in a loop of fixed width that the compiler vectorizes.
+    static constexpr int kLanes = 16;
+    virtual void sample_lanes(const BsdfInstance* const* b, const vec3* wo, const float* u_lobe,
+                              const vec2* u, int n, BsdfSample* out) const {
+        for (int i = 0; i < n; ++i) out[i] = sample(*b[i], wo[i], u_lobe[i], u[i]);
+    }
     /// Baked ambient occlusion in [0, 1] at the shading point (glTF occlusionTexture): the
     /// raster integrator dims its ambient term by it, as a game engine does. The path tracer
     /// traces occlusion itself and never asks, so the lookup is not part of setup(). 1 unless
@@ -57,12 +65,6 @@ class BsdfPlugin : public Plugin {
     /// Whether setup() reads a texture: camera hits then need uv differentials for filtered
     /// lookups (make_shading_point skips them otherwise). True unless a plugin knows better.
     virtual bool reads_textures() const { return true; }
-    /// Whether the BSDF is Lambertian in the one way the path tracer's vector first vertex
-    /// evaluates itself (renderer/integrators/path.cpp): f = (data[0], data[1], data[2]) / pi
-    /// when wo and wi are both above the shading horizon, else 0; pdf cos(theta_i) / pi; sampled
-    /// with sample_cosine_hemisphere(u); no lobe choice, no emission. False unless a plugin is
-    /// exactly that (`diffuse`).
-    virtual bool lambertian() const { return false; }
     /// A copy of this BSDF with its `terminator` parameter set to `t` (renderer/shading/
     /// terminator.h), for detail variants such as `--detail normal+chiang`; nullptr when the
     /// plugin has no such parameter.

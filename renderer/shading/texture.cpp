@@ -21,6 +21,128 @@ namespace relief {
 namespace fs = std::filesystem;
 using OIIO::TextureOpt;
 
+namespace {
+
+/// A texture's finest level in memory, for point lookups (a zero footprint: bilinear, no MIP),
+/// which need no cache, no tile and no filter setup: stored as the file stores it (8- and
+/// 16-bit values as integers, decoded through a table: linear, or sRGB for base colours, so
+/// texels are decoded before they are filtered, as the TextureSystem's linear copy is),
+/// floats otherwise. The lookup is OIIO's bilinear one: texel centres at (i + 0.5) / size,
+/// the four texels around uv weighted by their distances, each index wrapped by its mode.
+class PointTexels {
+  public:
+    void set(const ImagePixels& image, Wrap wrap_s, Wrap wrap_t, bool srgb) {
+        m_width = image.width;
+        m_height = image.height;
+        m_channels = int(image.channels.size());
+        m_wrap_s = wrap_s;
+        m_wrap_t = wrap_t;
+        const int decoded = srgb ? std::min(m_channels, 3) : 0;  // channels with sRGB values
+        if (image.bits == 8 || image.bits == 16) {
+            const int levels = image.bits == 8 ? 256 : 65536;
+            m_linear.resize(size_t(levels));
+            m_srgb.resize(size_t(levels));
+            for (int k = 0; k < levels; ++k) {
+                m_linear[size_t(k)] = float(k) / float(levels - 1);
+                m_srgb[size_t(k)] = srgb_to_linear(m_linear[size_t(k)]);
+            }
+            if (!decoded) m_srgb = m_linear;
+            const float scale = float(levels - 1);
+            auto quantize = [&](float v) { return uint32_t(std::lround(v * scale)); };
+            if (image.bits == 8) {
+                m_u8.resize(image.pixels.size());
+                for (size_t i = 0; i < image.pixels.size(); ++i)
+                    m_u8[i] = uint8_t(quantize(image.pixels[i]));
+            } else {
+                m_u16.resize(image.pixels.size());
+                for (size_t i = 0; i < image.pixels.size(); ++i)
+                    m_u16[i] = uint16_t(quantize(image.pixels[i]));
+            }
+        } else {
+            m_f32 = image.pixels;
+            for (size_t i = 0; i < m_f32.size(); ++i)
+                if (int(i % size_t(m_channels)) < decoded) m_f32[i] = srgb_to_linear(m_f32[i]);
+        }
+        m_decoded = decoded;
+    }
+    void set(int width, int height, int channels, const std::vector<float>& pixels, Wrap wrap_s,
+             Wrap wrap_t) {
+        ImagePixels image;
+        image.width = width;
+        image.height = height;
+        image.channels.resize(size_t(channels));
+        image.pixels = pixels;
+        set(image, wrap_s, wrap_t, false);
+    }
+
+    /// The bilinear value at uv: `n` = channels() values into `out`.
+    void lookup(vec2 uv, float* out) const {
+        int x[2], y[2];
+        float wx[2], wy[2];
+        axis(uv.x, m_width, m_wrap_s, x, wx);
+        axis(uv.y, m_height, m_wrap_t, y, wy);
+        const int n = m_channels;
+        for (int c = 0; c < n; ++c) out[c] = 0.0f;
+        for (int j = 0; j < 2; ++j)
+            for (int i = 0; i < 2; ++i) {
+                const float w = wx[i] * wy[j];
+                if (x[i] < 0 || y[j] < 0 || w == 0.0f) continue;  // black border, or no weight
+                const size_t at = (size_t(y[j]) * size_t(m_width) + size_t(x[i])) * size_t(n);
+                for (int c = 0; c < n; ++c) out[c] += w * value(at + size_t(c), c);
+            }
+    }
+
+  private:
+    float value(size_t at, int channel) const {
+        const std::vector<float>& table = channel < m_decoded ? m_srgb : m_linear;
+        if (!m_u8.empty()) return table[m_u8[at]];
+        if (!m_u16.empty()) return table[m_u16[at]];
+        return m_f32[at];
+    }
+    /// The two texel indices along one axis around `coord` (in [0, 1) over the image) and
+    /// their weights; an index of -1 is outside a black-bordered image.
+    static void axis(float coord, int size, Wrap wrap, int* index, float* weight) {
+        if (!std::isfinite(coord)) coord = 0.0f;
+        // Far outside [0, 1) a repeating or mirrored texture is taken back by whole periods
+        // first (mirroring repeats every two), so that the texel index fits an int.
+        if (wrap == Wrap::Repeat) coord -= std::floor(coord);
+        if (wrap == Wrap::Mirror) coord -= 2.0f * std::floor(0.5f * coord);
+        coord = std::clamp(coord, -2.0f, 3.0f);
+        const float t = coord * float(size) - 0.5f;
+        const float t0 = std::floor(t);
+        const float f = t - t0;
+        weight[0] = 1.0f - f;
+        weight[1] = f;
+        for (int k = 0; k < 2; ++k) index[k] = wrap_index(int(t0) + k, size, wrap);
+    }
+    static int wrap_index(int i, int size, Wrap wrap) {
+        switch (wrap) {
+            case Wrap::Repeat:
+                return ((i % size) + size) % size;
+            case Wrap::Mirror: {
+                if (i < 0) i = -i - 1;
+                const int period = i / size;
+                i -= period * size;
+                return period & 1 ? size - 1 - i : i;
+            }
+            case Wrap::Clamp:
+                return std::clamp(i, 0, size - 1);
+            case Wrap::Black:
+                return i >= 0 && i < size ? i : -1;
+        }
+        return 0;
+    }
+
+    int m_width = 0, m_height = 0, m_channels = 0, m_decoded = 0;
+    Wrap m_wrap_s = Wrap::Repeat, m_wrap_t = Wrap::Repeat;
+    std::vector<uint8_t> m_u8;
+    std::vector<uint16_t> m_u16;
+    std::vector<float> m_f32;
+    std::vector<float> m_linear, m_srgb;  ///< decoding tables of the integer values
+};
+
+}  // namespace
+
 struct TextureStore::Impl {
     OIIO::TextureSystem* system = nullptr;
     /// This store's own per-thread lookup state. OIIO's implicit thread-local state
@@ -28,7 +150,8 @@ struct TextureStore::Impl {
     /// lookups on the same threads, so each store creates and destroys its own.
     tbb::enumerable_thread_specific<OIIO::TextureSystem::Perthread*> thread_info;
     std::vector<OIIO::TextureSystem::TextureHandle*> handles;
-    std::vector<std::string> files;  ///< what OIIO reads (a converted copy for sRGB images)
+    std::vector<std::string> files;   ///< what OIIO reads (a converted copy for sRGB images)
+    std::vector<PointTexels> texels;  ///< each texture's finest level, for point lookups
     mutable std::mutex error_mutex;
     mutable std::set<std::string> errors;
 };
@@ -133,6 +256,7 @@ TextureId TextureStore::add(const TextureDesc& desc) {
     if (!handle) throw InputError(desc.path + ": cannot open as a texture");
     m_impl->handles.push_back(handle);
     m_impl->files.push_back(file);
+    m_impl->texels.emplace_back().set(image, desc.wrap_s, desc.wrap_t, desc.srgb);
     m_descs.push_back(desc);
     m_channels.push_back(nchannels);
     return TextureId(m_descs.size() - 1);
@@ -163,6 +287,7 @@ TextureId TextureStore::add_image(const std::string& name, int width, int height
     desc.wrap_t = wrap_t;
     m_impl->handles.push_back(handle);
     m_impl->files.push_back(file);
+    m_impl->texels.emplace_back().set(width, height, channels, pixels, wrap_s, wrap_t);
     m_descs.push_back(desc);
     m_channels.push_back(channels);
     return TextureId(m_descs.size() - 1);
@@ -173,19 +298,19 @@ vec4 TextureStore::sample(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const
     TextureOpt opt;
     opt.swrap = to_oiio(d.wrap_s);
     opt.twrap = to_oiio(d.wrap_t);
-    // A zero footprint is a point lookup (TextureFilter::Point, and rays without differentials):
-    // bilinear on the finest level. (OIIO's default would be bicubic there.)
-    if (duv_dx == vec2(0.0f) && duv_dy == vec2(0.0f)) {
-        opt.interpmode = TextureOpt::InterpBilinear;
-        opt.mipmode = TextureOpt::MipModeNoMIP;
-    }
     const int n = m_channels[size_t(id)];
     float result[4] = {0, 0, 0, 1};
-    OIIO::TextureSystem::Perthread*& thread_info = m_impl->thread_info.local();
-    if (!thread_info) thread_info = m_impl->system->create_thread_info();
-    const bool ok =
-        m_impl->system->texture(m_impl->handles[size_t(id)], thread_info, opt, uv.x, uv.y, duv_dx.x,
-                                duv_dx.y, duv_dy.x, duv_dy.y, n, result);
+    bool ok = true;
+    if (duv_dx == vec2(0.0f) && duv_dy == vec2(0.0f)) {
+        // A zero footprint is a point lookup (TextureFilter::Point, and rays without
+        // differentials): bilinear on the finest level, from memory.
+        m_impl->texels[size_t(id)].lookup(uv, result);
+    } else {
+        OIIO::TextureSystem::Perthread*& thread_info = m_impl->thread_info.local();
+        if (!thread_info) thread_info = m_impl->system->create_thread_info();
+        ok = m_impl->system->texture(m_impl->handles[size_t(id)], thread_info, opt, uv.x, uv.y,
+                                     duv_dx.x, duv_dx.y, duv_dy.x, duv_dy.y, n, result);
+    }
     if (!ok) {
         const std::string message = m_impl->system->geterror();
         std::lock_guard<std::mutex> lock(m_impl->error_mutex);

@@ -31,6 +31,10 @@ ImagePixels read_image_pixels(const std::string& path,
     img.full_height = spec.full_height;
     img.depth = spec.depth;
     img.channels = spec.channelnames;
+    if (spec.channelformats.empty() && spec.format == OIIO::TypeDesc::UINT8)
+        img.bits = 8;
+    else if (spec.channelformats.empty() && spec.format == OIIO::TypeDesc::UINT16)
+        img.bits = 16;
     if (check_size) check_size(img);
     if (spec.nchannels < 1 || spec.width < 1 || spec.height < 1)
         throw InputError(path + ": the image has no pixels");

@@ -17,6 +17,9 @@ namespace relief {
 struct ImagePixels {
     int width = 0, height = 0, full_width = 0, full_height = 0, depth = 1;
     std::vector<std::string> channels;
+    /// Bits per channel value as stored in the file: 8 or 16 for integer images (the floats
+    /// are then exactly k / 255 or k / 65535), 32 for anything else.
+    int bits = 32;
     std::vector<float> pixels;
 };
 ImagePixels read_image_pixels(

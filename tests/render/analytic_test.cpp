@@ -365,21 +365,19 @@ TEST(Determinism, PacketQueriesTraceTheSameImage) {
     expect_packets_match(scene, 8);  // the 8-wide queries of AVX machines
 }
 
-// The first vertices of a packet in vector form (trace_path_packet: Lambertian vertices
-// outside relief shells, light samples towards suns and constant skies, the BSDF sample) are
-// an optimisation only: each lane evaluates the scalar expressions, so the image must be the
-// one a path at a time makes. The scene has every light kind the vector form samples (a sun,
-// a sun with a disc, a constant sky) next to a point light that packets sample lane by lane,
-// Russian roulette from the first bounce on (its sampler value drawn after the vector step),
-// textured reflectance, and a glTF-BSDF sphere whose packets take the scalar form; the vertex
-// counts say that both forms ran. A mistake in a lane's expressions, its sampler dimensions or
-// its mask changes most of the image's values (expect_packets_match allows 1 % for Embree's
-// rounding of grazing rays; here none differ).
-TEST(Determinism, VectorFirstVerticesTraceTheSameImage) {
+// A packet's paths draw their vertices' 2D values for all lanes at once (peek_2d_lanes) and
+// take their light samples light by light over the lanes; each path must still get the values
+// and the order of steps it gets alone. The scene has suns with and without a disc, a constant
+// sky and a point light (a shadow packet for some lights, one by one for others), Russian
+// roulette from the first bounce on (a 1D value between the predrawn 2D ones), textured
+// reflectance and a glTF-BSDF sphere. A mistake in a lane's sampler dimensions changes most of
+// the image's values (expect_packets_match allows 1 % for Embree's rounding of grazing rays;
+// here none differ).
+TEST(Determinism, PacketLanesDrawTheirOwnSamplerValues) {
     Scene scene = sphere_on_plane_scene();
     // The floor's reflectance from a 4 x 4 checker texture.
     const std::filesystem::path dir =
-        std::filesystem::temp_directory_path() / ("relief-vector-" + std::to_string(getpid()));
+        std::filesystem::temp_directory_path() / ("relief-lanes-" + std::to_string(getpid()));
     std::filesystem::create_directories(dir);
     const std::string checker = (dir / "checker.exr").string();
     {
@@ -406,20 +404,8 @@ TEST(Determinism, VectorFirstVerticesTraceTheSameImage) {
     scene.settings.rr_depth = 1;
     scene.settings.spp = 24;
 
-    Accel accel(scene);
-    RenderStats stats;
-    render(scene, accel, scene.settings, RenderOptions{}, stats);
-    std::printf("first vertices in vector form: %llu of %llu samples\n",
-                (unsigned long long)stats.vector_vertices, (unsigned long long)stats.samples);
-    EXPECT_GT(stats.vector_vertices, stats.samples / 2) << "the diffuse plane fills the view";
-    EXPECT_LT(stats.vector_vertices, stats.samples) << "the glTF sphere's packets are scalar";
     EXPECT_EQ(expect_packets_match(scene), 0u);
     expect_packets_match(scene, 8);
-
-    // Without a Lambertian surface in view no packet takes the vector form.
-    for (Material& m : scene.materials) m = scene.materials[size_t(shiny.material)];
-    render(scene, accel, scene.settings, RenderOptions{}, stats);
-    EXPECT_EQ(stats.vector_vertices, 0u);
     std::filesystem::remove_all(dir);
 }
 
@@ -468,6 +454,58 @@ TEST(Analytic, EnvironmentMapIrradianceMatchesQuadrature) {
         for (int x = 0; x < film.width(); ++x) sum += film.at(x, y, film_channel("R"));
     // 64 pixels x 256 spp with importance sampling: standard error of the mean below 0.5%.
     EXPECT_NEAR(sum / (film.width() * film.height()) / want, 1.0, 0.02);
+}
+
+// A packet's light samples are taken all at once (LightSet::sample_lanes: suns and constant
+// skies in a fixed-width loop of their warps, in vector code; other lights lane by lane); each
+// lane must get what sample() gives it alone, bit for bit: a delta sun, a sun with a disc, a
+// constant sky and a point light, for every count of lanes.
+TEST(Determinism, APacketsLightSamplesAreEachLanesOwn) {
+    Scene scene = lambert_plane_scene(1.0f);
+    scene.lights.clear();
+    const Light sun = the_determinism_sun();
+    scene.lights.push_back(sun);
+    Light disc = sun;
+    disc.angular_diameter = 0.2f;
+    scene.lights.push_back(disc);
+    Light sky;
+    sky.type = LightType::Environment;
+    sky.intensity = 0.3f;
+    scene.lights.push_back(sky);
+    scene.lights.push_back(the_determinism_point_light());
+    const LightSet lights(scene);
+    ASSERT_EQ(lights.samples_per_point(), 4u);
+    uint32_t state = 5;
+    auto next = [&] { return float((state = state * 1664525u + 1013904223u) >> 8) * 0x1p-24f; };
+    int compared = 0;
+    for (size_t k = 0; k < lights.samples_per_point(); ++k)
+        for (int n = 1; n <= LightSet::kLanes; ++n) {
+            vec3 p[LightSet::kLanes];
+            float u_pick[LightSet::kLanes];
+            vec2 u[LightSet::kLanes];
+            for (int i = 0; i < n; ++i) {
+                p[i] = vec3(next() - 0.5f, 0.0f, next() - 0.5f);
+                u_pick[i] = next();
+                u[i] = vec2(next(), next());
+            }
+            LightSample lanes[LightSet::kLanes];
+            bool ok[LightSet::kLanes];
+            lights.sample_lanes(k, p, u_pick, u, n, lanes, ok);
+            for (int i = 0; i < n; ++i) {
+                LightSample alone;
+                const bool alone_ok = lights.sample(k, p[i], u_pick[i], u[i], alone);
+                SCOPED_TRACE("light " + std::to_string(k) + " lane " + std::to_string(i));
+                ASSERT_EQ(alone_ok, ok[i]);
+                if (!alone_ok) continue;
+                EXPECT_EQ(std::memcmp(&alone.wi, &lanes[i].wi, sizeof(vec3)), 0);
+                EXPECT_EQ(std::memcmp(&alone.li, &lanes[i].li, sizeof(Color)), 0);
+                EXPECT_EQ(alone.pdf, lanes[i].pdf);
+                EXPECT_EQ(alone.distance, lanes[i].distance);
+                EXPECT_EQ(alone.delta, lanes[i].delta);
+                ++compared;
+            }
+        }
+    EXPECT_EQ(compared, 4 * LightSet::kLanes * (LightSet::kLanes + 1) / 2);
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -705,6 +706,47 @@ TEST(MicrofacetNormalMapping, NoBlackFringesWhereTheMappedNormalFacesAway) {
     const double albedo = integrate_hemisphere(
         [&](const vec3& wi) { return double(m.eval(inner.instance, wo, wi).x) * wi.z; });
     EXPECT_NEAR(albedo, 1.0, 0.01);
+}
+
+// A packet's BSDF samples are taken all at once (BsdfPlugin::sample_lanes, which `diffuse`
+// runs as a fixed-width loop of its own per-lane warp, in vector code); each lane must get
+// what sample() gives it alone, bit for bit, for every count of lanes and with or without the
+// terminator term (whose shadowing reads the direction), and for a plugin that keeps the
+// one-by-one default (gltf_pbr). Directions below the horizon (wo.z <= 0) are among them.
+TEST(BsdfLanes, APacketsSamplesAreEachLanesOwn) {
+    TestRng rng(11);
+    int compared = 0;
+    for (const auto& [name, params] : std::vector<std::pair<std::string, nlohmann::json>>{
+             {"diffuse", {{"reflectance", {0.7, 0.5, 0.3}}}},
+             {"diffuse", {{"reflectance", 0.8}, {"terminator", "chiang"}}},
+             {"gltf_pbr", {{"roughness", 0.4}, {"metallic", 0.3}}}}) {
+        const BsdfUnderTest bsdf = setup_bsdf(name, params);
+        for (int n = 1; n <= BsdfPlugin::kLanes; ++n) {
+            const BsdfInstance* instances[BsdfPlugin::kLanes];
+            vec3 wo[BsdfPlugin::kLanes];
+            float u_lobe[BsdfPlugin::kLanes];
+            vec2 u[BsdfPlugin::kLanes];
+            for (int i = 0; i < n; ++i) {
+                instances[i] = &bsdf.instance;
+                wo[i] = glm::normalize(vec3(rng.next_float() - 0.5f, rng.next_float() - 0.5f,
+                                            rng.next_float() - 0.1f));
+                u_lobe[i] = rng.next_float();
+                u[i] = vec2(rng.next_float(), rng.next_float());
+            }
+            BsdfSample lanes[BsdfPlugin::kLanes];
+            bsdf.plugin->sample_lanes(instances, wo, u_lobe, u, n, lanes);
+            for (int i = 0; i < n; ++i) {
+                const BsdfSample alone = bsdf.plugin->sample(bsdf.instance, wo[i], u_lobe[i], u[i]);
+                SCOPED_TRACE(name + " lane " + std::to_string(i) + " of " + std::to_string(n));
+                EXPECT_EQ(std::memcmp(&alone.wi, &lanes[i].wi, sizeof(vec3)), 0);
+                EXPECT_EQ(std::memcmp(&alone.f, &lanes[i].f, sizeof(Color)), 0);
+                EXPECT_EQ(std::memcmp(&alone.pdf, &lanes[i].pdf, sizeof(float)), 0);
+                EXPECT_EQ(alone.delta, lanes[i].delta);
+                ++compared;
+            }
+        }
+    }
+    EXPECT_EQ(compared, 3 * BsdfPlugin::kLanes * (BsdfPlugin::kLanes + 1) / 2);
 }
 
 }  // namespace

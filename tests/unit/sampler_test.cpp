@@ -150,10 +150,10 @@ bool same_bits(const T& a, const T& b) {
     return std::memcmp(&a, &b, sizeof(T)) == 0;
 }
 
-// A packet's 2D values at once (get_2d_lanes, as the vector first vertex draws them, and
-// peek_2d_lanes a few dimensions ahead, as later vertices do) must be get_2d's, bit for bit, at
-// every live lane, at every dimension a path reaches, for both samplers and any sample count; the
-// samplers that are not live must not move on, nor may anything past `count` be touched.
+// A packet's 2D values at once (peek_2d_lanes, at the dimension the lanes stand at and a few
+// dimensions ahead, as the path tracer draws a vertex's values) must be get_2d's, bit for bit,
+// at every live lane, at every dimension a path reaches, for both samplers and any sample
+// count; no sampler may move, nor may anything past `count` be touched.
 TEST(Sampler, APacketsTwoDimensionalValuesAtOnceMatchOneAtATime) {
     constexpr int W = PixelSampler::kBatch;
     int compared = 0, skipped = 0;
@@ -197,7 +197,8 @@ TEST(Sampler, APacketsTwoDimensionalValuesAtOnceMatchOneAtATime) {
                                 later.skip(ahead);
                                 EXPECT_TRUE(same_bits(later.get_2d(), vec2(ux[i], uy[i])));
                             }
-                        PixelSampler::get_2d_lanes(lanes, live, count, first_live, ux, uy);
+                        PixelSampler::peek_2d_lanes(lanes, count, first_live, 0, ux, uy);
+                        for (int i = 0; i < count; ++i) lanes[i].skip(live[i] ? 2 : 0);
                         for (int i = 0; i < count; ++i) {
                             if (!live[i]) {
                                 ++skipped;
