@@ -119,6 +119,9 @@ class Parallax final : public DetailPlugin {
     /// The relief's offset along N at uv (world units); -infinity where `discard` leaves no
     /// surface (outside the uv square).
     float surface(vec2 uv) const;
+    /// An upper bound on surface(uv) that costs one load (HeightSource::height_bounds): a
+    /// march sample above it is above the surface without a lookup.
+    float surface_bound(vec2 uv) const;
     /// March steps for a ray at this cosine to N (Tatarchuk: more at grazing angles) across
     /// the whole shell depth.
     int steps(float cos_theta) const;
@@ -168,7 +171,8 @@ PluginInfo Parallax::info() {
                   "cosine to the normal); at least `min_steps`.");
     declare_param(info, "refine_steps", ParamType::Int, 6, 0, 64,
                   "Refinement after the linear march: false-position steps for `pom` (1 = "
-                  "Tatarchuk's single secant), bisections for `relief`; unused by the others.");
+                  "Tatarchuk's single secant; fewer once the point lies within 1e-5 of the "
+                  "shell's depth of the surface), bisections for `relief`; unused by the others.");
     declare_param(info, "uv_border", ParamType::Enum, "repeat", 0, 0,
                   "Where the march leaves the uv square [0,1]^2: `repeat` (the height's own wrap, "
                   "for tiling maps), `clamp` (uv clamped to the square: edge texels stretch), "
@@ -242,6 +246,18 @@ float Parallax::surface(vec2 uv) const {
     return (m_height->height(uv) - m_height->midlevel()) * m_height->scale();
 }
 
+float Parallax::surface_bound(vec2 uv) const {
+    if (m_settings.border == UvBorder::Clamp) {
+        uv = glm::clamp(uv, vec2(0.0f), vec2(1.0f));
+    } else if (m_settings.border == UvBorder::Discard && !inside_unit_square(uv)) {
+        return -kInfinity;
+    }
+    float lo, hi;
+    m_height->height_bounds(uv, lo, hi);
+    const float D = m_height->scale();
+    return ((D >= 0.0f ? hi : lo) - m_height->midlevel()) * D;
+}
+
 int Parallax::steps(float cos_theta) const {
     const float c = std::clamp(std::abs(cos_theta), 0.0f, 1.0f);
     const float n = float(m_settings.max_steps) +
@@ -264,22 +280,40 @@ bool Parallax::march(vec2 uv0, const vec3& q0, const vec3& w, float t0, float t1
         const vec3 q = q0 + t * w;
         return q.z - surface(uv0 + vec2(q));
     };
+    // Whether the sample at t is above the surface's bound there: then f(t) > 0, and the
+    // sample needs no lookup (its f is taken only if it ends up bracketing the hit).
+    const auto clear = [&](float t) {
+        const vec3 q = q0 + t * w;
+        return q.z > surface_bound(uv0 + vec2(q));
+    };
     float ta = t0, fa = kInfinity;
+    bool fa_known = true;
     if (test_start) {
-        fa = f(t0);
-        if (fa <= 0.0f) {
-            t_hit = t0;
-            return true;
+        if (clear(t0)) {
+            fa_known = false;
+        } else {
+            fa = f(t0);
+            if (fa <= 0.0f) {
+                t_hit = t0;
+                return true;
+            }
         }
     }
     for (int k = 1; k <= n; ++k) {
         float tb = t0 + (t1 - t0) * (float(k) / float(n));
+        if (clear(tb)) {
+            ta = tb;
+            fa_known = false;
+            continue;
+        }
         float fb = f(tb);
         if (!(fb <= 0.0f)) {
             ta = tb;
             fa = fb;
+            fa_known = true;
             continue;
         }
+        if (!fa_known) fa = f(ta);
         // Bracketed: ta above, tb on or below.
         const int refine = m_settings.refine_steps;
         if (method == Method::Relief) {
@@ -300,6 +334,9 @@ bool Parallax::march(vec2 uv0, const vec3& q0, const vec3& w, float t0, float t1
                                                  : 0.5f * (ta + tb);
                 if (i + 1 == refine) break;
                 const float ft = f(t);
+                // On the surface to within a hundred-thousandth of the shell's depth (for
+                // D = 5 cm half a micrometre): converged, the further steps move t by less.
+                if (std::abs(ft) <= 1e-5f * (m_top - m_bottom)) break;
                 if (ft <= 0.0f) {
                     tb = t;
                     fb = ft;
@@ -425,6 +462,12 @@ float Parallax::shell_transmission(const ShadingPoint& sp, const vec3& wi, vec3&
     for (int k = 1; k <= n; ++k) {
         const float t = t_exit * (float(k) / float(n));
         const vec3 q = q0 + t * w;
+        // Above the surface's bound the sample is clear (hard), or far enough above it that
+        // its penumbra term is 1 (soft): no lookup.
+        const float above_bound = q.z - surface_bound(uv0 + vec2(q));
+        if (m_settings.self_shadow == SelfShadow::Hard ? above_bound > 0.0f
+                                                       : above_bound >= t * m_settings.softness)
+            continue;
         const float clearance = q.z - surface(uv0 + vec2(q));
         if (m_settings.self_shadow == SelfShadow::Hard) {
             if (clearance < 0.0f) return 0.0f;

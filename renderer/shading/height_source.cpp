@@ -25,7 +25,37 @@ HeightImage::HeightImage(int width, int height, std::vector<float> texels, Wrap 
       m_height(height),
       m_texels(std::move(texels)),
       m_wrap_s(wrap_s),
-      m_wrap_t(wrap_t) {}
+      m_wrap_t(wrap_t) {
+    // The 4 x 4 windows' extremes, as a row pass then a column pass over wrapped indices.
+    const size_t count = size_t(m_width) * size_t(m_height);
+    if (m_texels.size() != count) return;
+    std::vector<float> row_min(count), row_max(count);
+    for (int y = 0; y < m_height; ++y)
+        for (int x = 0; x < m_width; ++x) {
+            float lo = kInfinity, hi = -kInfinity;
+            for (int k = -1; k <= 2; ++k) {
+                const float t = texel(x + k, y);
+                lo = std::min(lo, t);
+                hi = std::max(hi, t);
+            }
+            row_min[size_t(y) * size_t(m_width) + size_t(x)] = lo;
+            row_max[size_t(y) * size_t(m_width) + size_t(x)] = hi;
+        }
+    m_window_min.resize(count);
+    m_window_max.resize(count);
+    for (int y = 0; y < m_height; ++y)
+        for (int x = 0; x < m_width; ++x) {
+            float lo = kInfinity, hi = -kInfinity;
+            for (int k = -1; k <= 2; ++k) {
+                const size_t at =
+                    size_t(wrap(y + k, m_height, m_wrap_t)) * size_t(m_width) + size_t(x);
+                lo = std::min(lo, row_min[at]);
+                hi = std::max(hi, row_max[at]);
+            }
+            m_window_min[size_t(y) * size_t(m_width) + size_t(x)] = lo;
+            m_window_max[size_t(y) * size_t(m_width) + size_t(x)] = hi;
+        }
+}
 
 int HeightImage::wrap(int i, int n, Wrap mode) const {
     switch (mode) {
@@ -51,9 +81,18 @@ void HeightImage::footprint(vec2 uv, size_t columns[4], size_t rows[4], float& t
     const float x = uv.x * float(m_width) - 0.5f, y = uv.y * float(m_height) - 0.5f;
     const float fx = std::floor(x), fy = std::floor(y);
     const int ix = int(fx), iy = int(fy);
-    for (int k = 0; k < 4; ++k) {
-        columns[k] = size_t(wrap(ix - 1 + k, m_width, m_wrap_s));
-        rows[k] = size_t(wrap(iy - 1 + k, m_height, m_wrap_t)) * size_t(m_width);
+    // Inside the image the indices need no wrapping (the integer divisions of wrap() were a
+    // third of a parallax render); the wrapped indices are the same.
+    if (ix >= 1 && ix + 2 < m_width) {
+        for (int k = 0; k < 4; ++k) columns[k] = size_t(ix - 1 + k);
+    } else {
+        for (int k = 0; k < 4; ++k) columns[k] = size_t(wrap(ix - 1 + k, m_width, m_wrap_s));
+    }
+    if (iy >= 1 && iy + 2 < m_height) {
+        for (int k = 0; k < 4; ++k) rows[k] = size_t(iy - 1 + k) * size_t(m_width);
+    } else {
+        for (int k = 0; k < 4; ++k)
+            rows[k] = size_t(wrap(iy - 1 + k, m_height, m_wrap_t)) * size_t(m_width);
     }
     tx = x - fx;
     ty = y - fy;

@@ -29,6 +29,10 @@ class HeightImage {
     float bspline_value(vec2 uv) const;
     /// Bilinear interpolation (derivatives are piecewise constant: the stair steps).
     HeightSample bilinear(vec2 uv) const;
+    /// Bounds on bspline_value(uv): the least and the greatest of the 4 x 4 texels it weighs
+    /// (its weights are positive and sum to one), widened by a rounding margin. One load
+    /// each: a march skips the lookups of samples that lie above `hi` (empty-space skipping).
+    void bounds(vec2 uv, float& lo, float& hi) const;
 
   private:
     int wrap(int i, int n, Wrap mode) const;
@@ -36,6 +40,9 @@ class HeightImage {
     void footprint(vec2 uv, size_t columns[4], size_t rows[4], float& tx, float& ty) const;
     int m_width = 0, m_height = 0;
     std::vector<float> m_texels;
+    /// Per texel (x, y): the least and greatest texel of the window x-1..x+2, y-1..y+2 that
+    /// bspline_value reads when floor(uv * size - 0.5) = (x, y).
+    std::vector<float> m_window_min, m_window_max;
     Wrap m_wrap_s = Wrap::Repeat, m_wrap_t = Wrap::Repeat;
 };
 
@@ -68,6 +75,9 @@ class HeightSource {
     /// h at uv with images interpolated bilinearly (what a renderer's "Linear" lookup gives);
     /// eval(uv).h for procedural heights.
     float height_bilinear(vec2 uv) const;
+    /// Bounds on height(uv) that cost one load each (HeightImage::bounds); [0, 1] for the
+    /// procedural heights, the constant for a constant.
+    void height_bounds(vec2 uv, float& lo, float& hi) const;
 
     int uv_set() const { return m_uv_set; }
     float scale() const { return m_scale; }
@@ -91,5 +101,43 @@ class HeightSource {
     float m_scale = 0.0f;
     float m_midlevel = 0.5f;
 };
+
+// The bounds are read at every march sample: inline.
+inline void HeightImage::bounds(vec2 uv, float& lo, float& hi) const {
+    const float x = uv.x * float(m_width) - 0.5f, y = uv.y * float(m_height) - 0.5f;
+    const int ix = int(std::floor(x)), iy = int(std::floor(y));
+    const bool in_x = ix >= 0 && ix < m_width, in_y = iy >= 0 && iy < m_height;
+    // Outside the image a repeated or clamped window is the window at the wrapped index; a
+    // mirrored one runs backwards there, and is not bounded here.
+    if ((!in_x && m_wrap_s == Wrap::Mirror) || (!in_y && m_wrap_t == Wrap::Mirror)) {
+        lo = -kInfinity;
+        hi = kInfinity;
+        return;
+    }
+    const int cx = in_x ? ix : wrap(ix, m_width, m_wrap_s);
+    const int cy = in_y ? iy : wrap(iy, m_height, m_wrap_t);
+    const size_t at = size_t(cy) * size_t(m_width) + size_t(cx);
+    // bspline_value rounds a convex combination of differences from one texel: within a few
+    // ulps of the window's range, far inside this margin.
+    const float lo_t = m_window_min[at], hi_t = m_window_max[at];
+    const float margin = 1e-5f * (std::abs(lo_t) + std::abs(hi_t) + 1.0f);
+    lo = lo_t - margin;
+    hi = hi_t + margin;
+}
+
+inline void HeightSource::height_bounds(vec2 uv, float& lo, float& hi) const {
+    switch (m_kind) {
+        case Kind::Constant:
+            lo = hi = m_constant;
+            return;
+        case Kind::Image:
+            m_image.bounds(uv, lo, hi);
+            return;
+        default:  // the patterns' h lies in [0, 1] (with a rounding margin)
+            lo = -1e-5f;
+            hi = 1.0f + 1e-5f;
+            return;
+    }
+}
 
 }  // namespace relief

@@ -329,6 +329,51 @@ TEST(BumpMap, HeightOnlyMaterialRendersInNormalMode) {
     EXPECT_LT(worst, 0.05);
 }
 
+// The march skips the lookups of samples above HeightImage::bounds, so the bounds must hold
+// the B-spline height everywhere a march reads it: inside the image and far outside it, for
+// every wrap mode (a mirrored image is not bounded outside [0, 1), and must say so), on a
+// rough random image and a constant one. A bound that cuts the surface would change what a
+// march finds. And they must be tight enough to skip: on this image the window of 4 x 4 texels
+// spans much less than the whole range at most points.
+TEST(HeightImage, BoundsHoldTheBsplineHeightEverywhere) {
+    const int w = 37, h = 23;
+    std::vector<float> texels(size_t(w) * h);
+    uint32_t state = 7;
+    for (float& t : texels) t = float((state = state * 1664525u + 1013904223u) >> 8) * 0x1p-24f;
+    for (int k = 0; k < w * h; k += 5) texels[size_t(k)] = 0.0f;  // deep pits among them
+    int checked = 0, unbounded = 0, tight = 0;
+    for (Wrap wrap : {Wrap::Repeat, Wrap::Clamp, Wrap::Mirror, Wrap::Black}) {
+        const HeightImage image(w, h, texels, wrap, wrap);
+        for (int i = 0; i < 20000; ++i) {
+            const float u = float((state = state * 1664525u + 1013904223u) >> 8) * 0x1p-24f;
+            const float v = float((state = state * 1664525u + 1013904223u) >> 8) * 0x1p-24f;
+            // Mostly inside, a fifth up to three periods outside.
+            const vec2 uv = i % 5 == 0 ? vec2(6.0f * u - 3.0f, 6.0f * v - 3.0f) : vec2(u, v);
+            float lo, hi;
+            image.bounds(uv, lo, hi);
+            if (hi >= kInfinity) {
+                ++unbounded;
+                EXPECT_EQ(wrap, Wrap::Mirror) << "only a mirrored image is unbounded";
+                continue;
+            }
+            const float value = image.bspline_value(uv);
+            ASSERT_LE(value, hi) << "at " << uv.x << ", " << uv.y;
+            ASSERT_GE(value, lo) << "at " << uv.x << ", " << uv.y;
+            tight += hi - lo < 0.999f ? 1 : 0;
+            ++checked;
+        }
+    }
+    EXPECT_GT(unbounded, 0);
+    EXPECT_GT(checked, 70000);
+    EXPECT_GT(tight, checked / 20) << "the windows' bounds are tighter than the whole range";
+    const HeightImage flat(4, 4, std::vector<float>(16, 0.3f), Wrap::Repeat, Wrap::Repeat);
+    float lo, hi;
+    flat.bounds(vec2(0.4f, 0.7f), lo, hi);
+    EXPECT_LE(lo, 0.3f);
+    EXPECT_GE(hi, 0.3f);
+    EXPECT_LT(hi - lo, 1e-4f);
+}
+
 TEST(HeightImage, BsplineDerivativesAreContinuousAndBilinearOnesJump) {
     // A smooth field sampled on 32 x 32 texels; probe dh/du just left and right of every
     // texel centre line crossing (where the bilinear slope changes).
