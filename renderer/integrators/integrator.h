@@ -35,6 +35,7 @@ struct RecordedRay {
 struct ThreadState {
     uint64_t rays = 0;
     uint64_t shadow_rays = 0;
+    uint64_t vertices = 0;                       ///< scattering vertices shaded (begin_vertex)
     std::vector<RecordedRay>* record = nullptr;  ///< bench only
     TriangleSetup triangle;  ///< the last triangle shaded (make_shading_point's cache)
 };

@@ -152,8 +152,9 @@ bool arrive(const IntegratorContext& ctx, PathState& state, bool found, const Hi
 /// distance from the camera, read at depth 0 only) and adds emission. False when the path has
 /// reached its maximum depth.
 bool begin_vertex(const IntegratorContext& ctx, PathState& state, float distance, int depth,
-                  PathVertex& v, SampleRecord& out) {
+                  PathVertex& v, SampleRecord& out, ThreadState& ts) {
     state.in_shell = false;
+    ++ts.vertices;
     const ShadingPoint& sp = state.sp;
     v.plugin = sp.material->bsdf.get();
     v.plugin->setup(sp, v.bsdf);
@@ -510,7 +511,7 @@ void trace_paths(const IntegratorContext& ctx, const CameraRay* camera_rays, Pix
             // The camera distance is read for the first vertex's AOVs only.
             const float distance = first ? hits[i].t * glm::length(s.ray.dir) : 0.0f;
             alive[i] = (shell || arrive(ctx, s, visible[i], hits[i])) &&
-                       begin_vertex(ctx, s, distance, depth, scratch.v[i], out[i]);
+                       begin_vertex(ctx, s, distance, depth, scratch.v[i], out[i], ts);
             at[m] = i;
             m += alive[i] ? 1 : 0;
         }

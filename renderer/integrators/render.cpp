@@ -13,6 +13,7 @@
 
 #include "renderer/shading/plugin.h"
 #include "renderer/util/error.h"
+#include "renderer/util/lookups.h"
 #include "renderer/util/memory.h"
 
 namespace relief {
@@ -109,7 +110,8 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
     const int tile_count = tiles_x * tiles_y;
     if (options.record) options.record->assign(size_t(tile_count), {});
 
-    std::atomic<uint64_t> rays{0}, shadow_rays{0}, bad{0};
+    std::atomic<uint64_t> rays{0}, shadow_rays{0}, vertices{0}, texture_lookups{0},
+        height_lookups{0}, bad{0};
     // Progress counts pixels: a tile reports after each 2^16 samples and when it is done, so
     // that a render of few tiles and many samples per pixel still shows progress.
     std::atomic<uint64_t> pixels_done{0};
@@ -123,6 +125,7 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
     const auto start = std::chrono::steady_clock::now();
     auto render_tile = [&](int tile) {
         ThreadState ts;
+        const LookupCounts lookups_before = t_lookups;
         if (options.record) ts.record = &(*options.record)[size_t(tile)];
         const int x0 = (tile % tiles_x) * kTileSize, y0 = (tile / tiles_x) * kTileSize;
         const int x1 = std::min(x0 + kTileSize, settings.width);
@@ -198,6 +201,9 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
             }
         rays += ts.rays;
         shadow_rays += ts.shadow_rays;
+        vertices += ts.vertices;
+        texture_lookups += t_lookups.texture - lookups_before.texture;
+        height_lookups += t_lookups.height - lookups_before.height;
         bad += tile_bad;
         {
             std::lock_guard<std::mutex> lock(report_mutex);
@@ -224,6 +230,9 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
     stats.samples = uint64_t(settings.width) * settings.height * uint64_t(settings.spp);
     stats.rays = rays;
     stats.shadow_rays = shadow_rays;
+    stats.vertices = vertices;
+    stats.texture_lookups = texture_lookups;
+    stats.height_lookups = height_lookups;
     stats.bad_samples = bad;
     stats.bad_x = bad_x;
     stats.bad_y = bad_y;

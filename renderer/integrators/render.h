@@ -19,12 +19,13 @@ struct RenderStats {
     size_t bvh_bytes = 0;        ///< Embree's memory after the build (its memory monitor)
     std::string displacement;    ///< DisplacementStats::summary() of the scene, if displaced
     uint64_t samples = 0;
-    uint64_t rays = 0;         ///< closest-hit rays
-    uint64_t shadow_rays = 0;  ///< occlusion rays
-    /// Path integrator: camera hits whose next-event estimation and BSDF sample ran in vector
-    /// form (Lambertian vertices outside relief shells, in packets).
-    uint64_t bad_samples = 0;    ///< NaN/Inf radiance samples (discarded)
-    int bad_x = -1, bad_y = -1;  ///< first pixel with a bad sample
+    uint64_t rays = 0;             ///< closest-hit rays
+    uint64_t shadow_rays = 0;      ///< occlusion rays
+    uint64_t vertices = 0;         ///< path integrator: scattering vertices shaded
+    uint64_t texture_lookups = 0;  ///< TextureStore::sample calls
+    uint64_t height_lookups = 0;   ///< height field evaluations (bump, parallax, ...)
+    uint64_t bad_samples = 0;      ///< NaN/Inf radiance samples (discarded)
+    int bad_x = -1, bad_y = -1;    ///< first pixel with a bad sample
     std::string camera;
 };
 

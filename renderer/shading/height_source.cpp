@@ -1,6 +1,8 @@
 // renderer/shading/height_source.cpp
 #include "renderer/shading/height_source.h"
 
+#include "renderer/util/lookups.h"
+
 namespace relief {
 
 namespace {
@@ -261,6 +263,7 @@ vec2 HeightSource::texel_size() const {
 }
 
 HeightSample HeightSource::eval(vec2 uv) const {
+    ++t_lookups.height;
     switch (m_kind) {
         case Kind::Constant:
             return {m_constant, 0.0f, 0.0f};
@@ -303,11 +306,15 @@ HeightSample HeightSource::eval(vec2 uv) const {
 }
 
 float HeightSource::height(vec2 uv) const {
-    return m_kind == Kind::Image ? m_image.bspline_value(uv) : eval(uv).h;
+    if (m_kind != Kind::Image) return eval(uv).h;
+    ++t_lookups.height;
+    return m_image.bspline_value(uv);
 }
 
 float HeightSource::height_bilinear(vec2 uv) const {
-    return m_kind == Kind::Image ? m_image.bilinear(uv).h : eval(uv).h;
+    if (m_kind != Kind::Image) return eval(uv).h;
+    ++t_lookups.height;
+    return m_image.bilinear(uv).h;
 }
 
 HeightSample HeightSource::eval_differences(vec2 uv, float du, float dv) const {

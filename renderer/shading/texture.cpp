@@ -15,6 +15,7 @@
 #include "renderer/util/image_end.h"
 #include "renderer/util/image_read.h"
 #include "renderer/util/image_size.h"
+#include "renderer/util/lookups.h"
 
 namespace relief {
 
@@ -294,6 +295,7 @@ TextureId TextureStore::add_image(const std::string& name, int width, int height
 }
 
 vec4 TextureStore::sample(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const {
+    ++t_lookups.texture;
     const TextureDesc& d = m_descs[size_t(id)];
     TextureOpt opt;
     opt.swrap = to_oiio(d.wrap_s);
