@@ -53,7 +53,8 @@ links.new(diffuse.outputs["BSDF"], nodes["Material Output"].inputs["Surface"])
 
 def image_node(path, interpolation):
     node = nodes.new("ShaderNodeTexImage")
-    node.image = bpy.data.images.load(path)
+    # Relative to the scene file, as Relief reads it (Blender's working folder is its own).
+    node.image = bpy.data.images.load(os.path.join(os.path.dirname(os.path.abspath(scene_path)), path))
     node.image.colorspace_settings.name = "Non-Color"
     node.interpolation = interpolation
     return node
