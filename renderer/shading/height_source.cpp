@@ -54,8 +54,11 @@ HeightImage::HeightImage(int width, int height, std::vector<float> texels, Wrap 
                 lo = std::min(lo, row_min[at]);
                 hi = std::max(hi, row_max[at]);
             }
-            m_window_min[size_t(y) * size_t(m_width) + size_t(x)] = lo;
-            m_window_max[size_t(y) * size_t(m_width) + size_t(x)] = hi;
+            // bspline_value rounds a convex combination of differences from one texel:
+            // within a few ulps of the window's range, far inside this margin.
+            const float margin = 1e-5f * (std::abs(lo) + std::abs(hi) + 1.0f);
+            m_window_min[size_t(y) * size_t(m_width) + size_t(x)] = lo - margin;
+            m_window_max[size_t(y) * size_t(m_width) + size_t(x)] = hi + margin;
         }
 }
 

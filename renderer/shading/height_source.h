@@ -41,7 +41,7 @@ class HeightImage {
     int m_width = 0, m_height = 0;
     std::vector<float> m_texels;
     /// Per texel (x, y): the least and greatest texel of the window x-1..x+2, y-1..y+2 that
-    /// bspline_value reads when floor(uv * size - 0.5) = (x, y).
+    /// bspline_value reads when floor(uv * size - 0.5) = (x, y), widened by a rounding margin.
     std::vector<float> m_window_min, m_window_max;
     Wrap m_wrap_s = Wrap::Repeat, m_wrap_t = Wrap::Repeat;
 };
@@ -117,12 +117,8 @@ inline void HeightImage::bounds(vec2 uv, float& lo, float& hi) const {
     const int cx = in_x ? ix : wrap(ix, m_width, m_wrap_s);
     const int cy = in_y ? iy : wrap(iy, m_height, m_wrap_t);
     const size_t at = size_t(cy) * size_t(m_width) + size_t(cx);
-    // bspline_value rounds a convex combination of differences from one texel: within a few
-    // ulps of the window's range, far inside this margin.
-    const float lo_t = m_window_min[at], hi_t = m_window_max[at];
-    const float margin = 1e-5f * (std::abs(lo_t) + std::abs(hi_t) + 1.0f);
-    lo = lo_t - margin;
-    hi = hi_t + margin;
+    lo = m_window_min[at];
+    hi = m_window_max[at];
 }
 
 inline void HeightSource::height_bounds(vec2 uv, float& lo, float& hi) const {
