@@ -77,6 +77,10 @@ int HeightImage::wrap(int i, int n, Wrap mode) const {
 }
 
 float HeightImage::texel(int x, int y) const {
+    // Inside the image no index needs wrapping (the integer divisions of wrap() were a tenth
+    // of a bump-mapped render).
+    if (x >= 0 && x < m_width && y >= 0 && y < m_height)
+        return m_texels[size_t(y) * size_t(m_width) + size_t(x)];
     return m_texels[size_t(wrap(y, m_height, m_wrap_t)) * size_t(m_width) +
                     size_t(wrap(x, m_width, m_wrap_s))];
 }

@@ -7,9 +7,11 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <filesystem>
 #include <mutex>
 #include <set>
+#include <type_traits>
 
 #include "renderer/util/error.h"
 #include "renderer/util/image_end.h"
@@ -82,23 +84,40 @@ class PointTexels {
         float wx[2], wy[2];
         axis(uv.x, m_width, m_wrap_s, x, wx);
         axis(uv.y, m_height, m_wrap_t, y, wy);
-        const int n = m_channels;
-        for (int c = 0; c < n; ++c) out[c] = 0.0f;
+        // The four texels' offsets and weights (a black border's texel weighs nothing).
+        size_t at[4];
+        float w[4];
         for (int j = 0; j < 2; ++j)
             for (int i = 0; i < 2; ++i) {
-                const float w = wx[i] * wy[j];
-                if (x[i] < 0 || y[j] < 0 || w == 0.0f) continue;  // black border, or no weight
-                const size_t at = (size_t(y[j]) * size_t(m_width) + size_t(x[i])) * size_t(n);
-                for (int c = 0; c < n; ++c) out[c] += w * value(at + size_t(c), c);
+                const bool inside = x[i] >= 0 && y[j] >= 0;
+                at[2 * j + i] =
+                    inside ? (size_t(y[j]) * size_t(m_width) + size_t(x[i])) * size_t(m_channels)
+                           : 0;
+                w[2 * j + i] = inside ? wx[i] * wy[j] : 0.0f;
             }
+        if (!m_u8.empty())
+            filter(m_u8.data(), at, w, out);
+        else if (!m_u16.empty())
+            filter(m_u16.data(), at, w, out);
+        else
+            filter(m_f32.data(), at, w, out);
     }
 
   private:
-    float value(size_t at, int channel) const {
-        const std::vector<float>& table = channel < m_decoded ? m_srgb : m_linear;
-        if (!m_u8.empty()) return table[m_u8[at]];
-        if (!m_u16.empty()) return table[m_u16[at]];
-        return m_f32[at];
+    /// The weighted sum of the four texels at `at`, channel by channel, decoded through the
+    /// channel's table (integer storage) or as stored (floats).
+    template <typename T>
+    void filter(const T* texels, const size_t* at, const float* w, float* out) const {
+        for (int c = 0; c < m_channels; ++c) {
+            float sum = 0.0f;
+            if constexpr (std::is_same_v<T, float>) {
+                for (int k = 0; k < 4; ++k) sum += w[k] * texels[at[k] + size_t(c)];
+            } else {
+                const float* table = c < m_decoded ? m_srgb.data() : m_linear.data();
+                for (int k = 0; k < 4; ++k) sum += w[k] * table[texels[at[k] + size_t(c)]];
+            }
+            out[c] = sum;
+        }
     }
     /// The two texel indices along one axis around `coord` (in [0, 1) over the image) and
     /// their weights; an index of -1 is outside a black-bordered image.
@@ -158,6 +177,8 @@ struct TextureStore::Impl {
 };
 
 TextureStore::TextureStore() : m_impl(std::make_unique<Impl>()) {
+    static std::atomic<uint64_t> serials{0};
+    m_serial = ++serials;
     // A private (unshared) system so that tests and renders do not see each other's state.
     m_impl->system = OIIO::TextureSystem::create(false);
     m_impl->system->attribute("automip", 1);
@@ -294,7 +315,36 @@ TextureId TextureStore::add_image(const std::string& name, int width, int height
     return TextureId(m_descs.size() - 1);
 }
 
+namespace {
+
+/// The last lookup of this thread: a hit reads one texture for several parameters (glTF's
+/// metallic and roughness share a texture, and so may occlusion), and those read it once.
+struct LastLookup {
+    uint64_t store = 0;  ///< TextureStore::m_serial (a new store may reuse a freed one's address)
+    TextureId id = kNoTexture;
+    vec2 uv{0.0f}, duv_dx{0.0f}, duv_dy{0.0f};
+    vec4 value{0.0f};
+};
+thread_local LastLookup t_last_lookup;
+
+}  // namespace
+
 vec4 TextureStore::sample(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const {
+    LastLookup& last = t_last_lookup;
+    if (last.store == m_serial && last.id == id && last.uv == uv && last.duv_dx == duv_dx &&
+        last.duv_dy == duv_dy)
+        return last.value;
+    const vec4 value = lookup(id, uv, duv_dx, duv_dy);
+    last.store = m_serial;
+    last.id = id;
+    last.uv = uv;
+    last.duv_dx = duv_dx;
+    last.duv_dy = duv_dy;
+    last.value = value;
+    return value;
+}
+
+vec4 TextureStore::lookup(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const {
     ++t_lookups.texture;
     const TextureDesc& d = m_descs[size_t(id)];
     TextureOpt opt;

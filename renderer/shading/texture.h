@@ -59,7 +59,9 @@ class TextureStore {
                         const std::vector<float>& pixels, Wrap wrap_s, Wrap wrap_t);
 
     /// Filtered RGBA lookup. Missing channels: grey images fill RGB, alpha defaults to 1.
-    /// On a read failure returns magenta and records the error (see take_errors()).
+    /// On a read failure returns magenta and records the error (see take_errors()). The
+    /// same lookup as the thread's last one (same store, texture, uv and derivatives) returns
+    /// its value without looking again.
     vec4 sample(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const;
 
     /// Full-resolution pixels of a texture, all its channels interleaved, rows from the top
@@ -81,11 +83,14 @@ class TextureStore {
     std::vector<std::string> take_errors() const;
 
   private:
+    /// sample() without its memory of the thread's last lookup.
+    vec4 lookup(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const;
     struct Impl;
     std::unique_ptr<Impl> m_impl;
     std::vector<TextureDesc> m_descs;
     std::vector<int> m_channels;
     std::string m_temp_dir;
+    uint64_t m_serial = 0;  ///< distinct for every store made in this process
 };
 
 }  // namespace relief
