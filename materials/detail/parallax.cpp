@@ -171,7 +171,7 @@ PluginInfo Parallax::info() {
                   "cosine to the normal); at least `min_steps`.");
     declare_param(info, "refine_steps", ParamType::Int, 6, 0, 64,
                   "Refinement after the linear march: false-position steps for `pom` (1 = "
-                  "Tatarchuk's single secant; fewer once the point lies within 1e-5 of the "
+                  "Tatarchuk's single secant; fewer once the point lies within 1e-3 of the "
                   "shell's depth of the surface), bisections for `relief`; unused by the others.");
     declare_param(info, "uv_border", ParamType::Enum, "repeat", 0, 0,
                   "Where the march leaves the uv square [0,1]^2: `repeat` (the height's own wrap, "
@@ -334,9 +334,10 @@ bool Parallax::march(vec2 uv0, const vec3& q0, const vec3& w, float t0, float t1
                                                  : 0.5f * (ta + tb);
                 if (i + 1 == refine) break;
                 const float ft = f(t);
-                // On the surface to within a hundred-thousandth of the shell's depth (for
-                // D = 5 cm half a micrometre): converged, the further steps move t by less.
-                if (std::abs(ft) <= 1e-5f * (m_top - m_bottom)) break;
+                // On the surface to within a thousandth of the shell's depth (for D = 5 cm,
+                // 50 micrometres: a hundredth of a pixel on the bench's brick plane; the
+                // parallax tests' position errors do not move): converged.
+                if (std::abs(ft) <= 1e-3f * (m_top - m_bottom)) break;
                 if (ft <= 0.0f) {
                     tb = t;
                     fb = ft;
