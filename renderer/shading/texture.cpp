@@ -138,7 +138,8 @@ class PointTexels {
     static int wrap_index(int i, int size, Wrap wrap) {
         switch (wrap) {
             case Wrap::Repeat:
-                return ((i % size) + size) % size;
+                // axis() took coord into [0, 1), so i lies in [-1, size]: no division.
+                return i < 0 ? i + size : i >= size ? i - size : i;
             case Wrap::Mirror: {
                 if (i < 0) i = -i - 1;
                 const int period = i / size;
