@@ -35,6 +35,15 @@ class Diffuse final : public BsdfPlugin {
                       const vec2& u) const override;
     void sample_lanes(const BsdfInstance* const* b, const vec3* wo, const float* u_lobe,
                       const vec2* u, int n, BsdfSample* out) const override;
+    void eval_lanes(const BsdfInstance* const* b, const vec3* wo, const vec3* wi, int n, Color* f,
+                    float* pdfs) const override {
+        // eval's and pdf's expressions, inline, lane by lane.
+        for (int i = 0; i < n; ++i) {
+            const bool above = !(wo[i].z <= 0.0f || wi[i].z <= 0.0f);
+            f[i] = above ? reflectance(*b[i]) * (kInvPi * shadowing(*b[i], wi[i])) : Color(0.0f);
+            if (pdfs) pdfs[i] = above ? cosine_hemisphere_pdf(wi[i].z) : 0.0f;
+        }
+    }
 
   private:
     // Instance layout: data[0..2] = reflectance (linear RGB, clamped to [0, 1]); with a

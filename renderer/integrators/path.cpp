@@ -193,18 +193,23 @@ void light_values(const IntegratorContext& ctx, size_t k, PixelSampler& sampler,
     }
 }
 
-/// Next-event estimation with the light sample `ls` at the vertex: false when it contributes
-/// nothing; otherwise `shadow` is the shadow ray and `contribution` what passes if it is
-/// unblocked.
-bool light_contribution(const PathState& state, const PathVertex& v, const LightSample& ls,
-                        Ray& shadow, Color& contribution) {
-    const ShadingPoint& sp = state.sp;
+/// Whether the light sample `ls` can reach the vertex's BSDF: not from below its geometric
+/// surface, unless the shadow ray leaves from the point lifted to the vertex normals.
+bool light_above(const PathState& state, const PathVertex& v, const LightSample& ls) {
     // With Hanika's offset the shadow ray decides what a direction below the flat triangle
     // sees: from the lifted point it passes over the triangle where the smooth surface would.
-    const bool lifted = v.model().offsets_shadow_origin() && !sp.shell.technique;
-    if (glm::dot(ls.wi, v.ng) <= 0.0f && !lifted) return false;
-    const vec3 wi_local = sp.frame.to_local(ls.wi);
-    const Color f = v.model().eval(v.bsdf, v.wo_local, wi_local);
+    const bool lifted = v.model().offsets_shadow_origin() && !state.sp.shell.technique;
+    return glm::dot(ls.wi, v.ng) > 0.0f || lifted;
+}
+
+/// Next-event estimation with the light sample `ls` at the vertex, whose BSDF gave `f` and
+/// `bsdf_pdf` towards it (`wi_local`: its direction in the shading frame): false when it
+/// contributes nothing; otherwise `shadow` is the shadow ray and `contribution` what passes
+/// if it is unblocked.
+bool light_contribution(const PathState& state, const PathVertex& v, const LightSample& ls,
+                        const vec3& wi_local, const Color& f, float bsdf_pdf, Ray& shadow,
+                        Color& contribution) {
+    const ShadingPoint& sp = state.sp;
     const float cos_i = std::abs(wi_local.z);
     if (is_black(f) || !(cos_i > 0.0f)) return false;
     float visible = 1.0f;
@@ -219,16 +224,30 @@ bool light_contribution(const PathState& state, const PathVertex& v, const Light
         distance_left -= glm::length(exit - sp.p);
         if (!(distance_left > 0.0f)) return false;  // the light lies inside the shell
     } else {
+        const bool lifted = v.model().offsets_shadow_origin();
         shadow.origin = offset_ray_origin(lifted ? shadow_origin_on_vertex_normals(sp) : sp.p,
                                           sp.n_geometric, ls.wi);
     }
     shadow.dir = ls.wi;
     shadow.tmin = 0.0f;
     shadow.tmax = distance_left < kInfinity ? distance_left * (1.0f - 1e-4f) : kInfinity;
-    const float w =
-        ls.delta ? 1.0f : power_heuristic(ls.pdf, v.model().pdf(v.bsdf, v.wo_local, wi_local));
+    const float w = ls.delta ? 1.0f : power_heuristic(ls.pdf, bsdf_pdf);
     contribution = state.throughput * f * ls.li * (cos_i * w * visible / ls.pdf);
     return true;
+}
+
+/// BsdfPlugin::eval_lanes over the n lanes, a run of lanes that share one BSDF (model_of(x):
+/// lane x's) at a time.
+template <typename ModelOf>
+void eval_runs(const ModelOf& model_of, const BsdfInstance* const* bsdfs, const vec3* wo,
+               const vec3* wi, int n, Color* f, float* pdfs) {
+    for (int j = 0; j < n;) {
+        const BsdfPlugin& model = model_of(j);
+        int end = j + 1;
+        while (end < n && &model_of(end) == &model) ++end;
+        model.eval_lanes(bsdfs + j, wo + j, wi + j, end - j, f + j, pdfs ? pdfs + j : nullptr);
+        j = end;
+    }
 }
 
 uint32_t shadow_key(uint32_t path_key, size_t k) { return path_key ^ (0x5bd1e995U + uint32_t(k)); }
@@ -388,13 +407,33 @@ void add_light_samples(const IntegratorContext& ctx, PacketScratch& scratch, con
         LightSample* samples = scratch.light_samples;
         bool sampled[N];
         ctx.lights.sample_lanes(k, points, u_pick, u_light, n, samples, sampled);
+        // The lanes whose light is above their surface, their BSDFs towards it (each run of
+        // lanes with one BSDF at once), then each lane's contribution and shadow ray.
+        int on[N], g = 0;
+        bool any_area = false;
+        vec3 wi_local[N], wo[N];
+        const BsdfInstance* bsdfs[N];
+        for (int j = 0; j < n; ++j) {
+            const int i = at[j];
+            if (!sampled[j] || !light_above(scratch.state[i], scratch.v[i], samples[j])) continue;
+            on[g] = j;
+            wi_local[g] = scratch.state[i].sp.frame.to_local(samples[j].wi);
+            wo[g] = scratch.v[i].wo_local;
+            bsdfs[g] = &scratch.v[i].bsdf;
+            any_area = any_area || !samples[j].delta;
+            ++g;
+        }
+        Color f[N];
+        float bsdf_pdf[N];
+        eval_runs([&](int x) -> const BsdfPlugin& { return scratch.v[at[on[x]]].model(); }, bsdfs,
+                  wo, wi_local, g, f, any_area ? bsdf_pdf : nullptr);
         Ray* rays = scratch.rays;
         uint32_t keys[N];
         int which[N], m = 0;
-        for (int j = 0; j < n; ++j) {
-            const int i = at[j];
-            if (sampled[j] && light_contribution(scratch.state[i], scratch.v[i], samples[j],
-                                                 rays[m], contribution[i])) {
+        for (int x = 0; x < g; ++x) {
+            const int j = on[x], i = at[j];
+            if (light_contribution(scratch.state[i], scratch.v[i], samples[j], wi_local[x], f[x],
+                                   any_area ? bsdf_pdf[x] : 0.0f, rays[m], contribution[i])) {
                 keys[m] = shadow_key(samplers[i].key(), k);
                 which[m++] = i;
             }

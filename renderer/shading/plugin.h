@@ -51,6 +51,16 @@ class BsdfPlugin : public Plugin {
     /// sample(*b[i], wo[i], u_lobe[i], u[i]), bit for bit. One by one unless a plugin runs its
     /// own per-lane function in a loop of fixed width that the compiler vectorizes.
     static constexpr int kLanes = 16;
+    /// eval() and, with `pdfs`, pdf() for n <= kLanes lanes with this BSDF: f[i] and pdfs[i]
+    /// are eval(*b[i], wo[i], wi[i]) and pdf(...), bit for bit. One by one unless a plugin
+    /// shares the work of the two or runs its own per-lane function in a vector loop.
+    virtual void eval_lanes(const BsdfInstance* const* b, const vec3* wo, const vec3* wi, int n,
+                            Color* f, float* pdfs) const {
+        for (int i = 0; i < n; ++i) {
+            f[i] = eval(*b[i], wo[i], wi[i]);
+            if (pdfs) pdfs[i] = pdf(*b[i], wo[i], wi[i]);
+        }
+    }
     virtual void sample_lanes(const BsdfInstance* const* b, const vec3* wo, const float* u_lobe,
                               const vec2* u, int n, BsdfSample* out) const {
         for (int i = 0; i < n; ++i) out[i] = sample(*b[i], wo[i], u_lobe[i], u[i]);

@@ -708,9 +708,10 @@ TEST(MicrofacetNormalMapping, NoBlackFringesWhereTheMappedNormalFacesAway) {
     EXPECT_NEAR(albedo, 1.0, 0.01);
 }
 
-// A packet's BSDF samples are taken all at once (BsdfPlugin::sample_lanes, which `diffuse`
-// runs as a fixed-width loop of its own per-lane warp, in vector code); each lane must get
-// what sample() gives it alone, bit for bit, for every count of lanes and with or without the
+// A packet's BSDF samples and evaluations are taken all at once (BsdfPlugin::sample_lanes,
+// which `diffuse` runs as a fixed-width loop of its own per-lane warp, in vector code, and
+// eval_lanes, which it runs inline); each lane must get what sample(), eval() and pdf() give
+// it alone, bit for bit, for every count of lanes and with or without the
 // terminator term (whose shadowing reads the direction), and for a plugin that keeps the
 // one-by-one default (gltf_pbr). Directions below the horizon (wo.z <= 0) are among them.
 TEST(BsdfLanes, APacketsSamplesAreEachLanesOwn) {
@@ -735,6 +736,21 @@ TEST(BsdfLanes, APacketsSamplesAreEachLanesOwn) {
             }
             BsdfSample lanes[BsdfPlugin::kLanes];
             bsdf.plugin->sample_lanes(instances, wo, u_lobe, u, n, lanes);
+            // And their evaluations towards directions on both sides of the horizon.
+            vec3 wi[BsdfPlugin::kLanes];
+            for (int i = 0; i < n; ++i)
+                wi[i] = glm::normalize(vec3(rng.next_float() - 0.5f, rng.next_float() - 0.5f,
+                                            rng.next_float() - 0.2f));
+            Color f[BsdfPlugin::kLanes];
+            float pdfs[BsdfPlugin::kLanes];
+            bsdf.plugin->eval_lanes(instances, wo, wi, n, f, pdfs);
+            for (int i = 0; i < n; ++i) {
+                const Color f_alone = bsdf.plugin->eval(bsdf.instance, wo[i], wi[i]);
+                const float pdf_alone = bsdf.plugin->pdf(bsdf.instance, wo[i], wi[i]);
+                EXPECT_EQ(std::memcmp(&f_alone, &f[i], sizeof(Color)), 0) << name << " lane " << i;
+                EXPECT_EQ(std::memcmp(&pdf_alone, &pdfs[i], sizeof(float)), 0)
+                    << name << " lane " << i;
+            }
             for (int i = 0; i < n; ++i) {
                 const BsdfSample alone = bsdf.plugin->sample(bsdf.instance, wo[i], u_lobe[i], u[i]);
                 SCOPED_TRACE(name + " lane " + std::to_string(i) + " of " + std::to_string(n));
