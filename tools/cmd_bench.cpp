@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <vector>
 
@@ -87,7 +88,10 @@ struct BenchResult {
     }
 };
 
-BenchResult measure(Scene& scene, const RenderOptions& ro, int repeats, bool quiet) {
+/// `after_round`, when given, runs after each round (the suite's peer renderers, so that they
+/// alternate with Relief's rounds and see the same states of the machine).
+BenchResult measure(Scene& scene, const RenderOptions& ro, int repeats, bool quiet,
+                    const std::function<void()>& after_round = {}) {
     BenchResult b;
     b.displacement = prepare_detail(scene);
     Accel accel(scene);
@@ -117,6 +121,7 @@ BenchResult measure(Scene& scene, const RenderOptions& ro, int repeats, bool qui
             b.best_packets = std::min(
                 b.best_packets, trace_raw(accel, recorded, ro.threads, true, b.packet_checksum));
         b.round_ratios.push_back(b.ratio(b.stats.seconds, raw));
+        if (after_round) after_round();
         if (!quiet)
             std::fprintf(stderr, "bench: round %d: path tracer %s, raw one by one %s\n", i + 1,
                          format_seconds(b.stats.seconds).c_str(), format_seconds(raw).c_str());
@@ -266,43 +271,48 @@ int run_suite(const RenderCliOptions& opts, int repeats, bool peers) {
         RenderOptions ro;
         ro.threads = threads;
         if (!opts.quiet) std::fprintf(stderr, "bench --suite: %s, %s\n", e.scene, mode.c_str());
-        const BenchResult b = measure(scene, ro, repeats, true);
         double cycles = -1.0, embree = -1.0;
         const std::string peers_dir = root + "/scripts/peers/";
         const std::string spp = std::to_string(scene.settings.spp), th = std::to_string(threads);
-        for (int i = 0; blender && *e.peer && i < repeats; ++i) {
-            std::string command = "cd '" + dir + "' && blender -b --factory-startup " +
-                                  "--python-exit-code 1 -P '" + peers_dir;
-            const std::string peer = e.peer;
-            if (peer == "detail")
-                command += "cycles_detail.py' -- " + std::string(e.scene) + " " + e.mode + " " +
-                           scene.cameras[0].name + " '" + tmp + "/cycles.exr' " + spp + " " + th +
-                           " 1";
-            else if (peer == "gltf")
-                command += "cycles_gltf_bench.py' -- " + std::string(e.scene) + " '" + tmp +
-                           "/cycles.exr' " + spp + " " + th + " 1";
-            else
-                command += "cycles_bench.py' -- " + peer + " " + th;
-            if (peer == "flat" || peer == "dense")
-                command = "cd '" + root + "' && " + command.substr(command.find("blender"));
-            const double c = run_peer(command, true);
-            if (c > 0.0 && (cycles < 0.0 || c < cycles)) cycles = c;
-        }
-        if (tutorial && (std::string(e.peer) == "flat" || std::string(e.peer) == "dense")) {
-            // The same plane (1 or 1000 x 1000 quads) and sphere, camera, sun and ambient
-            // light, spp and depth, as scripts/peers/compare_speed.sh runs it.
-            const std::string res = std::string(e.peer) == "dense" ? "1000" : "1";
-            const std::string command =
+        const std::string peer = e.peer;
+        std::string command;
+        if (peer == "detail")
+            command = "cd '" + dir + "' && blender -b --factory-startup --python-exit-code 1 -P '" +
+                      peers_dir + "cycles_detail.py' -- " + e.scene + " " + e.mode + " " +
+                      scene.cameras[0].name + " '" + tmp + "/cycles.exr' " + spp + " " + th + " 1";
+        else if (peer == "gltf")
+            command = "cd '" + dir + "' && blender -b --factory-startup --python-exit-code 1 -P '" +
+                      peers_dir + "cycles_gltf_bench.py' -- " + e.scene + " '" + tmp +
+                      "/cycles.exr' " + spp + " " + th + " 1";
+        else if (!peer.empty())
+            command = "cd '" + root +
+                      "' && blender -b --factory-startup --python-exit-code 1 -P '" + peers_dir +
+                      "cycles_bench.py' -- " + peer + " " + th;
+        // Embree's tutorial on flat and dense: the same plane (1 or 1000 x 1000 quads) and
+        // sphere, camera, sun and ambient light, spp and depth, as compare_speed.sh runs it.
+        std::string tutorial_command;
+        if (peer == "flat" || peer == "dense") {
+            const std::string res = peer == "dense" ? "1000" : "1";
+            tutorial_command =
                 "pathtracer --triangle-plane -4 0 -4 8 0 0 0 0 8 " + res + " " + res +
                 " --triangle-sphere 0 1 0 1 45 --directionallight -1 -1 -1 3 3 3 "
-                "--ambientlight 0.5 0.5 0.5 --vp 0 2 5 --vi 0 0.5 0 --vu 0 1 0 --fov 40 "
-                "--size " +
+                "--ambientlight 0.5 0.5 0.5 --vp 0 2 5 --vi 0 0.5 0 --vu 0 1 0 --fov 40 --size " +
                 std::to_string(scene.settings.width) + " " + std::to_string(scene.settings.height) +
                 " --spp " + spp + " --max-path-length " + std::to_string(scene.settings.max_depth) +
-                " --threads " + th + " --benchmark 1 " + std::to_string(std::max(repeats, 2)) +
-                " -o '" + tmp + "/embree.ppm'";
-            embree = run_peer(command, false);
+                " --threads " + th + " --benchmark 1 2 -o '" + tmp + "/embree.ppm'";
         }
+        // The peers after each of Relief's rounds: the best of each, side by side.
+        const auto run_peers = [&] {
+            if (blender && !command.empty()) {
+                const double c = run_peer(command, true);
+                if (c > 0.0 && (cycles < 0.0 || c < cycles)) cycles = c;
+            }
+            if (tutorial && !tutorial_command.empty()) {
+                const double t = run_peer(tutorial_command, false);
+                if (t > 0.0 && (embree < 0.0 || t < embree)) embree = t;
+            }
+        };
+        const BenchResult b = measure(scene, ro, repeats, true, run_peers);
         char faster[32] = "-";
         if (cycles > 0.0) std::snprintf(faster, sizeof faster, "%.2fx", cycles / b.best_render);
         std::printf("| %s | %s | %.3f | %s | %.1f%% | %.2f | %s | %s | %s |\n", e.scene,
