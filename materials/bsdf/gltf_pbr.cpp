@@ -101,6 +101,10 @@ class GltfPbr final : public BsdfPlugin {
     float pdf(const BsdfInstance& b, const vec3& wo, const vec3& wi) const override;
     BsdfSample sample(const BsdfInstance& b, const vec3& wo, float u_lobe,
                       const vec2& u) const override;
+    void eval_lanes(const BsdfInstance* const* b, const vec3* wo, const vec3* wi, int n, Color* f,
+                    float* pdfs) const override {
+        for (int i = 0; i < n; ++i) f[i] = eval_pdf(*b[i], wo[i], wi[i], pdfs ? &pdfs[i] : nullptr);
+    }
     Color emitted(const BsdfInstance& b, const vec3& wo) const override;
     bool offsets_shadow_origin() const override { return m_terminator_offset; }
     std::shared_ptr<const BsdfPlugin> with_terminator(Terminator t) const override {
@@ -118,6 +122,9 @@ class GltfPbr final : public BsdfPlugin {
     }
 
   private:
+    /// eval() and, with `pdf`, pdf(), sharing the half vector and the GGX distribution: the
+    /// same values, bit for bit.
+    Color eval_pdf(const BsdfInstance& b, const vec3& wo, const vec3& wi, float* pdf) const;
     TextureParam m_base_color;
     TextureParam m_metallic;
     TextureParam m_roughness;
@@ -223,25 +230,45 @@ void GltfPbr::setup(const ShadingPoint& sp, BsdfInstance& out) const {
 }
 
 Color GltfPbr::eval(const BsdfInstance& b, const vec3& wo, const vec3& wi) const {
+    return eval_pdf(b, wo, wi, nullptr);
+}
+
+Color GltfPbr::eval_pdf(const BsdfInstance& b, const vec3& wo, const vec3& wi,
+                        float* pdf_out) const {
+    if (pdf_out) *pdf_out = 0.0f;
+    if (wo.z <= 0.0f || wi.z <= 0.0f) return Color(0.0f);
+    const float* d = b.data;
+    // An undefined half vector means wo = -wi at the horizon, where f cos vanishes anyway.
+    vec3 h(0.0f, 0.0f, 1.0f);
+    const bool half = reflection_half_vector(wo, wi, h);
+    float distribution = 0.0f;  // ggx_d(h, alpha), once `have_distribution`
+    bool have_distribution = false;
+    if (pdf_out) {
+        // pdf()'s expressions (ggx_reflection_pdf inline, its D kept for eval).
+        const float p_specular = specular_probability(d, wo.z);
+        float pdf_specular = 0.0f;
+        if (half && !(glm::dot(wo, h) <= 0.0f)) {
+            distribution = ggx_d(h, d[kAlpha]);
+            have_distribution = true;
+            pdf_specular = ggx_g1(wo, d[kAlpha]) * distribution / (4.0f * wo.z);
+        }
+        *pdf_out = p_specular * pdf_specular + (1.0f - p_specular) * cosine_hemisphere_pdf(wi.z);
+    }
     // The product test also catches cosines so small that N.L N.V underflows to 0.
     const float cos_product = wo.z * wi.z;
-    if (wo.z <= 0.0f || wi.z <= 0.0f || !(cos_product > 0.0f)) return Color(0.0f);
-    const float* d = b.data;
+    if (!(cos_product > 0.0f) || !half) return Color(0.0f);
     const Color base(d[kBaseColor], d[kBaseColor + 1], d[kBaseColor + 2]);
     const float metallic = d[kMetallic];
     const float alpha = d[kAlpha];
     // Every term is written symmetrically in wo and wi (V.H as the mean of V.H and L.H, which
     // are equal for the exact half vector; commuting products), so that reciprocity holds to
     // the last bit rather than to rounding.
-    // An undefined half vector means wo = -wi at the horizon, where f cos vanishes anyway.
-    vec3 h;
-    if (!reflection_half_vector(wo, wi, h)) return Color(0.0f);
     const float cos_vh = std::max(0.5f * (glm::dot(wo, h) + glm::dot(wi, h)), 0.0f);
     // specular_brdf = D G2 / (4 N.L N.V), the same microfacet layer for both blends.
     const float specular =
-        d[kMapShare] > 0.0f
-            ? filtered_specular(wo, wi, h, d[kAlpha], d[kAlphaPoint], d[kMapShare])
-            : ggx_d(h, alpha) * ggx_g2_height_correlated(wo, wi, alpha) / (4.0f * cos_product);
+        d[kMapShare] > 0.0f ? filtered_specular(wo, wi, h, d[kAlpha], d[kAlphaPoint], d[kMapShare])
+                            : (have_distribution ? distribution : ggx_d(h, alpha)) *
+                                  ggx_g2_height_correlated(wo, wi, alpha) / (4.0f * cos_product);
     // fresnel_mix: the diffuse base takes what the Schlick-weighted layer does not reflect.
     const float f_dielectric = fresnel_schlick(d[kF0], cos_vh);
     const float shadowing =
@@ -280,13 +307,12 @@ BsdfSample GltfPbr::sample(const BsdfInstance& b, const vec3& wo, float u_lobe,
     // Reflections of wo about a visible normal can still point below the horizon.
     if (wi.z <= 0.0f) return s;
     wi = glm::normalize(wi);
-    s.pdf = pdf(b, wo, wi);
-    if (!(s.pdf > 0.0f)) {
-        s.pdf = 0.0f;
-        return s;
-    }
+    float pdf_value;
+    const Color f = eval_pdf(b, wo, wi, &pdf_value);
+    if (!(pdf_value > 0.0f)) return s;
+    s.pdf = pdf_value;
     s.wi = wi;
-    s.f = eval(b, wo, wi);
+    s.f = f;
     return s;
 }
 
