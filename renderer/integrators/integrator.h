@@ -52,10 +52,12 @@ bool find_shading_point(const IntegratorContext& ctx, Ray ray, const CameraRay* 
 /// True when the segment is blocked.
 bool is_occluded(const IntegratorContext& ctx, const Ray& ray, uint32_t ray_key, ThreadState& ts);
 
-/// Unidirectional path tracing with next-event estimation and MIS (Veach 1997) for all lights.
+/// Unidirectional path tracing with next-event estimation and MIS (Veach 1997) for all lights,
+/// one sample: trace_paths (path.cpp) with one lane, every ray on its own (`--no-packets`).
 void trace_path(const IntegratorContext& ctx, const CameraRay& camera_ray, PixelSampler& sampler,
                 ThreadState& ts, SampleRecord& out);
-/// trace_path for up to Accel::kPacketSize samples of one pixel, with the same result for each:
+/// The same algorithm for up to Accel::kPacketSize samples of one pixel, in lockstep, with the
+/// result trace_path gives each of them:
 /// their camera rays are one packet query, and so are the first vertices' shadow rays towards
 /// each light whose shadow rays travel together (LightSet::coherent_shadows); the rest of each
 /// path is traced one ray at a time. Writes every field of out[i] that Film::add reads (the

@@ -315,10 +315,10 @@ void record_packets(const Accel& accel, const Ray* rays, int count, bool shadow,
     }
 }
 
-/// find_shading_point for a ray whose first Embree hit is already known (a packet query, or
-/// the lockstep loop below): shades it, or goes on one ray at a time past a culled back face or
-/// a discarded hit (with a fresh budget of passes: a ray through more than 15 culled back faces
-/// would go one pass further than in trace_path).
+/// find_shading_point for a ray whose first Embree hit is already known (trace_paths traces
+/// first, then shades): shades it, or goes on one ray at a time past a culled back face or a
+/// discarded hit (with a fresh budget of passes: a ray through more than 15 culled back faces
+/// goes one pass further than find_shading_point alone would).
 /// With `unfinished`, a shading point made on the first try is left for the caller to finish
 /// (interpolate_shading_point; *unfinished says whether it was).
 bool shade_found_hit(const IntegratorContext& ctx, Ray ray, const CameraRay* differentials,
