@@ -80,6 +80,16 @@ struct BenchResult {
     double ratio(double render_seconds, double raw_seconds) const {
         return (total_rays / render_seconds) / (double(count) / raw_seconds);
     }
+    /// The lookups' mean time (one in kTimedEvery is timed), and their share of the last
+    /// round's render time over `threads` threads.
+    double lookup_ns() const {
+        const uint64_t n = stats.texture_lookups + stats.height_lookups;
+        return n ? double(stats.texture_lookup_ns + stats.height_lookup_ns) / double(n) : 0.0;
+    }
+    double lookup_share(int threads) const {
+        return double(stats.texture_lookup_ns + stats.height_lookup_ns) * 1e-9 /
+               (stats.seconds * double(threads));
+    }
     /// Texture and height lookups per scattering vertex.
     double lookups_per_vertex() const {
         return stats.vertices
@@ -147,6 +157,9 @@ void print_result(const Scene& scene, const BenchResult& b, int threads) {
                 b.lookups_per_vertex(), format_count(double(stats.texture_lookups)).c_str(),
                 format_count(double(stats.height_lookups)).c_str(),
                 format_count(double(stats.vertices)).c_str());
+    if (stats.texture_lookups + stats.height_lookups > 0)
+        std::printf("lookup cost      %.0f ns each, %.0f%% of the render's thread time\n",
+                    b.lookup_ns(), 100.0 * b.lookup_share(threads));
     std::printf("path tracer      %.3f s  %s rays/s\n", b.best_render,
                 format_count(pt_rate).c_str());
     std::printf("raw Embree       %.3f s  %s rays/s  (same %zu rays one by one, %llu hits)\n",
@@ -242,9 +255,9 @@ int run_suite(const RenderCliOptions& opts, int repeats, bool peers) {
                 threads, repeats, blender ? "beside" : "not run (no blender)",
                 tutorial ? "beside flat and dense" : "not run (no pathtracer)");
     std::printf(
-        "| scene | mode | Relief s | rays/s | of raw traversal | lookups/vertex | Cycles s "
-        "| Relief faster by | Embree tutorial s |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|\n");
+        "| scene | mode | Relief s | rays/s | of raw traversal | lookups/vertex | lookup ns "
+        "| lookups' share | Cycles s | Relief faster by | Embree tutorial s |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
     std::fflush(stdout);
     const auto seconds_or_dash = [](double s) {
         char text[32];
@@ -260,7 +273,7 @@ int run_suite(const RenderCliOptions& opts, int repeats, bool peers) {
         try {
             scene = load_scene(path);
         } catch (const InputError& error) {
-            std::printf("| %s | %s | skipped: %s | | | | | | |\n", e.scene, mode.c_str(),
+            std::printf("| %s | %s | skipped: %s | | | | | | | | |\n", e.scene, mode.c_str(),
                         error.what());
             std::fflush(stdout);
             continue;
@@ -315,10 +328,18 @@ int run_suite(const RenderCliOptions& opts, int repeats, bool peers) {
         const BenchResult b = measure(scene, ro, repeats, true, run_peers);
         char faster[32] = "-";
         if (cycles > 0.0) std::snprintf(faster, sizeof faster, "%.2fx", cycles / b.best_render);
-        std::printf("| %s | %s | %.3f | %s | %.1f%% | %.2f | %s | %s | %s |\n", e.scene,
+        const bool looked = b.stats.texture_lookups + b.stats.height_lookups > 0;
+        char lookup_ns[32] = "-", lookup_share[32] = "-";
+        if (looked) {
+            std::snprintf(lookup_ns, sizeof lookup_ns, "%.0f", b.lookup_ns());
+            std::snprintf(lookup_share, sizeof lookup_share, "%.0f%%",
+                          100.0 * b.lookup_share(threads));
+        }
+        std::printf("| %s | %s | %.3f | %s | %.1f%% | %.2f | %s | %s | %s | %s | %s |\n", e.scene,
                     mode.c_str(), b.best_render, format_count(b.total_rays / b.best_render).c_str(),
-                    100.0 * b.ratio(b.best_render, b.best_raw), b.lookups_per_vertex(),
-                    seconds_or_dash(cycles).c_str(), faster, seconds_or_dash(embree).c_str());
+                    100.0 * b.ratio(b.best_render, b.best_raw), b.lookups_per_vertex(), lookup_ns,
+                    lookup_share, seconds_or_dash(cycles).c_str(), faster,
+                    seconds_or_dash(embree).c_str());
         std::fflush(stdout);
     }
     std::error_code ec;

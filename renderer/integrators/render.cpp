@@ -111,7 +111,7 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
     if (options.record) options.record->assign(size_t(tile_count), {});
 
     std::atomic<uint64_t> rays{0}, shadow_rays{0}, vertices{0}, texture_lookups{0},
-        height_lookups{0}, bad{0};
+        height_lookups{0}, texture_ns{0}, height_ns{0}, bad{0};
     // Progress counts pixels: a tile reports after each 2^16 samples and when it is done, so
     // that a render of few tiles and many samples per pixel still shows progress.
     std::atomic<uint64_t> pixels_done{0};
@@ -204,6 +204,8 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
         vertices += ts.vertices;
         texture_lookups += t_lookups.texture - lookups_before.texture;
         height_lookups += t_lookups.height - lookups_before.height;
+        texture_ns += t_lookups.texture_ns - lookups_before.texture_ns;
+        height_ns += t_lookups.height_ns - lookups_before.height_ns;
         bad += tile_bad;
         {
             std::lock_guard<std::mutex> lock(report_mutex);
@@ -233,6 +235,8 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
     stats.vertices = vertices;
     stats.texture_lookups = texture_lookups;
     stats.height_lookups = height_lookups;
+    stats.texture_lookup_ns = texture_ns;
+    stats.height_lookup_ns = height_ns;
     stats.bad_samples = bad;
     stats.bad_x = bad_x;
     stats.bad_y = bad_y;

@@ -22,10 +22,12 @@ struct RenderStats {
     uint64_t rays = 0;             ///< closest-hit rays
     uint64_t shadow_rays = 0;      ///< occlusion rays
     uint64_t vertices = 0;         ///< path integrator: scattering vertices shaded
-    uint64_t texture_lookups = 0;  ///< TextureStore::sample calls
+    uint64_t texture_lookups = 0;  ///< TextureStore lookups (not the ones a hit repeats)
     uint64_t height_lookups = 0;   ///< height field evaluations (bump, parallax, ...)
-    uint64_t bad_samples = 0;      ///< NaN/Inf radiance samples (discarded)
-    int bad_x = -1, bad_y = -1;    ///< first pixel with a bad sample
+    /// Their estimated time summed over the threads, from one lookup in kTimedEvery.
+    uint64_t texture_lookup_ns = 0, height_lookup_ns = 0;
+    uint64_t bad_samples = 0;    ///< NaN/Inf radiance samples (discarded)
+    int bad_x = -1, bad_y = -1;  ///< first pixel with a bad sample
     std::string camera;
 };
 

@@ -270,7 +270,10 @@ vec2 HeightSource::texel_size() const {
 }
 
 HeightSample HeightSource::eval(vec2 uv) const {
-    ++t_lookups.height;
+    return counted_lookup(t_lookups.height, t_lookups.height_ns, [&] { return evaluate(uv); });
+}
+
+HeightSample HeightSource::evaluate(vec2 uv) const {
     switch (m_kind) {
         case Kind::Constant:
             return {m_constant, 0.0f, 0.0f};
@@ -314,14 +317,14 @@ HeightSample HeightSource::eval(vec2 uv) const {
 
 float HeightSource::height(vec2 uv) const {
     if (m_kind != Kind::Image) return eval(uv).h;
-    ++t_lookups.height;
-    return m_image.bspline_value(uv);
+    return counted_lookup(t_lookups.height, t_lookups.height_ns,
+                          [&] { return m_image.bspline_value(uv); });
 }
 
 float HeightSource::height_bilinear(vec2 uv) const {
     if (m_kind != Kind::Image) return eval(uv).h;
-    ++t_lookups.height;
-    return m_image.bilinear(uv).h;
+    return counted_lookup(t_lookups.height, t_lookups.height_ns,
+                          [&] { return m_image.bilinear(uv).h; });
 }
 
 HeightSample HeightSource::eval_differences(vec2 uv, float du, float dv) const {

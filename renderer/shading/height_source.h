@@ -89,6 +89,8 @@ class HeightSource {
     vec2 texel_size() const;
 
   private:
+    /// eval() without counting it.
+    HeightSample evaluate(vec2 uv) const;
     enum class Kind { Constant, Image, Bricks, Cobbles, Sine, Bumps, Dimples };
     Kind m_kind = Kind::Constant;
     float m_constant = 0.0f;

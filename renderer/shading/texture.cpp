@@ -335,7 +335,8 @@ vec4 TextureStore::sample(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const
     if (last.store == m_serial && last.id == id && last.uv == uv && last.duv_dx == duv_dx &&
         last.duv_dy == duv_dy)
         return last.value;
-    const vec4 value = lookup(id, uv, duv_dx, duv_dy);
+    const vec4 value = counted_lookup(t_lookups.texture, t_lookups.texture_ns,
+                                      [&] { return lookup(id, uv, duv_dx, duv_dy); });
     last.store = m_serial;
     last.id = id;
     last.uv = uv;
@@ -346,7 +347,6 @@ vec4 TextureStore::sample(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const
 }
 
 vec4 TextureStore::lookup(TextureId id, vec2 uv, vec2 duv_dx, vec2 duv_dy) const {
-    ++t_lookups.texture;
     const TextureDesc& d = m_descs[size_t(id)];
     TextureOpt opt;
     opt.swrap = to_oiio(d.wrap_s);

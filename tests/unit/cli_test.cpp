@@ -215,6 +215,45 @@ TEST(Cli, MoreThreadsThanTheMachineRunsAreCappedWithANote) {
     fs::remove_all(dir);
 }
 
+// `relief bench --suite` tables every subject scene: the brick plane in five detail modes, the
+// glTF asset, flat and dense, one row each (without the shared assets the brick and glTF rows
+// say `skipped` and name the file they could not read). On the brick plane the normal map reads
+// one texture per vertex and bump three heights, the counts the lookups column reports. A
+// scene with --suite, or neither, is a usage error.
+TEST(Cli, BenchSuiteTablesEverySubjectScene) {
+    const RunResult r =
+        run("bench --suite --no-peers --repeats 1 --width 16 --height 16 --spp 1 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("| scene | mode | Relief s |"), std::string::npos) << r.output;
+    const auto rows = [&](const std::string& start) {
+        int n = 0;
+        for (size_t at = r.output.find(start); at != std::string::npos;
+             at = r.output.find(start, at + 1))
+            ++n;
+        return n;
+    };
+    EXPECT_EQ(rows("| bricks_detail.json | "), 5) << r.output;
+    EXPECT_EQ(rows("| gltf_mirror.json | "), 1) << r.output;
+    EXPECT_EQ(rows("| flat.json | "), 1) << r.output;
+    EXPECT_EQ(rows("| dense.json | "), 1) << r.output;
+    EXPECT_EQ(r.output.find("| flat.json | as authored | skipped"), std::string::npos) << r.output;
+    if (r.output.find("| bricks_detail.json | none | skipped") != std::string::npos) {
+        std::printf("shared assets absent: the brick rows are skipped\n");
+        EXPECT_NE(r.output.find("Bricks061"), std::string::npos) << "names the file: " << r.output;
+    } else {
+        EXPECT_NE(r.output.find("| bricks_detail.json | normal | "), std::string::npos);
+        const size_t normal = r.output.find("| bricks_detail.json | normal | ");
+        const std::string row = r.output.substr(normal, r.output.find('\n', normal) - normal);
+        EXPECT_NE(row.find("| 1.00 |"), std::string::npos) << row;
+        const size_t bump = r.output.find("| bricks_detail.json | bump | ");
+        const std::string bump_row = r.output.substr(bump, r.output.find('\n', bump) - bump);
+        EXPECT_NE(bump_row.find("| 3.00 |"), std::string::npos) << bump_row;
+    }
+    const std::string scene = std::string(RELIEF_SOURCE_DIR) + "/scenes/bench/flat.json";
+    EXPECT_EQ(run("bench --suite '" + scene + "' --no-peers").exit_code, 2);
+    EXPECT_EQ(run("bench --no-peers").exit_code, 2);
+}
+
 TEST(Cli, BenchReportsRoundsAndTheSameHitsOneByOneAndInPackets) {
     const std::string scene = std::string(RELIEF_SOURCE_DIR) + "/scenes/bench/flat.json";
     const RunResult r = run("bench '" + scene + "' --width 32 --height 32 --spp 4 --repeats 3");
