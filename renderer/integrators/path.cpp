@@ -105,8 +105,8 @@ struct DrawnValues {
 };
 
 /// The working memory of trace_paths, one per thread, reused from packet to packet:
-/// default-constructed arrays would be cleared for every pixel (about 10 KB per packet, 2-3 %
-/// of a render). Nothing in it is read before it is written for the packet:
+/// default-constructed arrays would be cleared for every pixel (about 10 KB per packet).
+/// Nothing in it is read before it is written for the packet:
 /// PathState::restart resets a path, make_shading_point fills a ShadingPoint, fill_hit a Hit.
 /// One packet uses it at a time: nothing inside trace_paths waits on TBB work, so a
 /// worker thread cannot start another tile's packet in the middle of one.

@@ -145,7 +145,7 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
         };
         // A packet's samplers, camera rays and records, for all of the tile's pixels: start_
         // camera_samples and trace_path_packet write what they read (constructing them per pixel
-        // cleared 2.7 KB each time, 2-3 % of a flat render).
+        // would clear 2.7 KB each time).
         constexpr int N = Accel::kPacketSize;
         PixelSampler samplers[N];
         CameraRay crs[N];

@@ -77,8 +77,7 @@ int HeightImage::wrap(int i, int n, Wrap mode) const {
 }
 
 float HeightImage::texel(int x, int y) const {
-    // Inside the image no index needs wrapping (the integer divisions of wrap() were a tenth
-    // of a bump-mapped render).
+    // Inside the image no index needs wrapping, nor wrap()'s integer divisions.
     if (x >= 0 && x < m_width && y >= 0 && y < m_height)
         return m_texels[size_t(y) * size_t(m_width) + size_t(x)];
     return m_texels[size_t(wrap(y, m_height, m_wrap_t)) * size_t(m_width) +
@@ -90,8 +89,8 @@ void HeightImage::footprint(vec2 uv, size_t columns[4], size_t rows[4], float& t
     const float x = uv.x * float(m_width) - 0.5f, y = uv.y * float(m_height) - 0.5f;
     const float fx = std::floor(x), fy = std::floor(y);
     const int ix = int(fx), iy = int(fy);
-    // Inside the image the indices need no wrapping (the integer divisions of wrap() were a
-    // third of a parallax render); the wrapped indices are the same.
+    // Inside the image the indices need no wrapping, nor wrap()'s integer divisions (the
+    // wrapped indices are the same).
     if (ix >= 1 && ix + 2 < m_width) {
         for (int k = 0; k < 4; ++k) columns[k] = size_t(ix - 1 + k);
     } else {
