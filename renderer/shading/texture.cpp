@@ -5,7 +5,6 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/texture.h>
 #include <tbb/enumerable_thread_specific.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <filesystem>
@@ -13,6 +12,7 @@
 #include <set>
 #include <type_traits>
 
+#include "renderer/util/atomic_file.h"
 #include "renderer/util/error.h"
 #include "renderer/util/image_end.h"
 #include "renderer/util/image_read.h"
@@ -201,13 +201,7 @@ TextureStore::~TextureStore() {
 }
 
 const std::string& TextureStore::temp_dir() {
-    if (m_temp_dir.empty()) {
-        std::string pattern = (fs::temp_directory_path() / "relief-XXXXXX").string();
-        if (!mkdtemp(pattern.data()))
-            throw InputError("cannot create a temporary folder in " +
-                             fs::temp_directory_path().string());
-        m_temp_dir = pattern;
-    }
+    if (m_temp_dir.empty()) m_temp_dir = make_temp_folder("relief");
     return m_temp_dir;
 }
 

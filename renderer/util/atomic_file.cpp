@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -171,6 +172,14 @@ void write_text_atomically(const std::string& path, const std::string& text) {
         out.close();
         if (!out) throw InputError(Location{path, ""}, "cannot write the file");
     });
+}
+
+std::string make_temp_folder(const std::string& name) {
+    std::string pattern = (fs::temp_directory_path() / (name + "-XXXXXX")).string();
+    if (!mkdtemp(pattern.data()))
+        throw InputError("cannot create a temporary folder in " +
+                         fs::temp_directory_path().string() + ": " + std::strerror(errno));
+    return pattern;
 }
 
 }  // namespace relief

@@ -53,4 +53,8 @@ void check_output_path(const std::string& path);
 /// Writes `text` to `path` through write_atomically; InputError naming the file on failure.
 void write_text_atomically(const std::string& path, const std::string& text);
 
+/// A new private folder `NAME-XXXXXX` in the system's temporary folder (mkdtemp); its path.
+/// InputError naming the temporary folder when it cannot be made. The caller removes it.
+std::string make_temp_folder(const std::string& name);
+
 }  // namespace relief
