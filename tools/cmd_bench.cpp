@@ -17,6 +17,7 @@
 #include "renderer/integrators/render.h"
 #include "renderer/scene/detail_mode.h"
 #include "renderer/scene/load.h"
+#include "renderer/util/atomic_file.h"
 #include "renderer/util/error.h"
 #include "renderer/util/progress.h"
 #include "tools/commands.h"
@@ -80,8 +81,9 @@ struct BenchResult {
     double ratio(double render_seconds, double raw_seconds) const {
         return (total_rays / render_seconds) / (double(count) / raw_seconds);
     }
-    /// The lookups' mean time (one in kTimedEvery is timed), and their share of the last
-    /// round's render time over `threads` threads.
+    /// Whether the scene looked anything up; the lookups' mean time (one in kTimedEvery is
+    /// timed), and their share of the last round's render time over `threads` threads.
+    bool looked_up() const { return stats.texture_lookups + stats.height_lookups > 0; }
     double lookup_ns() const {
         const uint64_t n = stats.texture_lookups + stats.height_lookups;
         return n ? double(stats.texture_lookup_ns + stats.height_lookup_ns) / double(n) : 0.0;
@@ -157,7 +159,7 @@ void print_result(const Scene& scene, const BenchResult& b, int threads) {
                 b.lookups_per_vertex(), format_count(double(stats.texture_lookups)).c_str(),
                 format_count(double(stats.height_lookups)).c_str(),
                 format_count(double(stats.vertices)).c_str());
-    if (stats.texture_lookups + stats.height_lookups > 0)
+    if (b.looked_up())
         std::printf("lookup cost      %.0f ns each, %.0f%% of the render's thread time\n",
                     b.lookup_ns(), 100.0 * b.lookup_share(threads));
     std::printf("path tracer      %.3f s  %s rays/s\n", b.best_render,
@@ -249,8 +251,7 @@ int run_suite(const RenderCliOptions& opts, int repeats, bool peers) {
     const bool blender = peers && on_path("blender");
     const bool tutorial = peers && on_path("pathtracer");
     const int threads = resolve_threads(opts.threads, false);
-    char tmp_pattern[] = "/tmp/relief-suite-XXXXXX";
-    const std::string tmp = mkdtemp(tmp_pattern) ? tmp_pattern : "/tmp";
+    const std::string tmp = make_temp_folder("relief-suite");
     std::printf("relief bench --suite: %d threads, best of %d; Cycles %s, Embree's tutorial %s\n\n",
                 threads, repeats, blender ? "beside" : "not run (no blender)",
                 tutorial ? "beside flat and dense" : "not run (no pathtracer)");
@@ -288,19 +289,23 @@ int run_suite(const RenderCliOptions& opts, int repeats, bool peers) {
         const std::string peers_dir = root + "/scripts/peers/";
         const std::string spp = std::to_string(scene.settings.spp), th = std::to_string(threads);
         const std::string peer = e.peer;
+        // Blender running a peer script from `folder`, with its arguments.
+        const auto blender_command = [&](const std::string& folder, const char* script,
+                                         const std::string& args) {
+            return "cd '" + folder + "' && blender -b --factory-startup --python-exit-code 1 -P '" +
+                   peers_dir + script + "' -- " + args;
+        };
+        const std::string out = " '" + tmp + "/cycles.exr' ";
         std::string command;
         if (peer == "detail")
-            command = "cd '" + dir + "' && blender -b --factory-startup --python-exit-code 1 -P '" +
-                      peers_dir + "cycles_detail.py' -- " + e.scene + " " + e.mode + " " +
-                      scene.cameras[0].name + " '" + tmp + "/cycles.exr' " + spp + " " + th + " 1";
+            command = blender_command(dir, "cycles_detail.py",
+                                      std::string(e.scene) + " " + e.mode + " " +
+                                          scene.cameras[0].name + out + spp + " " + th + " 1");
         else if (peer == "gltf")
-            command = "cd '" + dir + "' && blender -b --factory-startup --python-exit-code 1 -P '" +
-                      peers_dir + "cycles_gltf_bench.py' -- " + e.scene + " '" + tmp +
-                      "/cycles.exr' " + spp + " " + th + " 1";
+            command = blender_command(dir, "cycles_gltf_bench.py",
+                                      std::string(e.scene) + out + spp + " " + th + " 1");
         else if (!peer.empty())
-            command = "cd '" + root +
-                      "' && blender -b --factory-startup --python-exit-code 1 -P '" + peers_dir +
-                      "cycles_bench.py' -- " + peer + " " + th;
+            command = blender_command(root, "cycles_bench.py", peer + " " + th);
         // Embree's tutorial on flat and dense: the same plane (1 or 1000 x 1000 quads) and
         // sphere, camera, sun and ambient light, spp and depth, as compare_speed.sh runs it.
         std::string tutorial_command;
@@ -328,9 +333,8 @@ int run_suite(const RenderCliOptions& opts, int repeats, bool peers) {
         const BenchResult b = measure(scene, ro, repeats, true, run_peers);
         char faster[32] = "-";
         if (cycles > 0.0) std::snprintf(faster, sizeof faster, "%.2fx", cycles / b.best_render);
-        const bool looked = b.stats.texture_lookups + b.stats.height_lookups > 0;
         char lookup_ns[32] = "-", lookup_share[32] = "-";
-        if (looked) {
+        if (b.looked_up()) {
             std::snprintf(lookup_ns, sizeof lookup_ns, "%.0f", b.lookup_ns());
             std::snprintf(lookup_share, sizeof lookup_share, "%.0f%%",
                           100.0 * b.lookup_share(threads));
