@@ -119,6 +119,9 @@ class Parallax final : public DetailPlugin {
     /// The relief's offset along N at uv (world units); -infinity where `discard` leaves no
     /// surface (outside the uv square).
     float surface(vec2 uv) const;
+    /// The uv the height is read at under the `uv_border` rule (clamped, or as it is); false
+    /// where `discard` leaves no surface.
+    bool border_uv(vec2& uv) const;
     /// An upper bound on surface(uv) that costs one load (HeightSource::height_bounds): a
     /// march sample above it is above the surface without a lookup.
     float surface_bound(vec2 uv) const;
@@ -237,21 +240,22 @@ std::shared_ptr<const DetailPlugin> Parallax::as_mode(const std::string& mode) c
     return height_as_mode(m_height, mode);
 }
 
-float Parallax::surface(vec2 uv) const {
+bool Parallax::border_uv(vec2& uv) const {
     if (m_settings.border == UvBorder::Clamp) {
         uv = glm::clamp(uv, vec2(0.0f), vec2(1.0f));
     } else if (m_settings.border == UvBorder::Discard && !inside_unit_square(uv)) {
-        return -kInfinity;
+        return false;
     }
+    return true;
+}
+
+float Parallax::surface(vec2 uv) const {
+    if (!border_uv(uv)) return -kInfinity;
     return (m_height->height(uv) - m_height->midlevel()) * m_height->scale();
 }
 
 float Parallax::surface_bound(vec2 uv) const {
-    if (m_settings.border == UvBorder::Clamp) {
-        uv = glm::clamp(uv, vec2(0.0f), vec2(1.0f));
-    } else if (m_settings.border == UvBorder::Discard && !inside_unit_square(uv)) {
-        return -kInfinity;
-    }
+    if (!border_uv(uv)) return -kInfinity;
     float lo, hi;
     m_height->height_bounds(uv, lo, hi);
     const float D = m_height->scale();

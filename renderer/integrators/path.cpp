@@ -236,16 +236,15 @@ bool light_contribution(const PathState& state, const PathVertex& v, const Light
     return true;
 }
 
-/// BsdfPlugin::eval_lanes over the n lanes, a run of lanes that share one BSDF (model_of(x):
-/// lane x's) at a time.
-template <typename ModelOf>
-void eval_runs(const ModelOf& model_of, const BsdfInstance* const* bsdfs, const vec3* wo,
-               const vec3* wi, int n, Color* f, float* pdfs) {
+/// Calls run(model, first, lanes) for each run of consecutive lanes of [0, n) with one BSDF
+/// (model_of(x): lane x's), so that the BSDF is asked for all of them at once.
+template <typename ModelOf, typename Run>
+void for_each_run(int n, const ModelOf& model_of, const Run& run) {
     for (int j = 0; j < n;) {
         const BsdfPlugin& model = model_of(j);
         int end = j + 1;
         while (end < n && &model_of(end) == &model) ++end;
-        model.eval_lanes(bsdfs + j, wo + j, wi + j, end - j, f + j, pdfs ? pdfs + j : nullptr);
+        run(model, j, end - j);
         j = end;
     }
 }
@@ -425,8 +424,12 @@ void add_light_samples(const IntegratorContext& ctx, PacketScratch& scratch, con
         }
         Color f[N];
         float bsdf_pdf[N];
-        eval_runs([&](int x) -> const BsdfPlugin& { return scratch.v[at[on[x]]].model(); }, bsdfs,
-                  wo, wi_local, g, f, any_area ? bsdf_pdf : nullptr);
+        for_each_run(
+            g, [&](int x) -> const BsdfPlugin& { return scratch.v[at[on[x]]].model(); },
+            [&](const BsdfPlugin& model, int j, int lanes) {
+                model.eval_lanes(bsdfs + j, wo + j, wi_local + j, lanes, f + j,
+                                 any_area ? bsdf_pdf + j : nullptr);
+            });
         Ray* rays = scratch.rays;
         uint32_t keys[N];
         int which[N], m = 0;
@@ -574,13 +577,11 @@ void trace_paths(const IntegratorContext& ctx, const CameraRay* camera_rays, Pix
             wo[j] = scratch.v[i].wo_local;
         }
         BsdfSample* samples = scratch.bsdf_samples;
-        for (int j = 0; j < m;) {
-            const BsdfPlugin& model = scratch.v[at[j]].model();
-            int end = j + 1;
-            while (end < m && &scratch.v[at[end]].model() == &model) ++end;
-            model.sample_lanes(bsdfs + j, wo + j, u_lobe + j, u_dir + j, end - j, samples + j);
-            j = end;
-        }
+        for_each_run(
+            m, [&](int x) -> const BsdfPlugin& { return scratch.v[at[x]].model(); },
+            [&](const BsdfPlugin& model, int j, int lanes) {
+                model.sample_lanes(bsdfs + j, wo + j, u_lobe + j, u_dir + j, lanes, samples + j);
+            });
         for (int j = 0; j < m; ++j) {
             const int i = at[j];
             alive[i] = scatter(ctx, state[i], scratch.v[i], depth, samplers[i], samples[j]);
