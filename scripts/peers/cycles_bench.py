@@ -11,7 +11,7 @@ import time
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from relief_blender import add_camera, add_light, to_blender  # noqa: E402
+from relief_blender import add_camera, add_lights, to_blender  # noqa: E402
 
 kind = sys.argv[sys.argv.index("--") + 1] if "--" in sys.argv else "dense"
 threads = int(sys.argv[sys.argv.index("--") + 2]) if len(sys.argv) > sys.argv.index("--") + 2 else 2
@@ -71,10 +71,7 @@ bpy.ops.object.shade_smooth()
 sphere.data.materials.append(material)
 
 add_camera(scene, spec["cameras"][0])
-for k, light in enumerate(spec["lights"]):
-    error = add_light(scene, light)
-    if error:
-        sys.exit("%s: lights[%d]: %s" % (scene_path, k, error))
+add_lights(scene, spec, scene_path)
 
 triangles = sum(len(p.vertices) - 2 for o in (floor, sphere) for p in o.data.polygons)
 start = time.time()

@@ -22,7 +22,7 @@ import sys
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from relief_blender import add_camera, add_light, setup_cycles  # noqa: E402
+from relief_blender import add_camera, add_lights, setup_cycles  # noqa: E402
 
 args = sys.argv[sys.argv.index("--") + 1:]
 scene_path, mode, camera_name, out = args[0], args[1], args[2], args[3]
@@ -98,9 +98,6 @@ cameras = [c for c in spec["cameras"] if c["name"] == camera_name]
 if not cameras:
     sys.exit("%s: no camera named %s" % (scene_path, camera_name))
 add_camera(scene, cameras[0])
-for k, light in enumerate(spec["lights"]):
-    error = add_light(scene, light)
-    if error:
-        sys.exit("%s: lights[%d]: %s" % (scene_path, k, error))
+add_lights(scene, spec, scene_path)
 
 bpy.ops.render.render(write_still=True)

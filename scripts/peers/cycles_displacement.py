@@ -14,7 +14,7 @@ import time
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from relief_blender import add_camera, add_light, setup_cycles  # noqa: E402
+from relief_blender import add_camera, add_lights, setup_cycles  # noqa: E402
 
 args = sys.argv[sys.argv.index("--") + 1:]
 out, spp, threads = args[0], int(args[1]), int(args[2])
@@ -63,10 +63,7 @@ modifier.subdivision_type = "SIMPLE"
 plane.cycles.use_adaptive_subdivision = True
 
 add_camera(scene, spec["cameras"][0])
-for k, light in enumerate(spec["lights"]):
-    error = add_light(scene, light)
-    if error:
-        sys.exit("%s: lights[%d]: %s" % (scene_path, k, error))
+add_lights(scene, spec, scene_path)
 
 start = time.time()
 bpy.ops.render.render(write_still=True)

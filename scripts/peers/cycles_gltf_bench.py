@@ -14,7 +14,7 @@ import sys
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from relief_blender import add_camera, add_light, import_gltf, setup_cycles  # noqa: E402
+from relief_blender import add_camera, add_lights, import_gltf, setup_cycles  # noqa: E402
 
 args = sys.argv[sys.argv.index("--") + 1:]
 scene_path, out, spp, threads, seed = args[0], args[1], int(args[2]), int(args[3]), int(args[4])
@@ -33,8 +33,5 @@ for material in bpy.data.materials:
             if node.type == "TEX_IMAGE":
                 node.interpolation = "Linear"
 add_camera(scene, spec["cameras"][0])
-for k, light in enumerate(spec["lights"]):
-    error = add_light(scene, light)
-    if error:
-        sys.exit("%s: lights[%d]: %s" % (scene_path, k, error))
+add_lights(scene, spec, scene_path)
 bpy.ops.render.render(write_still=True)

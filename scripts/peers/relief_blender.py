@@ -2,6 +2,7 @@
 # point and rect lights, constant environments) in a Blender scene (Cycles). Relief is +Y up, Blender +Z up: Relief (x, y, z) is
 # Blender (x, -z, y).
 import math
+import sys
 
 import bpy
 from mathutils import Matrix, Vector
@@ -70,6 +71,15 @@ def add_camera(scene, cam):
     look = to_blender(cam["look_at"]) - camera.location
     camera.rotation_euler = look.to_track_quat("-Z", "Y").to_euler()
     scene.camera = camera
+
+
+def add_lights(scene, spec, scene_path):
+    """Every light of the Relief scene file SPEC (read from SCENE_PATH) through add_light;
+    exits naming the scene file and the light's index at the first one it cannot add."""
+    for k, light in enumerate(spec["lights"]):
+        error = add_light(scene, light)
+        if error:
+            sys.exit("%s: lights[%d]: %s" % (scene_path, k, error))
 
 
 def add_light(scene, light):
