@@ -45,14 +45,16 @@ HeightImage::HeightImage(int width, int height, std::vector<float> texels, Wrap 
         }
     m_window_min.resize(count);
     m_window_max.resize(count);
-    for (int y = 0; y < m_height; ++y)
+    for (int y = 0; y < m_height; ++y) {
+        // The window's four rows, wrapped once per row rather than once per texel.
+        size_t rows[4];
+        for (int k = -1; k <= 2; ++k)
+            rows[k + 1] = size_t(wrap(y + k, m_height, m_wrap_t)) * size_t(m_width);
         for (int x = 0; x < m_width; ++x) {
             float lo = kInfinity, hi = -kInfinity;
-            for (int k = -1; k <= 2; ++k) {
-                const size_t at =
-                    size_t(wrap(y + k, m_height, m_wrap_t)) * size_t(m_width) + size_t(x);
-                lo = std::min(lo, row_min[at]);
-                hi = std::max(hi, row_max[at]);
+            for (const size_t row : rows) {
+                lo = std::min(lo, row_min[row + size_t(x)]);
+                hi = std::max(hi, row_max[row + size_t(x)]);
             }
             // bspline_value rounds a convex combination of differences from one texel:
             // within a few ulps of the window's range, far inside this margin.
@@ -60,6 +62,7 @@ HeightImage::HeightImage(int width, int height, std::vector<float> texels, Wrap 
             m_window_min[size_t(y) * size_t(m_width) + size_t(x)] = lo - margin;
             m_window_max[size_t(y) * size_t(m_width) + size_t(x)] = hi + margin;
         }
+    }
 }
 
 int HeightImage::wrap(int i, int n, Wrap mode) const {
