@@ -9,3 +9,13 @@ target_compile_options(relief_core PUBLIC -fno-math-errno $<$<BOOL:${RELIEF_NATI
 target_link_libraries(relief_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json fmt::fmt TBB::tbb relief_sanitize
   PRIVATE relief_warnings embree OpenImageIO::OpenImageIO OpenEXR::OpenEXR TinyGLTF::TinyGLTF)
+# relief_plugin_sdk (installed as Relief::plugin_sdk): what a plugin library outside the tree
+# compiles with (renderer/shading/plugin_sdk.h). It links against nothing: the program that
+# loads the library provides Relief's code. Hidden visibility keeps the library's own symbols
+# its own; plugin_sdk.h exports the one entry point.
+add_library(relief_plugin_sdk INTERFACE)
+target_include_directories(relief_plugin_sdk INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_compile_definitions(relief_plugin_sdk INTERFACE RELIEF_VERSION="${PROJECT_VERSION}")
+target_compile_features(relief_plugin_sdk INTERFACE cxx_std_20)
+target_compile_options(relief_plugin_sdk INTERFACE -fvisibility=hidden -fvisibility-inlines-hidden)
+target_link_libraries(relief_plugin_sdk INTERFACE glm::glm nlohmann_json::nlohmann_json fmt::fmt)

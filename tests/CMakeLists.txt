@@ -48,6 +48,18 @@ function(relief_add_test_folder folder)
 endfunction()
 
 relief_add_test_folder(unit)
+# Plugin libraries for tests/unit/plugin_library_test.cpp (tests/plugin_libraries): a good one
+# and one of each fault, each alone in its folder (`--plugins DIR` loads every *.so of a folder).
+set(RELIEF_TEST_PLUGIN_DIR "${CMAKE_CURRENT_BINARY_DIR}/plugin_libraries")
+foreach(name test_matte clash wrong_version wrong_layout not_a_plugin missing_symbol)
+  add_library(relief_test_plugin_${name} MODULE plugin_libraries/${name}.cpp)
+  target_link_libraries(relief_test_plugin_${name} PRIVATE relief_plugin_sdk)
+  set_target_properties(relief_test_plugin_${name} PROPERTIES OUTPUT_NAME ${name}
+                        LIBRARY_OUTPUT_DIRECTORY "${RELIEF_TEST_PLUGIN_DIR}/${name}")
+  add_dependencies(relief_unit_tests relief_test_plugin_${name})
+endforeach()
+target_compile_definitions(relief_unit_tests PRIVATE
+                           RELIEF_TEST_PLUGIN_DIR="${RELIEF_TEST_PLUGIN_DIR}")
 relief_add_test_folder(stat)
 relief_add_test_folder(render)
 relief_add_test_folder(oracle PROPERTIES FIXTURES_REQUIRED npm_oracles)

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "renderer/scene/json_reader.h"
+#include "renderer/shading/plugin_library.h"
 #include "renderer/util/error.h"
 #include "renderer/util/process.h"
 #include "tools/commands.h"
@@ -24,6 +25,14 @@ int main(int argc, char** argv) {
     CLI::App app{"Relief: a path tracer for comparing surface-detail techniques", "relief"};
     app.require_subcommand(1);
     app.set_version_flag("--version", std::string("relief ") + RELIEF_VERSION);
+    // Plugin libraries (renderer/shading/plugin_library.h): `--plugins DIR`, before or after
+    // the command's name, and the folders of RELIEF_PLUGIN_PATH; loaded before the command runs.
+    std::vector<std::string> plugin_folders;
+    app.add_option("--plugins", plugin_folders,
+                   "A folder of plugin libraries (*.so) to load (repeatable); RELIEF_PLUGIN_PATH "
+                   "lists more, colon-separated")
+        ->type_name("DIR");
+    app.fallthrough();
     std::map<CLI::App*, relief::tools::Runner> runners;
     auto add = [&](relief::tools::Runner (*make)(CLI::App&)) {
         const size_t before = app.get_subcommands({}).size();
@@ -69,6 +78,9 @@ int main(int argc, char** argv) {
         return 2;
     }
     try {
+        relief::load_plugin_path_from_environment();
+        for (const std::string& folder : plugin_folders)
+            relief::load_plugin_folder(folder, "--plugins");
         for (CLI::App* sub : app.get_subcommands())
             if (runners.count(sub)) return runners[sub]();
         return 2;

@@ -25,6 +25,7 @@
 #include "renderer/scene/mesh_reference.h"
 #include "renderer/scene/shapes.h"
 #include "renderer/shading/plugin.h"
+#include "renderer/shading/plugin_library.h"
 
 namespace relief {
 
@@ -102,6 +103,8 @@ class SceneFileLoader {
     std::optional<mat4> read_placement(ObjectReader& r);
     std::optional<mat3> read_rotation(const json& v, const std::string& path);
     void read_cameras(const json& v);
+    /// "plugins": plugin libraries to load, relative to the scene file.
+    void read_plugins(const json& v);
     void read_lights(const json& v);
     bool read_light(ObjectReader& r, Light& light);
     void read_environment(ObjectReader& r, Light& light);
@@ -134,6 +137,8 @@ void SceneFileLoader::load(const json& root) {
             m_ctx.error("version", "unsupported version " + std::to_string(version) +
                                        "; this Relief reads version 1");
     }
+    // Plugin libraries first: the materials may use their plugins.
+    if (const json* v = top.find("plugins")) read_plugins(*v);
     // Render settings first (the framing camera needs the aspect ratio), materials before
     // the objects that use them, objects before the cameras that refer to glTF cameras.
     if (const json* v = top.find("render")) read_render(*v);
@@ -149,6 +154,29 @@ void SceneFileLoader::load(const json& root) {
     if (m_scene.cameras.empty()) {
         const RenderSettings& s = m_scene.settings;
         m_scene.cameras.push_back(make_framing_camera(m_scene, float(s.width) / float(s.height)));
+    }
+}
+
+void SceneFileLoader::read_plugins(const json& v) {
+    if (!v.is_array()) {
+        m_ctx.error("plugins",
+                    "expected an array of plugin library files, got " + describe_json(v));
+        return;
+    }
+    for (size_t i = 0; i < v.size(); ++i) {
+        const std::string path = join_path("plugins", i);
+        if (!v[i].is_string()) {
+            m_ctx.error(path,
+                        "expected a plugin library file (a string), got " + describe_json(v[i]));
+            continue;
+        }
+        const std::string resolved = resolve(v[i].get<std::string>());
+        try {
+            load_plugin_library(resolved);
+            m_scene.inputs.push_back(resolved);
+        } catch (const InputError& e) {
+            m_ctx.error(path, e.what());
+        }
     }
 }
 

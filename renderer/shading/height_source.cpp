@@ -266,6 +266,14 @@ HeightSource::HeightSource(const Params& params)
     }
 }
 
+HeightSource::HeightSource(std::shared_ptr<const HeightFunction> function, float scale,
+                           float midlevel, int uv_set)
+    : m_kind(function ? Kind::Function : Kind::Constant),
+      m_function(std::move(function)),
+      m_uv_set(uv_set),
+      m_scale(scale),
+      m_midlevel(midlevel) {}
+
 vec2 HeightSource::texel_size() const {
     if (m_kind != Kind::Image) return vec2(0.0f);
     return vec2(1.0f / float(m_image.width()), 1.0f / float(m_image.height()));
@@ -313,6 +321,8 @@ HeightSample HeightSource::evaluate(vec2 uv) const {
             const vec3 dd_dv = kPi * (around * std::cos(theta) - vec3(0.0f, std::sin(theta), 0.0f));
             return {h, glm::dot(g, dd_du), glm::dot(g, dd_dv)};
         }
+        case Kind::Function:
+            return m_function->eval(uv);
     }
     return {};
 }

@@ -8,6 +8,7 @@
 // steps in bump shading), or a procedural pattern with exact values and derivatives.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "renderer/shading/height_pattern.h"
@@ -58,6 +59,15 @@ inline vec3 relief_normal(const vec3& dpdu, const vec3& dpdv, const vec3& n, flo
     return len > 0.0f && std::isfinite(len) ? r / len : n;
 }
 
+/// A procedural height defined outside Relief's own patterns (a plugin's, docs/extending.md):
+/// h in [0, 1] (the relief shell's bounds) and its exact derivatives per uv unit. Must be safe to
+/// call from many threads at once.
+class HeightFunction {
+  public:
+    virtual ~HeightFunction() = default;
+    virtual HeightSample eval(vec2 uv) const = 0;
+};
+
 class HeightSource {
   public:
     /// Declares the height parameters (`height`, `height_channel`, `pattern`,
@@ -65,6 +75,9 @@ class HeightSource {
     static void declare(PluginInfo& info);
     /// Reads them; image heights are loaded into memory once. Throws ParamError.
     explicit HeightSource(const Params& params);
+    /// A plugin's procedural height of depth `scale` around `midlevel`, read at uv set `uv_set`.
+    HeightSource(std::shared_ptr<const HeightFunction> function, float scale, float midlevel,
+                 int uv_set = 0);
 
     /// h in [0, 1] and its exact (procedural) or B-spline (image) derivatives per uv unit.
     HeightSample eval(vec2 uv) const;
@@ -91,13 +104,14 @@ class HeightSource {
   private:
     /// eval() without counting it.
     HeightSample evaluate(vec2 uv) const;
-    enum class Kind { Constant, Image, Bricks, Cobbles, Sine, Bumps, Dimples };
+    enum class Kind { Constant, Image, Bricks, Cobbles, Sine, Bumps, Dimples, Function };
     Kind m_kind = Kind::Constant;
     float m_constant = 0.0f;
     HeightImage m_image;
     BrickPattern m_bricks;
     CobblePattern m_cobbles;
     DimplePattern m_dimples;
+    std::shared_ptr<const HeightFunction> m_function;
     vec2 m_repeat{1.0f};
     int m_uv_set = 0;
     float m_scale = 0.0f;
@@ -131,7 +145,7 @@ inline void HeightSource::height_bounds(vec2 uv, float& lo, float& hi) const {
         case Kind::Image:
             m_image.bounds(uv, lo, hi);
             return;
-        default:  // the patterns' h lies in [0, 1] (with a rounding margin)
+        default:  // the patterns' (and functions') h lies in [0, 1] (with a rounding margin)
             lo = -1e-5f;
             hi = 1.0f + 1e-5f;
             return;

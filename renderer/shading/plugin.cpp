@@ -13,6 +13,36 @@ void PluginRegistry::add(PluginEntry entry) {
     m_entries[name] = std::move(entry);
 }
 
+void PluginRegistry::add_library(const std::string& origin, std::vector<PluginEntry> entries) {
+    if (entries.empty())
+        throw InputError("plugin library " + origin +
+                         " registers no plugins (RELIEF_REGISTER_PLUGIN in its sources)");
+    std::map<std::string, size_t> seen;
+    for (size_t i = 0; i < entries.size(); ++i) {
+        const std::string name = entries[i].info().name;
+        if (name.empty())
+            throw InputError("plugin library " + origin + ": a plugin has an empty name");
+        if (const auto it = m_entries.find(name); it != m_entries.end())
+            throw InputError("plugin library " + origin + ": its plugin \"" + name +
+                             "\" has the name of " +
+                             (it->second.origin.empty() ? std::string("a plugin built into Relief")
+                                                        : "a plugin of " + it->second.origin) +
+                             "; rename it (no plugin of this library was loaded)");
+        if (!seen.emplace(name, i).second)
+            throw InputError("plugin library " + origin + " registers \"" + name + "\" twice");
+    }
+    for (PluginEntry& entry : entries) {
+        entry.origin = origin;
+        const std::string name = entry.info().name;
+        m_entries[name] = std::move(entry);
+    }
+}
+
+std::string PluginRegistry::origin(const std::string& name) const {
+    const auto it = m_entries.find(name);
+    return it == m_entries.end() ? "" : it->second.origin;
+}
+
 const PluginEntry* PluginRegistry::find(const std::string& name) const {
     const auto it = m_entries.find(name);
     return it == m_entries.end() ? nullptr : &it->second;

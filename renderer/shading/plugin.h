@@ -1,5 +1,6 @@
 // renderer/shading/plugin.h: the two plugin interfaces (BSDFs and detail techniques) and the
-// registry through which each plugin file registers itself (RELIEF_REGISTER_PLUGIN).
+// registry through which each plugin file registers itself (RELIEF_REGISTER_PLUGIN). Plugins
+// outside Relief's tree include renderer/shading/plugin_sdk.h instead (docs/extending.md).
 #pragma once
 
 #include <functional>
@@ -157,21 +158,29 @@ class DetailPlugin : public Plugin {
     }
 };
 
-/// A registered plugin: its declaration and its factory.
+/// A registered plugin: its declaration, its factory and where it came from.
 struct PluginEntry {
     PluginInfo (*info)() = nullptr;
     std::function<std::shared_ptr<Plugin>(const Params&)> create;
+    std::string origin;  ///< the plugin library's file, or "" for a plugin built into Relief
 };
 
-/// The registry of every plugin linked into the program, sorted by name.
+/// The registry of every plugin linked into the program or loaded from a plugin library
+/// (renderer/shading/plugin_library.h), sorted by name.
 class PluginRegistry {
   public:
     static PluginRegistry& instance();
+    /// A built-in plugin (RELIEF_REGISTER_PLUGIN, at static initialisation).
     void add(PluginEntry entry);
+    /// The plugins of one library, all or none: throws InputError naming `origin` when a
+    /// name is already taken (by a built-in plugin or another library's), or is empty.
+    void add_library(const std::string& origin, std::vector<PluginEntry> entries);
     /// nullptr when unknown.
     const PluginEntry* find(const std::string& name) const;
     std::vector<PluginInfo> list() const;
     std::vector<std::string> names(PluginKind kind) const;
+    /// Where each plugin came from, by name: "" (built in) or its library's file.
+    std::string origin(const std::string& name) const;
 
   private:
     std::map<std::string, PluginEntry> m_entries;
@@ -198,8 +207,11 @@ struct PluginRegistrar {
 }  // namespace relief
 
 /// Registers class T, which provides `static PluginInfo info()` and a constructor from Params.
+/// (In a plugin library, plugin_sdk.h redefines it to register when the library is loaded.)
 #define RELIEF_REGISTER_PLUGIN(T)                                                              \
     static const ::relief::detail::PluginRegistrar relief_registrar_##T(::relief::PluginEntry{ \
-        &T::info, [](const ::relief::Params& p) {                                              \
+        &T::info,                                                                              \
+        [](const ::relief::Params& p) {                                                        \
             return std::shared_ptr<::relief::Plugin>(std::make_shared<T>(p));                  \
-        }})
+        },                                                                                     \
+        ""})

@@ -50,6 +50,8 @@ std::string plugins_text() {
     std::string out;
     for (const PluginInfo& info : PluginRegistry::instance().list()) {
         out += info.name + " (" + kind_text(info.kind) + "): " + info.summary + "\n";
+        const std::string origin = PluginRegistry::instance().origin(info.name);
+        out += "  from: " + (origin.empty() ? std::string("built into Relief") : origin) + "\n";
         const std::string needs = needs_text(info.needs);
         if (!needs.empty()) out += "  needs: " + needs + "\n";
         for (const ParamSpec& p : info.params) {
@@ -72,6 +74,8 @@ std::string plugins_markdown() {
         "[scene-format.md](scene-format.md).\n\n";
     for (const PluginInfo& info : PluginRegistry::instance().list()) {
         out += "## `" + info.name + "` (" + kind_text(info.kind) + ")\n\n" + info.summary + "\n\n";
+        const std::string origin = PluginRegistry::instance().origin(info.name);
+        if (!origin.empty()) out += "From the plugin library `" + origin + "`.\n\n";
         const std::string needs = needs_text(info.needs);
         if (!needs.empty()) out += "Needs: " + needs + ".\n\n";
         if (info.params.empty()) {
