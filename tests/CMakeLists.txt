@@ -64,6 +64,13 @@ relief_add_test_folder(stat)
 relief_add_test_folder(render)
 relief_add_test_folder(oracle PROPERTIES FIXTURES_REQUIRED npm_oracles)
 
+# Relief installed into a temporary prefix, the examples built against it (CMake and
+# pkg-config), loaded and rendered with, and a program linking the library (docs/extending.md).
+add_test(NAME install_and_examples
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_and_examples PROPERTIES LABELS install TIMEOUT 600)
+
 # Formatting is part of the suite (clang-format is checked in CI).
 add_test(NAME clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
 set_tests_properties(clang_format PROPERTIES LABELS style)

@@ -1,6 +1,7 @@
 // renderer/shading/plugin_sdk.h: the one header a plugin library outside Relief's tree includes
 // (docs/extending.md). It brings the BSDF and detail interfaces (plugin.h), the parameter schema
-// (params.h), the shared height field and its techniques (height_source.h, height_detail.h), and
+// (params.h), texture parameters (texture_param.h), sampling warps (sampling.h, microfacet.h), the
+// shared height field and its techniques (height_source.h, height_detail.h), and
 // makes RELIEF_REGISTER_PLUGIN(T) register T when Relief loads the library, not at the library's
 // static initialisation: Relief first checks the API version and layout fingerprint
 // (plugin_abi.h), and a library built against other headers registers nothing.
@@ -17,9 +18,12 @@
 #include <vector>
 
 #include "materials/detail/height_detail.h"
+#include "renderer/math/sampling.h"
 #include "renderer/shading/height_source.h"
+#include "renderer/shading/microfacet.h"
 #include "renderer/shading/plugin.h"
 #include "renderer/shading/plugin_abi.h"
+#include "renderer/shading/texture_param.h"
 
 #ifndef RELIEF_VERSION  // Relief::plugin_sdk defines it; "" when built without it
 #define RELIEF_VERSION ""
