@@ -11,6 +11,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 set(RELIEF_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
 option(RELIEF_BUILD_TESTS "Build the test suite" ON)
+option(RELIEF_BUILD_PYTHON "Build the Python module (python/; needs pybind11-dev, python3-dev)" ON)
 # The libFuzzer targets in fuzz/ (clang only): the renderer is then built with the fuzzer's
 # coverage instrumentation and, unless RELIEF_SANITIZE says otherwise, address,undefined.
 option(RELIEF_FUZZ "Build the libFuzzer targets (fuzz/; needs clang)" OFF)
@@ -56,6 +57,9 @@ find_package(fmt CONFIG REQUIRED)
 add_subdirectory(renderer)
 add_subdirectory(materials)
 add_subdirectory(tools)
+if(RELIEF_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 include(ReliefInstall)
 if(RELIEF_FUZZ)
   add_subdirectory(fuzz)

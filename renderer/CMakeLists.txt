@@ -6,6 +6,10 @@ target_include_directories(relief_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(relief_core PUBLIC RELIEF_VERSION="${PROJECT_VERSION}")
 # errno is never read after maths calls; without it sqrt and friends inline to one instruction.
 target_compile_options(relief_core PUBLIC -fno-math-errno $<$<BOOL:${RELIEF_NATIVE}>:-march=native>)
+# Position independent, for the Python module (python/); without semantic interposition, so that
+# calls inside the renderer stay direct and inlinable as in the program.
+set_target_properties(relief_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(relief_core PUBLIC -fno-semantic-interposition)
 target_link_libraries(relief_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json fmt::fmt TBB::tbb relief_sanitize
   PRIVATE relief_warnings embree OpenImageIO::OpenImageIO OpenEXR::OpenEXR TinyGLTF::TinyGLTF)

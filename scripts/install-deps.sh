@@ -8,6 +8,7 @@ packages=(
   libembree-dev libopenimageio-dev openimageio-tools libopenexr-dev libtinygltf-dev
   libglm-dev libtbb-dev libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   libfmt-dev python3 python3-numpy clang-format git chromium fonts-dejavu-core
+  pybind11-dev python3-dev python3-pytest python3-openimageio python3-jsonschema
   slurmctld slurmd slurm-client munge
   blender embree-tools clang-14 libfuzzer-14-dev
 )

@@ -51,7 +51,7 @@ relief_add_test_folder(unit)
 # Plugin libraries for tests/unit/plugin_library_test.cpp (tests/plugin_libraries): a good one
 # and one of each fault, each alone in its folder (`--plugins DIR` loads every *.so of a folder).
 set(RELIEF_TEST_PLUGIN_DIR "${CMAKE_CURRENT_BINARY_DIR}/plugin_libraries")
-foreach(name test_matte clash wrong_version wrong_layout not_a_plugin missing_symbol)
+foreach(name test_matte broken clash wrong_version wrong_layout not_a_plugin missing_symbol)
   add_library(relief_test_plugin_${name} MODULE plugin_libraries/${name}.cpp)
   target_link_libraries(relief_test_plugin_${name} PRIVATE relief_plugin_sdk)
   set_target_properties(relief_test_plugin_${name} PROPERTIES OUTPUT_NAME ${name}
@@ -70,6 +70,27 @@ add_test(NAME install_and_examples
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_and_examples PROPERTIES LABELS install TIMEOUT 600)
+
+# `import relief` against the program (python/tests, pytest): arrays equal to relief render's EXR,
+# dicts as scenes, errors as ValueError, plugins and plugin libraries, compare's metrics.
+if(RELIEF_BUILD_PYTHON)
+  add_test(NAME python_module
+           COMMAND ${RELIEF_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(python_module PROPERTIES LABELS python TIMEOUT 600 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RELIEF_BINARY=$<TARGET_FILE:relief>;RELIEF_SOURCE_DIR=${PROJECT_SOURCE_DIR};RELIEF_TEST_PLUGIN_DIR=${RELIEF_TEST_PLUGIN_DIR}")
+endif()
+
+# `relief schema` against the scene loader (tests/schema/validate_scenes.py, python3-jsonschema):
+# every shipped scene validates; what the loader refuses, the schema refuses.
+if(NOT RELIEF_PYTHON_EXECUTABLE)
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  set(RELIEF_PYTHON_EXECUTABLE ${Python3_EXECUTABLE})
+endif()
+add_test(NAME scene_schema
+         COMMAND ${RELIEF_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/schema/validate_scenes.py
+                 $<TARGET_FILE:relief> ${PROJECT_SOURCE_DIR})
+set_tests_properties(scene_schema PROPERTIES LABELS unit TIMEOUT 300)
 
 # Formatting is part of the suite (clang-format is checked in CI).
 add_test(NAME clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)

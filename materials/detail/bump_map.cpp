@@ -83,6 +83,7 @@ PluginInfo BumpMap::info() {
         "Shading normal from the gradient of a height field (image or procedural), in "
         "world units, through the surface's dP/du and dP/dv";
     info.detail_mode = "bump";
+    info.identity_param = "strength";
     info.needs.height = true;
     HeightSource::declare(info);
     declare_param(info, "step", ParamType::Enum, "auto", 0, 0,

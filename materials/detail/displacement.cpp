@@ -43,6 +43,7 @@ PluginInfo Displacement::info() {
         "True displacement: the meshes are tessellated and their vertices moved by the height "
         "field before rendering (crack-free across shared edges and uv seams)";
     info.detail_mode = "displacement";
+    info.identity_param = "scale";
     info.needs.height = true;
     info.needs.geometry = true;
     HeightSource::declare(info);

@@ -81,6 +81,7 @@ PluginInfo NormalMap::info() {
         "MikkTSpace-exact per-hit frame), or from a built-in procedural pattern";
     info.needs.tangents = true;
     info.detail_mode = "normal";
+    info.identity_param = "strength";
     declare_param(info, "texture", ParamType::ColorTexture, nlohmann::json::array({0.5, 0.5, 1.0}),
                   0.0, 1.0,
                   "The normal map, read raw (never sRGB-decoded); RGB in [0,1] maps to [-1,1]. A "

@@ -158,6 +158,7 @@ PluginInfo Parallax::info() {
         "uv, position and depth from marching the height field in the triangle's relief shell, "
         "with self-shadowing, for every ray";
     info.detail_mode = "parallax pom";
+    info.identity_param = "scale";
     info.needs.height = true;
     HeightSource::declare(info);
     declare_param(info, "method", ParamType::Enum, "pom", 0, 0,

@@ -10,7 +10,12 @@ namespace relief {
 
 vec3 lift_reflection(const vec3& ng, const vec3& wo, const vec3& n, float q) {
     const float wo_z = glm::dot(wo, ng);
-    if (2.0f * glm::dot(wo, n) * glm::dot(n, ng) - wo_z >= q) return n;  // high enough already
+    // High enough already, and facing the viewer: the reflection about n is the one about -n,
+    // so a normal turned into the surface (a normal-map texel with z < 0) can pass the height
+    // test while wo lies below its hemisphere, where a BSDF reflects nothing. Blender 3.4 keeps
+    // such a normal; Relief bends it like any other.
+    const float cos_on = glm::dot(wo, n);
+    if (cos_on > 0.0f && 2.0f * cos_on * glm::dot(n, ng) - wo_z >= q) return n;
     // The new normal lies in the plane of ng and n: n' = s x + c ng, with x the unit direction
     // of n's part along the surface and c = cos(n', ng), s = sqrt(1 - c^2). Only wo's
     // components in that plane matter: wx along x, wz along ng (wo's part across the plane

@@ -54,7 +54,7 @@ void finish_shell_hit(NormalPolicy policy, ShadingPoint& sp);
 /// Cycles' valid-reflection fix (Blender 3.4's ensure_valid_reflection, the `bend` policy): the
 /// unit normal n' closest to the unit normal n, in the plane of n and the unit geometric normal
 /// ng, that reflects wo (unit, above the surface) at least q above the geometric surface; n itself
-/// when it does already, ng when no normal of that plane does.
+/// when it does already and faces wo, ng when no normal of that plane does.
 vec3 lift_reflection(const vec3& ng, const vec3& wo, const vec3& n, float q);
 
 /// Where shadow rays leave a hit on a smooth-shaded triangle with `terminator_offset` (Hanika

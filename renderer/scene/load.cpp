@@ -129,9 +129,8 @@ void prepare_tangents(Scene& scene) {
     }
 }
 
-Scene load_scene(const std::string& path) {
-    Scene scene = load_by_extension(path);
-    scene.inputs.push_back(path);
+/// What every loaded scene gets after its file was read.
+static void finish_loaded_scene(Scene& scene) {
     // Texture images from files (in-memory ones live in the store's private folder).
     for (size_t i = 0; i < scene.textures->size(); ++i) {
         const std::string& file = scene.textures->desc(TextureId(i)).path;
@@ -139,6 +138,18 @@ Scene load_scene(const std::string& path) {
     }
     check_world_extent(scene);
     prepare_tangents(scene);
+}
+
+Scene load_scene(const std::string& path) {
+    Scene scene = load_by_extension(path);
+    scene.inputs.push_back(path);
+    finish_loaded_scene(scene);
+    return scene;
+}
+
+Scene load_scene_text(const std::string& text, const std::string& path) {
+    Scene scene = parse_scene_file(text, path);
+    finish_loaded_scene(scene);
     return scene;
 }
 

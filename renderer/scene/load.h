@@ -13,6 +13,10 @@ namespace relief {
 /// no lights. Anything else, and any problem in the file, is an InputError naming the file.
 Scene load_scene(const std::string& path);
 
+/// load_scene of a scene file's text already in memory (the Python module's dicts): `path` names
+/// it in messages, and relative paths in it resolve against its folder.
+Scene load_scene_text(const std::string& text, const std::string& path);
+
 /// Geometry preparation: every mesh whose material has a detail plugin that needs a tangent
 /// frame (tangent-space normal maps) and has no tangents gets MikkTSpace tangents of that
 /// plugin's uv set, computed in object space (load_scene calls it; glTF primitives with a

@@ -131,6 +131,9 @@ class SceneFileLoader {
 void SceneFileLoader::load(const json& root) {
     ObjectReader top(m_ctx, root, "");
     if (!top.ok()) return;
+    // "$schema": the JSON Schema an editor checks the file against (relief schema); ignored.
+    if (const json* v = top.find("$schema"); v && !v->is_string())
+        m_ctx.error("$schema", "expected the schema's file name or URL, got " + describe_json(*v));
     if (const json* v = top.find("version")) {
         long long version = 0;
         if (read_integer(m_ctx, *v, "version", Range::any(), version) && version != 1)

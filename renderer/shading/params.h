@@ -58,6 +58,9 @@ struct PluginInfo {
     DetailNeeds needs;
     std::string detail_mode;  ///< detail plugins: the `--detail` modes they implement, separated
                               ///< by spaces ("parallax pom": by their `method`)
+    /// Detail plugins: a Float parameter at whose value 0 the technique leaves every shading
+    /// point as it is (a strength, a depth), for `relief plugins --check`; "" when none does.
+    std::string identity_param;
 };
 
 /// Appends a parameter to a plugin's schema (the common case: no sRGB default).

@@ -43,6 +43,20 @@ done
 markdown=$("$relief" plugins --markdown)
 grep -qF 'From the plugin library `'"$work/ripple/libripple.so"'`' <<<"$markdown" \
   || fail "relief plugins --markdown does not name the ripple's library"
+# The conformance checks every plugin gets.
+checked=$("$relief" plugins --check 2>/dev/null) || { echo "$checked"; fail "relief plugins --check fails"; }
+for expect in "oren_nayar       passed" "ripple           passed"; do
+  grep -qF -- "$expect" <<<"$checked" || { echo "$checked"; fail "relief plugins --check does not say: $expect"; }
+done
+# The scene schema with the loaded plugins: the example scene validates against it.
+"$relief" schema >"$work/relief-scene.schema.json"
+/usr/bin/python3 - "$work/relief-scene.schema.json" "$source/examples/scenes/ripples.json" <<'PY' \
+  || fail "examples/scenes/ripples.json does not validate against relief schema with its plugins"
+import json, sys, jsonschema
+schema, scene = (json.load(open(p)) for p in sys.argv[1:3])
+jsonschema.Draft202012Validator(schema).validate(scene)
+assert '"oren_nayar"' in json.dumps(schema) and '"ripple"' in json.dumps(schema)
+PY
 for mode in bump parallax pom displacement; do
   out="$work/ripples-$mode.exr"
   "$relief" render "$source/examples/scenes/ripples.json" --detail "$mode" --width 96 --height 64 \
@@ -61,6 +75,11 @@ grep -qF "has the name of a plugin of $work/oren_nayar/liboren_nayar.so" "$work/
   || { cat "$work/clash.log"; fail "the clash message does not name the first library"; }
 unset RELIEF_PLUGIN_PATH
 
+# The installed Python module.
+py_mean=$(PYTHONPATH="$prefix/lib/python3/dist-packages" /usr/bin/python3 -c \
+  "import relief; print(float(relief.render('$source/scenes/demo.json', width=16, height=12, spp=2)['beauty'][:, :, 1].mean()))") \
+  || fail "the installed Python module does not import and render"
+
 cmake -S "$source/tests/install/embed" -B "$work/embed" -G Ninja -DCMAKE_BUILD_TYPE=Release \
       -DCMAKE_PREFIX_PATH="$prefix" >"$work/embed.log" 2>&1 || { cat "$work/embed.log"; fail "configuring the embedding program"; }
 cmake --build "$work/embed" >>"$work/embed.log" 2>&1 || { cat "$work/embed.log"; fail "building the embedding program"; }
@@ -68,4 +87,6 @@ embedded=$("$work/embed/relief_embed" "$source/scenes/demo.json") || fail "the e
 grep -qx "plugin diffuse" <<<"$embedded" || fail "the library's built-in plugins did not register"
 mean=$(sed -n 's/^mean //p' <<<"$embedded")
 awk -v m="$mean" 'BEGIN { exit !(m > 0.01 && m < 100) }' || fail "the embedded render's mean is $mean"
-echo "install_test: passed (prefix $prefix; embedded render mean $mean)"
+awk -v a="$mean" -v b="$py_mean" 'BEGIN { d = a - b; exit !(d < 1e-6 && d > -1e-6) }' \
+  || fail "the library's render (mean $mean) and the Python module's ($py_mean) differ"
+echo "install_test: passed (prefix $prefix; embedded render mean $mean, Python's $py_mean)"

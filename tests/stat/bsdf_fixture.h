@@ -5,9 +5,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "renderer/math/chi2.h"
 #include "renderer/shading/plugin.h"
 #include "renderer/shading/texture.h"
-#include "tests/stat/chi2.h"
 
 namespace relief::stat {
 

@@ -1,7 +1,7 @@
 // tests/stat/bsdf_stat_test.cpp: statistical tests of every BSDF plugin and of the GGX core.
 //
 // For a grid of roughness, metallic and outgoing polar angles (down to grazing, 85 degrees):
-//  - chi-square goodness of fit of sample() against pdf() (tests/stat/chi2.h);
+//  - chi-square goodness of fit of sample() against pdf() (renderer/math/chi2.h);
 //  - energy: the Monte Carlo directional albedo agrees with a quadrature of eval() * cos, which
 //    ties sample()'s weights to eval(), and is <= 1 within 3 standard errors wherever the model
 //    must conserve energy (glTF's own layer coupling does not at grazing angles; see
@@ -24,11 +24,11 @@
 #include <string>
 #include <vector>
 
+#include "renderer/math/chi2.h"
 #include "renderer/math/sampling.h"
 #include "renderer/shading/microfacet.h"
 #include "renderer/shading/microfacet_normal.h"
 #include "tests/stat/bsdf_fixture.h"
-#include "tests/stat/chi2.h"
 
 namespace relief::stat {
 namespace {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -175,6 +176,63 @@ TEST(PluginLibrary, EveryFaultExitsWithTwoAndOneMessageNamingTheFile) {
     EXPECT_EQ(l.exit_code, 2) << l.output;
     EXPECT_NE(l.output.find("expected an array of plugin library files"), std::string::npos)
         << l.output;
+}
+
+// `relief plugins --check` (renderer/conformance/plugin_checks.h): every built-in plugin passes,
+// and each check catches the fault made for it (tests/plugin_libraries/broken.cpp), and only that
+// one, so a check that cannot fail would show here.
+TEST(PluginChecks, EveryBuiltInPluginPasses) {
+    const RunResult r = run("plugins --check");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    for (const char* name : {"bump_map", "detail_blend", "diffuse", "displacement", "gltf_pbr",
+                             "normal_map", "parallax"})
+        EXPECT_NE(
+            r.output.find(std::string(name) + std::string(16 - std::strlen(name), ' ') + " passed"),
+            std::string::npos)
+            << name << "\n"
+            << r.output;
+    EXPECT_NE(r.output.find("plugin(s) checked, 0 failed"), std::string::npos) << r.output;
+}
+
+TEST(PluginChecks, EachBrokenPluginFailsTheCheckItBreaks) {
+    struct Case {
+        std::string plugin, check, says;
+    };
+    const std::vector<std::string> checks = {"finite (",   "consistent (", "reciprocal (",
+                                             "energy (",   "chi-square (", "hemisphere (",
+                                             "identity (", "modes:"};
+    for (const Case& c : std::vector<Case>{
+             {"energy_gain", "energy (", "reflects 1.35 +- "},
+             {"wrong_sampler", "chi-square (", "sample() does not draw the density pdf() gives"},
+             {"one_way", "reciprocal (", "but the reverse is"},
+             {"lopsided", "finite (", "(length 2)"}}) {
+        const RunResult r =
+            run("--plugins " + quoted(folder("broken")) + " plugins --check " + c.plugin);
+        EXPECT_EQ(r.exit_code, 1) << c.plugin << ": " << r.output;
+        EXPECT_NE(r.output.find(c.plugin + std::string(16 - c.plugin.size(), ' ') + " FAILED"),
+                  std::string::npos)
+            << r.output;
+        EXPECT_NE(r.output.find(c.check), std::string::npos) << c.plugin << ": " << r.output;
+        EXPECT_NE(r.output.find(c.says), std::string::npos) << c.plugin << ": " << r.output;
+        for (const std::string& other : checks) {
+            if (other == c.check || (c.plugin == "lopsided" && other == "identity (")) continue;
+            EXPECT_EQ(r.output.find("    " + other), std::string::npos)
+                << c.plugin << " fails " << other << " too:\n"
+                << r.output;
+        }
+        EXPECT_NE(r.output.find("1 plugin(s) checked, 1 failed"), std::string::npos) << r.output;
+    }
+    // lopsided ignores its strength: no identity at 0 either.
+    const RunResult l = run("--plugins " + quoted(folder("broken")) + " plugins --check lopsided");
+    EXPECT_NE(l.output.find("identity (strength = 0 (defaults)): 360 shading points changed"),
+              std::string::npos)
+        << l.output;
+    const RunResult unknown = run("plugins --check no_such_plugin");
+    EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
+    EXPECT_NE(unknown.output.find("no plugin \"no_such_plugin\" to check; expected one of"),
+              std::string::npos)
+        << unknown.output;
+    EXPECT_EQ(run("plugins diffuse").exit_code, 2);  // a name without --check
 }
 
 }  // namespace

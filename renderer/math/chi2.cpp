@@ -1,5 +1,5 @@
-// tests/stat/chi2.cpp
-#include "tests/stat/chi2.h"
+// renderer/math/chi2.cpp
+#include "renderer/math/chi2.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <numeric>
 #include <sstream>
 
-namespace relief::stat {
+namespace relief {
 
 namespace {
 
@@ -220,4 +220,4 @@ Chi2Result chi2_test(const std::function<DirectionSample(TestRng&)>& sample,
     return result;
 }
 
-}  // namespace relief::stat
+}  // namespace relief

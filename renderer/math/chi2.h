@@ -1,4 +1,5 @@
-// tests/stat/chi2.h: goodness-of-fit of a direction sampler against its claimed density.
+// renderer/math/chi2.h: goodness-of-fit of a direction sampler against its claimed density (the
+// statistical tests and `relief plugins --check`).
 //
 // The test follows the design of Mitsuba's `chi2` test (Wenzel Jakob; Mitsuba 3,
 // python/mitsuba/chi2.py): histogram many samples over a grid of (cos theta, phi) cells,
@@ -15,9 +16,10 @@
 
 #include "renderer/math/math.h"
 
-namespace relief::stat {
+namespace relief {
 
-/// Small deterministic generator for tests (SplitMix64, Steele, Lea, Flood, OOPSLA 2014).
+/// Small deterministic generator for tests and plugin checks (SplitMix64, Steele, Lea, Flood,
+/// OOPSLA 2014).
 class TestRng {
   public:
     explicit TestRng(uint64_t seed) : m_state(seed) {}
@@ -100,4 +102,4 @@ inline vec3 direction_from(double cos_theta, double phi) {
                 float(cos_theta));
 }
 
-}  // namespace relief::stat
+}  // namespace relief
