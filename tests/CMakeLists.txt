@@ -71,6 +71,17 @@ add_test(NAME install_and_examples
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_and_examples PROPERTIES LABELS install TIMEOUT 600)
 
+# A scene built in Blender 3.4, rendered by Cycles, exported to glTF (KHR_texture_transform and
+# KHR_lights_punctual required, COLOR_0) and rendered by Relief (scripts/peers/compare_roundtrip.sh):
+# fails when a channel's mean (over the image or one of the floor's four corners) is off by more
+# than 10 % or the 8x8 blocks' p90 difference exceeds 15 % (measured at 64 spp: 0.91-0.98, p90
+# 0.080; the materials differ: Principled against glTF's BRDF). Skipped (77) without Blender.
+add_test(NAME peers_blender_roundtrip
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/peers/compare_roundtrip.sh 64 2
+                 ${CMAKE_CURRENT_BINARY_DIR}/blender-roundtrip)
+set_tests_properties(peers_blender_roundtrip PROPERTIES LABELS peers SKIP_RETURN_CODE 77
+                     TIMEOUT 600 ENVIRONMENT "RELIEF=$<TARGET_FILE:relief>;PYTHON=${RELIEF_PYTHON_EXECUTABLE}")
+
 # `import relief` against the program (python/tests, pytest): arrays equal to relief render's EXR,
 # dicts as scenes, errors as ValueError, plugins and plugin libraries, compare's metrics.
 if(RELIEF_BUILD_PYTHON)

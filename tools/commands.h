@@ -42,8 +42,8 @@ inline void check_not_input(const std::string& input, const std::string& output)
 }
 
 /// `--asset-root DIR` (repeatable) on a command that loads glTF files: folders outside each
-/// asset's own from which its uris may read (a texture folder shared beside the models). Set
-/// as the option is parsed, before the command runs.
+/// asset's own from which its uris may read (a texture folder shared beside the models); and
+/// `--gltf-light-units`. Set as the options are parsed, before the command runs.
 inline void add_asset_root_option(CLI::App* cmd) {
     cmd->add_option_function<std::vector<std::string>>(
            "--asset-root",
@@ -51,6 +51,15 @@ inline void add_asset_root_option(CLI::App* cmd) {
            "A folder outside a glTF asset's own that its uris may read (repeatable); without it "
            "uris, \"..\" and symbolic links may not leave the asset's folder")
         ->check(CLI::ExistingDirectory);
+    cmd->add_option_function<std::string>(
+           "--gltf-light-units",
+           [](const std::string& units) {
+               gltf::set_light_units(units == "radiometric" ? gltf::LightUnits::Radiometric
+                                                            : gltf::LightUnits::Photometric);
+           },
+           "KHR_lights_punctual intensities: photometric (candela and lux, divided by 683 lm/W, "
+           "as Blender imports them; the default) or radiometric (read as W/sr and W/m^2)")
+        ->check(CLI::IsMember({"photometric", "radiometric"}));
 }
 
 /// check_not_input for every pair of a file the command read and a file it will write.

@@ -199,7 +199,9 @@ GltfPbr::GltfPbr(const Params& params)
       m_terminator_offset(params.get_bool("terminator_offset")) {}
 
 void GltfPbr::setup(const ShadingPoint& sp, BsdfInstance& out) const {
-    const vec4 base = glm::clamp(eval_texture(m_base_color, sp), vec4(0.0f), vec4(1.0f));
+    // glTF 3.9.2: the base colour is the factor times the texture times COLOR_0.
+    const vec4 base =
+        glm::clamp(eval_texture(m_base_color, sp) * sp.vertex_color, vec4(0.0f), vec4(1.0f));
     const float metallic = std::clamp(eval_float_texture(m_metallic, sp), 0.0f, 1.0f);
     const float roughness = eval_float_texture(m_roughness, sp);
     const Color emission =

@@ -182,6 +182,9 @@ void interpolate_shading_point(const Scene& scene, const Ray& ray, const CameraR
         sp.uv[s] = b0 * uv[i0] + b1 * uv[i1] + b2 * uv[i2];
     }
     if (sp.uv_count == 0) sp.uv[0] = vec2(b1, b2);
+    sp.vertex_color = mesh.colors.empty()
+                          ? vec4(1.0f)
+                          : b0 * mesh.colors[i0] + b1 * mesh.colors[i1] + b2 * mesh.colors[i2];
 
     sp.dpdu = t.dpdu;
     sp.dpdv = t.dpdv;

@@ -326,6 +326,10 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
         set.reserve(capacity);
         set.resize(vertex_count);
     }
+    if (!base.colors.empty()) {
+        out.colors.reserve(capacity);
+        out.colors.resize(vertex_count);
+    }
     if (!as_grids) out.indices.resize(3 * micro_count);  // grids number their cells instead
     out.grids.resize(3 * tri_count);
     std::vector<vec3> direction(vertex_count);
@@ -440,6 +444,10 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
                         const auto& u = base.uvs[set];
                         out.uvs[set][v] = b.x * u[c[0]] + b.y * u[c[1]] + b.z * u[c[2]];
                     }
+                    if (!base.colors.empty()) {
+                        const auto& k = base.colors;
+                        out.colors[v] = b.x * k[c[0]] + b.y * k[c[1]] + b.z * k[c[2]];
+                    }
                     vec3 nv = b.x * nrm[0] + b.y * nrm[1] + b.z * nrm[2];
                     const float nv_len = glm::length(nv);
                     nv = nv_len > 0.0f ? nv / nv_len : face;
@@ -498,6 +506,7 @@ Mesh displace_mesh(const Mesh& base, const DisplacementSpec& spec, const Camera&
         out.positions.push_back(out.positions.back());
         out.normals.push_back(out.normals.back());
         for (auto& set : out.uvs) set.push_back(set.back());
+        if (!out.colors.empty()) out.colors.push_back(out.colors.back());
         out.padded = true;
     }
     stats.base_triangles += tri_count;

@@ -278,6 +278,7 @@ struct ObjectPrimitive {
     std::vector<vec3> normals;
     std::vector<vec4> tangents;
     std::vector<std::vector<vec2>> uvs;
+    std::vector<vec4> colors;       ///< COLOR_0 (RGB gets alpha 1), or empty
     std::vector<uint32_t> indices;  ///< 3 per triangle, degenerate ones removed
     int material = -1;              ///< glTF material index, -1 = default
     bool tangents_generated = false;
@@ -299,6 +300,7 @@ class GltfLoader {
             warn(m_file, "",
                  "ignoring unsupported extensions: " + join_names(m_info.ignored_extensions));
         }
+        warn_dropped_features();
         if (!m_scene.textures) m_scene.textures = std::make_shared<TextureStore>();
         build_materials();
         traverse();
@@ -547,6 +549,52 @@ class GltfLoader {
         p.indices = std::move(kept);
     }
 
+    /// One warning per kind of data the file has and Relief does not render: skins (the bind
+    /// pose renders), morph targets with non-zero weights (the base shape renders), vertex
+    /// colour sets after COLOR_0, and skinning attributes.
+    void warn_dropped_features() {
+        std::vector<std::string> skinned, morphed, colour_sets;
+        for (size_t i = 0; i < m_model.nodes.size(); ++i) {
+            const tinygltf::Node& n = m_model.nodes[i];
+            if (n.skin >= 0 && n.mesh >= 0) skinned.push_back(join_path("nodes", i));
+            const bool weighted =
+                std::any_of(n.weights.begin(), n.weights.end(), [](double w) { return w != 0.0; });
+            if (weighted && n.mesh >= 0) morphed.push_back(join_path("nodes", i));
+        }
+        for (size_t m = 0; m < m_model.meshes.size(); ++m) {
+            const tinygltf::Mesh& mesh = m_model.meshes[m];
+            const bool weighted = std::any_of(mesh.weights.begin(), mesh.weights.end(),
+                                              [](double w) { return w != 0.0; });
+            bool targets = false;
+            for (size_t k = 0; k < mesh.primitives.size(); ++k) {
+                targets = targets || !mesh.primitives[k].targets.empty();
+                for (const auto& [name, accessor] : mesh.primitives[k].attributes)
+                    if (name.rfind("COLOR_", 0) == 0 && name != "COLOR_0")
+                        colour_sets.push_back(
+                            join_path(join_path(join_path(join_path("meshes", m), "primitives"), k),
+                                      "attributes." + name));
+            }
+            if (weighted && targets) morphed.push_back(join_path("meshes", m));
+        }
+        const auto listed = [](const std::vector<std::string>& v) {
+            std::string s;
+            for (size_t i = 0; i < v.size() && i < 4; ++i) s += (i ? ", " : "") + v[i];
+            if (v.size() > 4) s += " and " + std::to_string(v.size() - 4) + " more";
+            return s;
+        };
+        if (!skinned.empty())
+            warn(m_file, "",
+                 "skins are not applied; the meshes render in their bind pose (" + listed(skinned) +
+                     ")");
+        if (!morphed.empty())
+            warn(m_file, "",
+                 "morph targets with non-zero weights are not applied; the base shapes render (" +
+                     listed(morphed) + ")");
+        if (!colour_sets.empty())
+            warn(m_file, "",
+                 "vertex colour sets after COLOR_0 are not used (" + listed(colour_sets) + ")");
+    }
+
     /// The primitive's attributes and triangles as stored (strips and fans converted), checked
     /// but before degenerate triangles are dropped and tangents generated.
     ObjectPrimitive decode_attributes(size_t mesh, size_t index) {
@@ -586,6 +634,16 @@ class GltfLoader {
             p.uvs.resize(size_t(set) + 1);
             p.uvs[size_t(set)] = read_attribute<2>(attribute(name), join_path(ap, name));
         }
+        // COLOR_0 multiplies the base colour (spec 3.7.2.1, 3.9.2); VEC3 or VEC4, floats or
+        // normalised integers (the document check saw to both).
+        if (const int c = attribute("COLOR_0"); c >= 0) {
+            if (m_model.accessors[size_t(c)].type == TINYGLTF_TYPE_VEC4) {
+                p.colors = read_attribute<4>(c, join_path(ap, "COLOR_0"));
+            } else {
+                for (const vec3& rgb : read_attribute<3>(c, join_path(ap, "COLOR_0")))
+                    p.colors.emplace_back(rgb, 1.0f);
+            }
+        }
         p.indices = triangle_corners(prim, p.positions.size(), path);
         p.material = prim.material;
         p.ok = m_problems.size() == before && !p.indices.empty();
@@ -604,14 +662,20 @@ class GltfLoader {
         if (p.ok && p.tangents.empty() && prim.material >= 0) {
             const tinygltf::NormalTextureInfo& nt =
                 m_model.materials[size_t(prim.material)].normalTexture;
+            // KHR_texture_transform's texCoord overrides the textureInfo's.
+            int set = nt.texCoord;
+            if (const json* info = texture_info(size_t(prim.material), {"normalTexture"}))
+                if (const json* tc =
+                        find_member(*info, {"extensions", "KHR_texture_transform", "texCoord"});
+                    tc && tc->is_number_integer())
+                    set = tc->get<int>();
             if (nt.index >= 0) {
-                if (add_mikktspace_tangents(p, p.positions, nt.texCoord)) {
+                if (add_mikktspace_tangents(p, p.positions, set)) {
                     p.tangents_generated = true;
-                    p.tangent_uv_set = nt.texCoord;
+                    p.tangent_uv_set = set;
                 } else {
                     warn(m_file, path,
-                         "the material's normalTexture reads TEXCOORD_" +
-                             std::to_string(nt.texCoord) +
+                         "the material's normalTexture reads TEXCOORD_" + std::to_string(set) +
                              ", which the primitive lacks; its normal map has no tangent frame");
                 }
             }
@@ -665,6 +729,7 @@ class GltfLoader {
             out.normal_to_world = mat3(normal_matrix);
             out.handedness = float(handedness);
             out.uvs = p.uvs;
+            out.colors = p.colors;
             out.indices = p.indices;
             // A mirroring transform reverses the winding; swap to keep cross(p1-p0, p2-p0) front.
             if (det < 0.0)
@@ -713,7 +778,11 @@ class GltfLoader {
                      : !node.name.empty() ? node.name
                                           : "light " + std::to_string(index);
         if (l.color.size() == 3) light.color = Color(l.color[0], l.color[1], l.color[2]);
-        light.intensity = float(l.intensity);
+        // KHR_lights_punctual gives candela (point, spot) and lux (directional); Relief's
+        // lights are in W/sr and W/m^2 (docs/gltf.md, "Lights").
+        light.intensity = float(gltf::light_units() == gltf::LightUnits::Photometric
+                                    ? l.intensity * gltf::kWattsPerLumen
+                                    : l.intensity);
         light.position = vec3(world[3]);
         light.direction = vec3(glm::normalize(glm::dmat3(world) * glm::dvec3(0, 0, -1)));
         light.range = float(l.range);
@@ -833,8 +902,11 @@ class GltfLoader {
         return m_written_images[index] = file.string();
     }
 
-    /// A gltf_pbr texture parameter, or null after reporting a problem with its image.
-    json texture_param(int texture, int uv_set, json factor, bool srgb, int channel) {
+    /// A gltf_pbr texture parameter, or null after reporting a problem with its image. `info`:
+    /// the textureInfo's JSON, for its KHR_texture_transform (offset, rotation, scale and a
+    /// texCoord that overrides the textureInfo's).
+    json texture_param(int texture, int uv_set, json factor, bool srgb, int channel,
+                       const json* info) {
         const tinygltf::Texture& t = m_model.textures[size_t(texture)];
         const std::string file = image_file(size_t(t.source));
         if (file.empty()) return nullptr;
@@ -847,7 +919,32 @@ class GltfLoader {
                   {"wrap_t", wrap_name(sampler ? sampler->wrapT : kWrapRepeat)},
                   {"colorspace", srgb ? "srgb" : "linear"}};
         if (channel >= 0) v["channel"] = channel;
+        if (const json* tt =
+                info ? find_member(*info, {"extensions", "KHR_texture_transform"}) : nullptr;
+            tt && tt->is_object()) {
+            json transform = json::object();
+            if (const json* o = find_member(*tt, {"offset"})) transform["offset"] = *o;
+            if (const json* sc = find_member(*tt, {"scale"})) transform["scale"] = *sc;
+            // glTF gives radians; a texture object's rotation is in degrees, as every angle
+            // of the scene format.
+            if (const json* r = find_member(*tt, {"rotation"}); r && r->is_number())
+                transform["rotation"] = r->get<double>() * 180.0 / 3.14159265358979323846;
+            if (!transform.empty()) v["transform"] = transform;
+            if (const json* tc = find_member(*tt, {"texCoord"}); tc && tc->is_number_integer())
+                v["uv"] = *tc;
+        }
         return v;
+    }
+
+    /// The JSON of material i's textureInfo at `keys` (e.g. pbrMetallicRoughness,
+    /// baseColorTexture), or null.
+    const json* texture_info(size_t material, std::initializer_list<const char*> keys) const {
+        const json* j = &m_doc.at("materials").at(material);
+        for (const char* k : keys) {
+            j = find_member(*j, {k});
+            if (!j) return nullptr;
+        }
+        return j;
     }
 
     std::shared_ptr<const BsdfPlugin> create_bsdf(const json& params, const std::string& path) {
@@ -868,26 +965,30 @@ class GltfLoader {
             const std::string path = join_path("materials", i);
             json params = json::object();
             const auto set = [&](const char* key, int texture, int uv, json factor, bool srgb,
-                                 int channel) {
+                                 int channel, const json* info) {
                 if (texture < 0) {
                     params[key] = std::move(factor);
-                } else if (json v = texture_param(texture, uv, std::move(factor), srgb, channel);
+                } else if (json v =
+                               texture_param(texture, uv, std::move(factor), srgb, channel, info);
                            !v.is_null()) {
                     params[key] = std::move(v);
                 }
             };
             set("base_color", pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
-                pbr.baseColorFactor, true, -1);
+                pbr.baseColorFactor, true, -1,
+                texture_info(i, {"pbrMetallicRoughness", "baseColorTexture"}));
             const tinygltf::TextureInfo& mr = pbr.metallicRoughnessTexture;
-            set("metallic", mr.index, mr.texCoord, pbr.metallicFactor, false, 2);
-            set("roughness", mr.index, mr.texCoord, pbr.roughnessFactor, false, 1);
+            const json* mr_info =
+                texture_info(i, {"pbrMetallicRoughness", "metallicRoughnessTexture"});
+            set("metallic", mr.index, mr.texCoord, pbr.metallicFactor, false, 2, mr_info);
+            set("roughness", mr.index, mr.texCoord, pbr.roughnessFactor, false, 1, mr_info);
             if (gm.occlusionTexture.index >= 0) {
                 set("occlusion", gm.occlusionTexture.index, gm.occlusionTexture.texCoord, 1.0,
-                    false, 0);
+                    false, 0, texture_info(i, {"occlusionTexture"}));
                 params["occlusion_strength"] = gm.occlusionTexture.strength;
             }
             set("emissive", gm.emissiveTexture.index, gm.emissiveTexture.texCoord,
-                gm.emissiveFactor, true, -1);
+                gm.emissiveFactor, true, -1, texture_info(i, {"emissiveTexture"}));
             const json* strength =
                 find_member(m_doc.at("materials").at(i),
                             {"extensions", "KHR_materials_emissive_strength", "emissiveStrength"});
@@ -904,7 +1005,8 @@ class GltfLoader {
             if (gm.normalTexture.index >= 0) {
                 json normal = json::object();
                 const tinygltf::NormalTextureInfo& nt = gm.normalTexture;
-                if (json v = texture_param(nt.index, nt.texCoord, {1.0, 1.0, 1.0}, false, -1);
+                if (json v = texture_param(nt.index, nt.texCoord, {1.0, 1.0, 1.0}, false, -1,
+                                           texture_info(i, {"normalTexture"}));
                     !v.is_null()) {
                     normal["texture"] = std::move(v);
                     normal["scale"] = nt.scale;

@@ -29,7 +29,8 @@ inline constexpr int kFloat = 5126;
 
 /// Extensions whose data Relief reads (may be listed in extensionsRequired).
 inline const std::vector<std::string> kSupportedExtensions = {
-    "KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_mesh_quantization"};
+    "KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_mesh_quantization",
+    "KHR_texture_transform"};
 
 /// A file the document check approved, as tinygltf will request it through its FsCallbacks.
 struct ApprovedFile {

@@ -137,6 +137,17 @@ void set_asset_roots(const std::vector<std::string>& roots) { roots_storage() = 
 
 const std::vector<std::string>& asset_roots() { return roots_storage(); }
 
+namespace {
+LightUnits& light_units_storage() {
+    static LightUnits units = LightUnits::Photometric;
+    return units;
+}
+}  // namespace
+
+void set_light_units(LightUnits units) { light_units_storage() = units; }
+
+LightUnits light_units() { return light_units_storage(); }
+
 std::string tinygltf_request_path(const std::string& base_dir, const std::string& uri) {
     // Mirrors tinygltf 2.7's dlib::urldecode ('+' becomes a space) and JoinPath.
     std::string decoded;

@@ -59,6 +59,16 @@ class UriChecker {
 void set_asset_roots(const std::vector<std::string>& roots);
 const std::vector<std::string>& asset_roots();
 
+/// How KHR_lights_punctual intensities become Relief's radiometric units (`--gltf-light-units`):
+/// photometric (the extension's candela and lux, divided by 683 lm/W, as Blender's importer
+/// does by default) or radiometric (read as W/sr and W/m^2, for files written with watts, as
+/// Blender's exporter does with its "Raw" lighting mode). Set before anything is loaded.
+enum class LightUnits { Photometric, Radiometric };
+void set_light_units(LightUnits units);
+LightUnits light_units();
+/// Watts per lumen of the photometric conversion: 1 / 683 (the luminous efficacy at 555 nm).
+inline constexpr double kWattsPerLumen = 1.0 / 683.0;
+
 /// The path tinygltf 2.7 requests for a uri: base_dir joined with its own percent-decoding.
 std::string tinygltf_request_path(const std::string& base_dir, const std::string& uri);
 

@@ -224,8 +224,13 @@ class DocumentChecker {
                 const std::string path = join_path("extensionsRequired", i);
                 if (!e.is_string())
                     m_check.error(path, "expected a string, got " + describe(e));
-                else if (!supported(e.get<std::string>()))
-                    m_check.error(path, "extension \"" + e.get<std::string>() +
+                else if (const std::string name = e.get<std::string>();
+                         name == "KHR_draco_mesh_compression" || name == "EXT_meshopt_compression")
+                    m_check.error(path, "the file's geometry is compressed (" + name +
+                                            "), which Relief does not decode; export it without "
+                                            "compression (Blender: uncheck Compression)");
+                else if (!supported(name))
+                    m_check.error(path, "extension \"" + name +
                                             "\" is required but not supported; Relief supports " +
                                             join_names(kSupportedExtensions));
             }
@@ -500,7 +505,34 @@ class DocumentChecker {
         if (!info) return nullptr;
         const std::string p = join_path(path, key);
         const auto index = m_check.index(*info, "index", p, count("textures"), "textures", true);
-        const auto set = m_check.uint(*info, "texCoord", p, false, 0, kMaxInt);
+        auto set = m_check.uint(*info, "texCoord", p, false, 0, kMaxInt);
+        // KHR_texture_transform: two-number offset and scale, a rotation, and a texCoord that
+        // overrides the textureInfo's (the uv set the texture then reads).
+        if (const json* ext = m_check.object(*info, "extensions", p)) {
+            const std::string ep = join_path(p, "extensions");
+            if (const json* t = m_check.object(*ext, "KHR_texture_transform", ep)) {
+                const std::string tp = join_path(ep, "KHR_texture_transform");
+                m_check.numbers(*t, "offset", tp, 2);
+                m_check.numbers(*t, "scale", tp, 2);
+                m_check.number(*t, "rotation", tp, false);
+                if (const auto over = m_check.uint(*t, "texCoord", tp, false, 0, kMaxInt)) {
+                    set = over;
+                    if (*over >= uint64_t(kMaxUvSets)) {
+                        m_check.error(join_path(tp, "texCoord"),
+                                      "TEXCOORD_" + std::to_string(*over) + " is beyond the " +
+                                          std::to_string(kMaxUvSets) + " UV sets Relief keeps");
+                        return info;
+                    }
+                    uses.push_back(UvUse{join_path(tp, "texCoord"), *over});
+                    if (index && !m_texture_has_source[*index])
+                        m_check.error(join_path(p, "index"),
+                                      "textures[" + std::to_string(*index) +
+                                          "] has no usable source image (only PNG/JPEG sources "
+                                          "are read)");
+                    return info;
+                }
+            }
+        }
         if (index && !m_texture_has_source[*index])
             m_check.error(join_path(p, "index"),
                           "textures[" + std::to_string(*index) +

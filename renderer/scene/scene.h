@@ -62,6 +62,7 @@ struct Mesh {
     std::vector<vec4> tangents;          ///< object space xyz (as supplied or generated) + w = +-1,
                                          ///< the file's handedness (glTF TANGENT); may be empty
     std::vector<std::vector<vec2>> uvs;  ///< uvs[set][vertex], glTF convention (v down)
+    std::vector<vec4> colors;            ///< linear RGBA per vertex (glTF COLOR_0); empty = white
     std::vector<uint32_t> indices;       ///< 3 per triangle
     int material = 0;                    ///< index into Scene::materials
     mat3 object_to_world{1.0f};          ///< linear part of the node transform (tangents)

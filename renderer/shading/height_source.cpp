@@ -260,6 +260,7 @@ HeightSource::HeightSource(const Params& params)
         const TextureDesc& desc = params.textures().desc(height.texture);
         m_image = HeightImage(w, h, std::move(texels), desc.wrap_s, desc.wrap_t);
         m_kind = Kind::Image;
+        m_uv = height.transform;
     } else {
         m_kind = Kind::Constant;
         m_constant = height.factor.x;
@@ -276,7 +277,14 @@ HeightSource::HeightSource(std::shared_ptr<const HeightFunction> function, float
 
 vec2 HeightSource::texel_size() const {
     if (m_kind != Kind::Image) return vec2(0.0f);
-    return vec2(1.0f / float(m_image.width()), 1.0f / float(m_image.height()));
+    const vec2 texel(1.0f / float(m_image.width()), 1.0f / float(m_image.height()));
+    if (m_uv.identity) return texel;
+    // A texel of the transformed lookup, in the surface's uv: the smaller of the inverse
+    // map's steps along each image axis (finer, so displacement's texel rule stays met).
+    const mat2 inv = glm::inverse(m_uv.linear);
+    const float step =
+        std::min(glm::length(inv * vec2(texel.x, 0.0f)), glm::length(inv * vec2(0.0f, texel.y)));
+    return vec2(step);
 }
 
 HeightSample HeightSource::eval(vec2 uv) const {
@@ -287,8 +295,13 @@ HeightSample HeightSource::evaluate(vec2 uv) const {
     switch (m_kind) {
         case Kind::Constant:
             return {m_constant, 0.0f, 0.0f};
-        case Kind::Image:
-            return m_image.bspline(uv);
+        case Kind::Image: {
+            if (m_uv.identity) return m_image.bspline(uv);
+            // h(T(uv)): the gradient is the image's, through the linear part (chain rule).
+            const HeightSample s = m_image.bspline(m_uv.apply(uv));
+            const vec2 g = glm::transpose(m_uv.linear) * vec2(s.dh_du, s.dh_dv);
+            return {s.h, g.x, g.y};
+        }
         case Kind::Bricks:
             return m_bricks.eval(uv);
         case Kind::Cobbles:
@@ -330,13 +343,13 @@ HeightSample HeightSource::evaluate(vec2 uv) const {
 float HeightSource::height(vec2 uv) const {
     if (m_kind != Kind::Image) return eval(uv).h;
     return counted_lookup(t_lookups.height, t_lookups.height_ns,
-                          [&] { return m_image.bspline_value(uv); });
+                          [&] { return m_image.bspline_value(m_uv.apply(uv)); });
 }
 
 float HeightSource::height_bilinear(vec2 uv) const {
     if (m_kind != Kind::Image) return eval(uv).h;
     return counted_lookup(t_lookups.height, t_lookups.height_ns,
-                          [&] { return m_image.bilinear(uv).h; });
+                          [&] { return m_image.bilinear(m_uv.apply(uv)).h; });
 }
 
 HeightSample HeightSource::eval_differences(vec2 uv, float du, float dv) const {

@@ -112,6 +112,7 @@ class HeightSource {
     CobblePattern m_cobbles;
     DimplePattern m_dimples;
     std::shared_ptr<const HeightFunction> m_function;
+    UvTransform m_uv;  ///< an image height's texture transform (applied before the lookup)
     vec2 m_repeat{1.0f};
     int m_uv_set = 0;
     float m_scale = 0.0f;
@@ -143,7 +144,7 @@ inline void HeightSource::height_bounds(vec2 uv, float& lo, float& hi) const {
             lo = hi = m_constant;
             return;
         case Kind::Image:
-            m_image.bounds(uv, lo, hi);
+            m_image.bounds(m_uv.apply(uv), lo, hi);
             return;
         default:  // the patterns' (and functions') h lies in [0, 1] (with a rounding margin)
             lo = -1e-5f;

@@ -99,8 +99,60 @@ Wrap parse_wrap(const std::string& s) {
 }
 
 const std::vector<std::string> kWrapNames = {"repeat", "mirror", "clamp", "black"};
-const std::vector<std::string> kTextureKeys = {"texture", "factor", "uv",      "wrap",
-                                               "wrap_s",  "wrap_t", "channel", "colorspace"};
+const std::vector<std::string> kTextureKeys = {
+    "texture", "factor", "uv", "wrap", "wrap_s", "wrap_t", "channel", "colorspace", "transform"};
+
+/// A texture object's "transform": {"offset": [u, v], "rotation": degrees, "scale": [u, v] or
+/// a number}, each optional. False after reporting a problem.
+bool parse_uv_transform(const json& v, const std::string& file, const std::string& path,
+                        UvTransform& out, ProblemList& problems) {
+    if (!v.is_object()) {
+        problems.add(
+            file, path,
+            "expected {\"offset\": [u, v], \"rotation\": degrees, \"scale\": [u, v]}, got " +
+                describe(v));
+        return false;
+    }
+    bool ok = true;
+    const auto pair = [&](const char* key, vec2 def) {
+        if (!v.contains(key)) return def;
+        const json& x = v[key];
+        const bool number = x.is_number() && std::isfinite(x.get<double>());
+        if (std::string(key) == "scale" && number) return vec2(x.get<float>());
+        if (x.is_array() && x.size() == 2 && x[0].is_number() && x[1].is_number() &&
+            std::isfinite(x[0].get<double>()) && std::isfinite(x[1].get<double>()))
+            return vec2(x[0].get<float>(), x[1].get<float>());
+        problems.add(file, join_path(path, key),
+                     "expected [u, v] (two finite numbers), got " + describe(x));
+        ok = false;
+        return def;
+    };
+    const vec2 offset = pair("offset", vec2(0.0f));
+    const vec2 scale = pair("scale", vec2(1.0f));
+    float degrees = 0.0f;
+    if (v.contains("rotation")) {
+        const json& x = v["rotation"];
+        if (x.is_number() && std::isfinite(x.get<double>()))
+            degrees = x.get<float>();
+        else {
+            problems.add(file, join_path(path, "rotation"),
+                         "expected an angle in degrees, got " + describe(x));
+            ok = false;
+        }
+    }
+    for (const auto& [key, value] : v.items())
+        if (key != "offset" && key != "scale" && key != "rotation") {
+            problems.add(file, join_path(path, key),
+                         "unknown key; a texture transform takes offset, rotation, scale");
+            ok = false;
+        }
+    if (ok && (scale.x == 0.0f || scale.y == 0.0f)) {
+        problems.add(file, join_path(path, "scale"), "must not be 0 (it would collapse the uvs)");
+        ok = false;
+    }
+    if (ok) out = UvTransform::from_offset_rotation_scale(offset, glm::radians(degrees), scale);
+    return ok;
+}
 
 bool check_enum(const json& v, const std::vector<std::string>& values, const std::string& file,
                 const std::string& path, ProblemList& problems) {
@@ -126,7 +178,7 @@ bool parse_texture(const ParamSpec& spec, const json& v, const std::string& file
         if (std::find(kTextureKeys.begin(), kTextureKeys.end(), key) == kTextureKeys.end()) {
             problems.add(file, join_path(path, key),
                          "unknown key; a texture takes texture, factor, uv, wrap, wrap_s, wrap_t, "
-                         "channel, colorspace");
+                         "channel, colorspace, transform");
             ok = false;
         }
     }
@@ -159,6 +211,10 @@ bool parse_texture(const ParamSpec& spec, const json& v, const std::string& file
     };
     out.uv_set = get_int("uv", 0, kMaxUvSets - 1, 0);
     out.channel = get_int("channel", 0, 3, 0);
+    if (v.contains("transform") &&
+        !parse_uv_transform(v["transform"], file, join_path(path, "transform"), out.transform,
+                            problems))
+        ok = false;
     TextureDesc desc;
     for (const char* key : {"wrap", "wrap_s", "wrap_t"}) {
         if (!v.contains(key)) continue;
@@ -319,6 +375,16 @@ Color Params::get_color(const std::string& name) const { return vec3(to_vec4(val
 vec3 Params::get_vec3(const std::string& name) const {
     const json& v = value(name);
     return vec3(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
+}
+
+UvTransform UvTransform::from_offset_rotation_scale(vec2 offset, float radians, vec2 scale) {
+    UvTransform t;
+    const float c = std::cos(radians), s = std::sin(radians);
+    // glm is column-major: linear[column][row]. R = [[c, s], [-s, c]] (rows), times diag(scale).
+    t.linear = mat2(vec2(c * scale.x, -s * scale.x), vec2(s * scale.y, c * scale.y));
+    t.offset = offset;
+    t.identity = offset == vec2(0.0f) && radians == 0.0f && scale == vec2(1.0f);
+    return t;
 }
 
 TextureParam Params::get_texture(const std::string& name) const {

@@ -78,6 +78,22 @@ inline void declare_param(PluginInfo& info, std::string name, ParamType type,
     info.params.push_back(std::move(p));
 }
 
+/// An affine map of texture coordinates, uv' = linear uv + offset (KHR_texture_transform's
+/// offset, rotation and scale; a texture object's "transform").
+struct UvTransform {
+    mat2 linear{1.0f};
+    vec2 offset{0.0f};
+    bool identity = true;
+    vec2 apply(vec2 uv) const { return identity ? uv : linear * uv + offset; }
+    /// A uv difference (a ray-differential footprint) mapped by the linear part.
+    vec2 apply_vector(vec2 d) const { return identity ? d : linear * d; }
+    /// glTF's T * R * S: scale, then rotate by `radians` (counter-clockwise in uv, that is
+    /// u' = cos u + sin v, v' = -sin u + cos v with v pointing down the image, as the
+    /// extension's example maps the unit square onto the image's lower-left quadrant), then
+    /// offset.
+    static UvTransform from_offset_rotation_scale(vec2 offset, float radians, vec2 scale);
+};
+
 /// A texture-or-constant parameter: value = factor * texture(uv) (texture optional).
 struct TextureParam {
     vec4 factor{1.0f};
@@ -85,6 +101,7 @@ struct TextureParam {
     int uv_set = 0;
     int channel = 0;    ///< FloatTexture: which channel of the image (glTF: roughness G, metal B)
     bool srgb = false;  ///< the texture is sRGB-decoded
+    UvTransform transform;  ///< applied to the uv set before the lookup
     bool has_texture() const { return texture != kNoTexture; }
 };
 

@@ -57,6 +57,7 @@ struct ShadingPoint {
     vec2 duv_dx[kMaxUvSets] = {};  ///< zero = point-sampled lookups
     vec2 duv_dy[kMaxUvSets] = {};
     int uv_count = 0;
+    vec4 vertex_color{1.0f};       ///< the mesh's interpolated vertex colour (glTF COLOR_0)
     vec3 n_shading{0.0f};          ///< unit shading normal after detail and the normal policy
     vec3 n_detail{0.0f};           ///< the same before the policy: the `normal` layer
     float normal_variance = 0.0f;  ///< normal-map filtering: slope variance per axis of the

@@ -217,6 +217,18 @@ TEST(GltfLoader, TangentsWithoutNormalsAreIgnored) {
     EXPECT_TRUE(scene.meshes[0].tangents.empty());
 }
 
+TEST(GltfLoader, RadiometricLightUnitsReadIntensitiesAsWatts) {
+    // --gltf-light-units radiometric: W/m^2 and W/sr as written, no 683 lm/W.
+    gltf::set_light_units(gltf::LightUnits::Radiometric);
+    testing::internal::CaptureStderr();
+    const Scene scene = load(fixture("camera_lights.gltf"));
+    testing::internal::GetCapturedStderr();
+    gltf::set_light_units(gltf::LightUnits::Photometric);
+    ASSERT_EQ(scene.lights.size(), 3u);
+    EXPECT_FLOAT_EQ(scene.lights[0].intensity, 3.0f);
+    EXPECT_FLOAT_EQ(scene.lights[1].intensity, 50.0f);
+}
+
 TEST(GltfLoader, ZeroLengthNormalsFallBackToFlatShading) {
     testing::internal::CaptureStderr();
     const Scene scene = load(fixture("zero_normal.gltf"));
@@ -251,13 +263,14 @@ TEST(GltfLoader, CamerasAndPunctualLights) {
     const Light& sun = scene.lights[0];
     EXPECT_EQ(sun.type, LightType::Directional);
     EXPECT_EQ(sun.name, "sun");
-    EXPECT_FLOAT_EQ(sun.intensity, 3.0f);
+    // KHR_lights_punctual's lux and candela in W/m^2 and W/sr: divided by 683 lm/W.
+    EXPECT_FLOAT_EQ(sun.intensity, 3.0f / 683.0f);
     expect_near(sun.color, Color(1.0f, 0.9f, 0.8f));
     expect_near(sun.direction, vec3(0, -1, 0));
     const Light& bulb = scene.lights[1];
     EXPECT_EQ(bulb.type, LightType::Point);
     EXPECT_EQ(bulb.name, "bulb");
-    EXPECT_FLOAT_EQ(bulb.intensity, 50.0f);
+    EXPECT_FLOAT_EQ(bulb.intensity, 50.0f / 683.0f);
     EXPECT_FLOAT_EQ(bulb.range, 10.0f);
     expect_near(bulb.position, vec3(1, 2, 3));
     expect_near(bulb.color, Color(1.0f));
@@ -281,12 +294,89 @@ bool has_texture(const TextureStore& store, const std::string& suffix, Wrap s, W
     return false;
 }
 
+TEST(GltfLoader, TextureTransformMapsAsTheExtensionsExample) {
+    // KHR_texture_transform's example: offset (0, 1), rotation 90 degrees, scale 0.5 uses the
+    // image's lower-left quadrant, turned: the unit square's corners land on its corners.
+    const UvTransform t =
+        UvTransform::from_offset_rotation_scale(vec2(0.0f, 1.0f), 1.57079632679f, vec2(0.5f));
+    expect_near(vec3(t.apply(vec2(0, 0)), 0), vec3(0, 1, 0));
+    expect_near(vec3(t.apply(vec2(1, 0)), 0), vec3(0, 0.5f, 0));
+    expect_near(vec3(t.apply(vec2(0, 1)), 0), vec3(0.5f, 1, 0));
+    expect_near(vec3(t.apply(vec2(1, 1)), 0), vec3(0.5f, 0.5f, 0));
+    expect_near(vec3(t.apply_vector(vec2(1, 0)), 0), vec3(0, -0.5f, 0));
+}
+
+TEST(GltfLoader, RequiredTextureTransformAndVertexColoursShadeTheBaseColour) {
+    // The extension is required by the file (as Blender writes tiled textures) and applies to
+    // the lookup; COLOR_0 (red) multiplies the base colour (glTF 3.9.2).
+    testing::internal::CaptureStderr();
+    const Scene scene = load(fixture("texture_transform.gltf"));
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_EQ(err.find("KHR_texture_transform"), std::string::npos) << err;
+    ASSERT_EQ(scene.meshes.size(), 1u);
+    ASSERT_EQ(scene.meshes[0].colors.size(), 3u);
+    expect_near(vec3(scene.meshes[0].colors[1]), vec3(1, 0, 0));
+    const TextureStore& store = *scene.textures;
+    TextureId checker = kNoTexture;
+    for (size_t i = 0; i < store.size(); ++i)
+        if (store.desc(TextureId(i)).path.find("checker.png") != std::string::npos)
+            checker = TextureId(i);
+    ASSERT_NE(checker, kNoTexture);
+    const UvTransform t =
+        UvTransform::from_offset_rotation_scale(vec2(0.0f, 1.0f), 1.57079632679f, vec2(0.5f));
+    for (const vec2 uv : {vec2(0.1f, 0.2f), vec2(0.6f, 0.3f), vec2(0.35f, 0.9f)}) {
+        ShadingPoint sp;
+        sp.uv[0] = uv;
+        sp.uv_count = 1;
+        sp.vertex_color = scene.meshes[0].colors[0];
+        sp.textures = &store;
+        BsdfInstance b;
+        scene.materials[0].bsdf->setup(sp, b);
+        const vec4 texel = store.sample(checker, t.apply(uv), vec2(0.0f), vec2(0.0f));
+        const vec4 untransformed = store.sample(checker, uv, vec2(0.0f), vec2(0.0f));
+        EXPECT_NEAR(b.albedo.x, texel.x, 1e-5f) << uv.x << ", " << uv.y;
+        EXPECT_EQ(b.albedo.y, 0.0f);  // red vertex colour
+        EXPECT_EQ(b.albedo.z, 0.0f);
+        (void)untransformed;
+    }
+    // And the transform matters at these points: not all equal the untransformed lookups.
+    int differ = 0;
+    for (const vec2 uv : {vec2(0.1f, 0.2f), vec2(0.6f, 0.3f), vec2(0.35f, 0.9f)})
+        differ += store.sample(checker, t.apply(uv), vec2(0.0f), vec2(0.0f)).x !=
+                          store.sample(checker, uv, vec2(0.0f), vec2(0.0f)).x
+                      ? 1
+                      : 0;
+    EXPECT_GT(differ, 0);
+}
+
+TEST(GltfLoader, DroppedFeaturesAreNamed) {
+    testing::internal::CaptureStderr();
+    const Scene scene = load(fixture("morph_skin.gltf"));
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_EQ(scene.meshes.size(), 1u);
+    EXPECT_NE(err.find("skins are not applied; the meshes render in their bind pose (nodes[0])"),
+              std::string::npos)
+        << err;
+    EXPECT_NE(err.find("morph targets with non-zero weights are not applied; the base shapes "
+                       "render (meshes[0])"),
+              std::string::npos)
+        << err;
+    EXPECT_NE(err.find("vertex colour sets after COLOR_0 are not used "
+                       "(meshes[0].primitives[0].attributes.COLOR_1)"),
+              std::string::npos)
+        << err;
+    ASSERT_EQ(scene.meshes[0].colors.size(), 3u);  // COLOR_0 (VEC3) is used, alpha 1
+    EXPECT_FLOAT_EQ(scene.meshes[0].colors[0].w, 1.0f);
+    EXPECT_FLOAT_EQ(scene.meshes[0].colors[0].x, 0.5f);
+}
+
 TEST(GltfLoader, MaterialsTexturesAndWrapModes) {
     testing::internal::CaptureStderr();
     Scene scene;
     const GltfImport r = append_gltf(fixture("materials.gltf"), mat4(1.0f), scene);
     const std::string err = testing::internal::GetCapturedStderr();
-    EXPECT_NE(err.find("KHR_texture_transform"), std::string::npos) << err;
+    // KHR_texture_transform (on the emissive texture) is read, not ignored.
+    EXPECT_EQ(err.find("KHR_texture_transform"), std::string::npos) << err;
 
     ASSERT_EQ(r.material_count, 3u);
     ASSERT_EQ(scene.materials.size(), 3u);
@@ -449,9 +539,11 @@ const BadCase kBadCases[] = {
     {"all_degenerate.gltf", "meshes[0].primitives[0]: its only triangle is degenerate"},
     {"small_stride.gltf", "bufferViews[0].byteStride: is 8 bytes, less than the 12-byte"},
     {"version_3.gltf", "asset.version: glTF version \"3.0\" is not supported"},
-    {"required_extension.gltf", "extensionsRequired[0]: extension \"KHR_draco_mesh_compression\""},
-    {"texture_transform_required.gltf",
-     "extensionsRequired[0]: extension \"KHR_texture_transform\""},
+    {"required_extension.gltf",
+     "extensionsRequired[0]: the file's geometry is compressed (KHR_draco_mesh_compression)"},
+    {"texture_transform_offset.gltf",
+     "baseColorTexture.extensions.KHR_texture_transform.offset: expected an array of 2 numbers"},
+    {"texture_transform_texcoord.gltf", "KHR_texture_transform.texCoord"},
     {"missing_position.gltf", "meshes[0].primitives[0].attributes: POSITION is missing"},
     {"texcoord_gap.gltf",
      "meshes[0].primitives[0].attributes.TEXCOORD_1: is given without TEXCOORD_0; a "

@@ -680,6 +680,55 @@ INSTANTIATE_TEST_SUITE_P(Files, BadSceneCorpus, ::testing::ValuesIn(corpus()),
 
 TEST(BadSceneCorpusFiles, CoverEveryKindOfMistake) { EXPECT_GE(corpus().size(), 20u); }
 
+// A texture object's "transform" (KHR_texture_transform's offset, rotation in degrees, scale):
+// it reaches the lookup (the same lookup as the transformed uv), and bad ones are refused at
+// their path.
+TEST(SceneFile, TextureTransformsTileTexturesAndBadOnesAreRefused) {
+    const fs::path dir = scratch_dir();
+    fs::copy_file(kFixtures / "gltf" / "checker.png", dir / "checker.png",
+                  fs::copy_options::overwrite_existing);
+    const fs::path path = write_file(dir / "tiled.json", R"({
+      "materials": {"tiled": {"bsdf": {"type": "diffuse", "reflectance": {
+          "texture": "checker.png",
+          "transform": {"offset": [0.25, 0], "rotation": 30, "scale": [3, 2]}}}}},
+      "objects": [{"shape": "plane", "material": "tiled"}]})");
+    const Scene scene = load_scene_file(path.string());
+    const Material& m = scene.materials.at(size_t(material_named(scene, "tiled")));
+    const UvTransform t = UvTransform::from_offset_rotation_scale(
+        vec2(0.25f, 0.0f), glm::radians(30.0f), vec2(3.0f, 2.0f));
+    const TextureStore& store = *scene.textures;
+    ASSERT_EQ(store.size(), 1u);
+    int differ = 0;
+    for (int k = 0; k < 16; ++k) {
+        const vec2 uv(0.05f + 0.06f * float(k), 0.9f - 0.05f * float(k));
+        ShadingPoint sp;
+        sp.uv[0] = uv;
+        sp.uv_count = 1;
+        sp.textures = &store;
+        BsdfInstance b;
+        m.bsdf->setup(sp, b);
+        const vec4 expected = store.sample(TextureId(0), t.apply(uv), vec2(0.0f), vec2(0.0f));
+        EXPECT_NEAR(b.albedo.x, expected.x, 1e-6f) << k;
+        differ += expected.x != store.sample(TextureId(0), uv, vec2(0.0f), vec2(0.0f)).x ? 1 : 0;
+    }
+    EXPECT_GT(differ, 0);  // the transform changed what is read
+    const auto with = [](const std::string& transform) {
+        return R"({"materials": {"m": {"bsdf": {"type": "diffuse", "reflectance": {
+            "texture": "checker.png", "transform": )" +
+               transform + R"(}}}}, "objects": [{"shape": "plane", "material": "m"}]})";
+    };
+    const fs::path skew = write_file(dir / "skew.json", with(R"({"skew": 1})"));
+    EXPECT_CONTAINS(load_file_error(skew),
+                    "materials.m.bsdf.reflectance.transform.skew: unknown key; a texture "
+                    "transform takes offset, rotation, scale");
+    const fs::path flat = write_file(dir / "flat.json", with(R"({"scale": [1, 0]})"));
+    EXPECT_CONTAINS(load_file_error(flat), "transform.scale: must not be 0");
+    const fs::path three = write_file(dir / "three.json", with(R"({"offset": [1, 2, 3]})"));
+    EXPECT_CONTAINS(load_file_error(three),
+                    "transform.offset: expected [u, v] (two finite numbers), got [1,2,3]");
+    fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace relief
 
