@@ -13,6 +13,8 @@ target_compile_options(relief_core PUBLIC -fno-semantic-interposition)
 target_link_libraries(relief_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json fmt::fmt TBB::tbb relief_sanitize
   PRIVATE relief_warnings embree OpenImageIO::OpenImageIO OpenEXR::OpenEXR TinyGLTF::TinyGLTF)
+target_include_directories(relief_core SYSTEM PRIVATE
+  $<TARGET_PROPERTY:tinyobjloader::tinyobjloader,INTERFACE_INCLUDE_DIRECTORIES>)
 # relief_plugin_sdk (installed as Relief::plugin_sdk): what a plugin library outside the tree
 # compiles with (renderer/shading/plugin_sdk.h). It links against nothing: the program that
 # loads the library provides Relief's code. Hidden visibility keeps the library's own symbols

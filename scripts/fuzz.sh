@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 build="${FUZZ_BUILD:-build-fuzz}"
 jobs="$(nproc)"
-targets=(fuzz_scene_file fuzz_gltf fuzz_texture fuzz_compare_unit)
+targets=(fuzz_scene_file fuzz_gltf fuzz_mesh_file fuzz_texture fuzz_compare_unit)
 
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_COMPILER=clang++-14 -DRELIEF_FUZZ=ON -DRELIEF_BUILD_TESTS=OFF >/dev/null
@@ -19,7 +19,7 @@ cmake --build "$build" -j "$jobs" --target relief_fuzzers
 # Seeds: what the tests feed the same readers.
 seeds="$build/seeds"
 rm -rf "$seeds"
-mkdir -p "$seeds"/{fuzz_scene_file,fuzz_gltf,fuzz_texture,fuzz_compare_unit} "$build/findings"
+mkdir -p "$seeds"/{fuzz_scene_file,fuzz_gltf,fuzz_mesh_file,fuzz_texture,fuzz_compare_unit} "$build/findings"
 # Scenes that build a procedural map above the default 1024^2 are left out: under the
 # sanitizers and the fuzzer's instrumentation that alone takes 10 s or more (0.8 s in a
 # Release build), which would leave the fuzzer little time for anything else.
@@ -29,6 +29,9 @@ find scenes tests/fixtures -name '*.json' -size -64k | while read -r f; do
 done
 find tests/fixtures -name '*.gltf' -o -name '*.glb' | while read -r f; do
   cp "$f" "$seeds/fuzz_gltf/$(echo "$f" | tr / _)"
+done
+find tests/fixtures -name '*.obj' -o -name '*.ply' | while read -r f; do
+  cp "$f" "$seeds/fuzz_mesh_file/$(echo "$f" | tr / _)"
 done
 find tests/fixtures -name '*.png' -size -64k | while read -r f; do
   cp "$f" "$seeds/fuzz_texture/$(echo "$f" | tr / _)"

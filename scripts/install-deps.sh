@@ -13,10 +13,11 @@ build=(
   cmake ninja-build g++ pkg-config
   libembree-dev libopenimageio-dev libopenexr-dev libtinygltf-dev libtinyobjloader-dev
   libglm-dev libtbb-dev libcli11-dev nlohmann-json3-dev libfmt-dev fonts-dejavu-core
+  openimageio-tools  # OpenImageIO's CMake package names its tools (iconvert) and fails without
 )
-peers=(blender embree-tools openimageio-tools python3 python3-numpy python3-openimageio)
+peers=(blender embree-tools python3 python3-numpy python3-openimageio)
 test=(
-  libgtest-dev libbenchmark-dev openimageio-tools python3 python3-numpy clang-format git chromium
+  libgtest-dev libbenchmark-dev python3 python3-numpy clang-format git chromium
   pybind11-dev python3-dev python3-pytest python3-openimageio python3-jsonschema
   slurmctld slurmd slurm-client munge
   clang-14 libfuzzer-14-dev

@@ -67,7 +67,9 @@ Camera select_camera(const Scene& scene, const RenderSettings& settings) {
                              ": the scene has no cameras (only the automatic \"framing\" one)");
         return make_framing_camera(scene, aspect);
     }
-    if (settings.camera.empty()) return scene.cameras.front();
+    if (settings.camera.empty())
+        return scene.cameras.front().framing ? make_framing_camera(scene, aspect)
+                                             : scene.cameras.front();
     if (settings.camera == "framing") return make_framing_camera(scene, aspect);
     for (const Camera& c : scene.cameras)
         if (c.name == settings.camera) return c;

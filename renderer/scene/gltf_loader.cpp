@@ -72,11 +72,10 @@ constexpr uint32_t kChunkJson = 0x4E4F534A;
 constexpr uint32_t kChunkBin = 0x004E4942;
 constexpr uint64_t kMaxFileSize = 0xFFFFFFFFull;  // tinygltf takes an unsigned int length
 constexpr int kWrapRepeat = 10497, kWrapMirror = 33648;
-constexpr size_t kListedTriangles = 5;    // degenerate triangles named in messages
-constexpr double kDegenerateSine = 1e-7;  // |cross| <= this * longest edge^2
+constexpr size_t kListedTriangles = 5;  // degenerate triangles named in messages
 
 void warn(const std::string& file, const std::string& path, const std::string& message) {
-    std::cerr << "warning: " << Location{file, path}.str() << ": " << message << "\n";
+    warn_at(file, path, message);
 }
 
 std::vector<uint8_t> read_whole_file(const std::string& path) {
@@ -257,20 +256,6 @@ std::string image_extension(const std::string& mime_type) {
     return "";
 }
 
-std::string list_indices(const std::vector<size_t>& items, size_t total) {
-    std::string s;
-    for (size_t i = 0; i < items.size(); ++i) s += (i ? ", " : "") + std::to_string(items[i]);
-    return total > items.size() ? s + ", ..." : s;
-}
-
-/// True when a triangle has zero area relative to its size (the loader drops it).
-bool zero_area(const vec3& a, const vec3& b, const vec3& c) {
-    const glm::dvec3 p0(a), p1(b), p2(c);
-    const double longest = std::max(
-        {glm::dot(p1 - p0, p1 - p0), glm::dot(p2 - p0, p2 - p0), glm::dot(p2 - p1, p2 - p1)});
-    return glm::length(glm::cross(p1 - p0, p2 - p0)) <= kDegenerateSine * longest;
-}
-
 /// A primitive decoded and checked in object space, before instancing.
 struct ObjectPrimitive {
     bool ok = false;
@@ -294,7 +279,7 @@ class GltfLoader {
         m_base_dir = (ec ? fs::path(path) : absolute).parent_path().lexically_normal().string();
     }
 
-    GltfImport run() {
+    AssetImport run() {
         read();
         if (!m_info.ignored_extensions.empty()) {
             warn(m_file, "",
@@ -1025,8 +1010,8 @@ class GltfLoader {
         }
     }
 
-    GltfImport append() {
-        GltfImport r;
+    AssetImport append() {
+        AssetImport r;
         r.first_mesh = m_scene.meshes.size();
         r.first_material = m_scene.materials.size();
         r.first_camera = m_scene.cameras.size();
@@ -1070,7 +1055,7 @@ class GltfLoader {
 
 }  // namespace
 
-GltfImport append_gltf(const std::string& path, const mat4& transform, Scene& scene) {
+AssetImport append_gltf(const std::string& path, const mat4& transform, Scene& scene) {
     return GltfLoader(path, transform, scene).run();
 }
 

@@ -48,6 +48,18 @@ bool inside_asset_roots(const fs::path& file) {
     return false;
 }
 
+}  // namespace
+
+bool allowed_asset_file(const std::string& file, const std::string& base_dir) {
+    std::error_code ec;
+    const fs::path real = fs::canonical(file, ec);
+    if (ec) return false;
+    const fs::path base = fs::canonical(base_dir, ec);
+    return (!ec && inside(real, base)) || inside_asset_roots(real);
+}
+
+namespace {
+
 int hex_value(char c) {
     if (c >= '0' && c <= '9') return c - '0';
     if (c >= 'a' && c <= 'f') return c - 'a' + 10;

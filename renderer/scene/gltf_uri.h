@@ -58,6 +58,9 @@ class UriChecker {
 /// folders that asset libraries share beside their models). Set before anything is loaded.
 void set_asset_roots(const std::vector<std::string>& roots);
 const std::vector<std::string>& asset_roots();
+/// True when the real path of `file` (every symbolic link followed) lies in `base_dir` or an
+/// asset root: where an asset's references may read (glTF uris, OBJ's MTL maps).
+bool allowed_asset_file(const std::string& file, const std::string& base_dir);
 
 /// How KHR_lights_punctual intensities become Relief's radiometric units (`--gltf-light-units`):
 /// photometric (the extension's candela and lux, divided by 683 lm/W, as Blender's importer

@@ -4,8 +4,8 @@
 #include <cctype>
 #include <filesystem>
 
-#include "renderer/scene/gltf_loader.h"
 #include "renderer/scene/json_reader.h"
+#include "renderer/scene/mesh_import.h"
 #include "renderer/scene/scene_file.h"
 #include "renderer/scene/tangents.h"
 #include "renderer/shading/plugin.h"
@@ -35,11 +35,11 @@ void add_default_lights(Scene& scene) {
 
 namespace {
 
-Scene load_gltf_scene(const std::string& path) {
+Scene load_asset_scene(const std::string& path) {
     Scene scene;
     scene.source = path;
     scene.textures = std::make_shared<TextureStore>();
-    append_gltf(path, mat4(1.0f), scene);
+    append_asset(path, mat4(1.0f), scene);
     if (scene.cameras.empty()) {
         const RenderSettings& s = scene.settings;
         scene.cameras.push_back(make_framing_camera(scene, float(s.width) / float(s.height)));
@@ -52,15 +52,15 @@ Scene load_by_extension(const std::string& path) {
     std::string ext = fs::path(path).extension().string();
     for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
     if (ext == ".json") return load_scene_file(path);
-    if (ext == ".gltf" || ext == ".glb") {
+    if (is_asset_extension(ext)) {
         std::error_code ec;
         if (!fs::is_regular_file(path, ec))
             throw InputError(path +
                              (fs::exists(path, ec) ? ": not a regular file" : ": file not found"));
-        return load_gltf_scene(path);
+        return load_asset_scene(path);
     }
     throw InputError(path + ": unsupported scene file type \"" + ext +
-                     "\"; expected a scene file (.json) or a glTF asset (.gltf, .glb)");
+                     "\"; expected a scene file (.json) or a mesh file (.gltf, .glb, .obj, .ply)");
 }
 
 /// Where Relief's scenes must lie, after every transform: within +-1e15 in each coordinate.

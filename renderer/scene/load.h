@@ -8,9 +8,10 @@
 namespace relief {
 
 /// Loads a scene by its file extension (case-insensitive): ".json" is a Relief scene file
-/// (docs/scene-format.md); ".gltf"/".glb" is a glTF asset rendered as it is, with default
-/// settings, a framing camera when it has no camera, and a constant sky plus a sun when it has
-/// no lights. Anything else, and any problem in the file, is an InputError naming the file.
+/// (docs/scene-format.md); ".gltf"/".glb", ".obj" and ".ply" are mesh files rendered as they
+/// are (append_asset), with default settings, a framing camera when they have no camera, and a
+/// constant sky plus a sun when they have no lights. Anything else, and any problem in the file, is
+/// an InputError naming the file.
 Scene load_scene(const std::string& path);
 
 /// load_scene of a scene file's text already in memory (the Python module's dicts): `path` names

@@ -3,7 +3,7 @@
 
 #include <algorithm>
 
-#include "renderer/scene/gltf_loader.h"
+#include "renderer/scene/mesh_import.h"
 #include "renderer/util/error.h"
 
 namespace relief {
@@ -14,7 +14,7 @@ void add_mesh_reference(Scene& scene, const std::string& path, const mat4& trans
     Scene high;
     high.source = path;
     high.textures = scene.textures;
-    append_gltf(path, transform, high);
+    append_asset(path, transform, high);
     if (high.meshes.empty()) throw InputError(path + ": the reference mesh file has no meshes");
     Material material = scene.materials.at(size_t(scene.meshes.at(replaces.front()).material));
     material.detail.clear();

@@ -87,15 +87,28 @@ Camera make_framing_camera(const Scene& scene, float aspect_ratio) {
     const float radius = std::max(0.5f * glm::length(hi - lo), 1e-3f);
     Camera cam;
     cam.name = "framing";
+    cam.framing = true;
     cam.yfov = glm::radians(40.0f);
-    const float fov = aspect_ratio > 0.0f && aspect_ratio < 1.0f
-                          ? 2.0f * std::atan(std::tan(0.5f * cam.yfov) * aspect_ratio)
-                          : cam.yfov;
-    // Far enough that the bounding sphere fits the narrower field of view, seen from the
-    // front (+Z, glTF's forward-facing convention) and slightly above.
-    const float distance = radius / std::sin(0.5f * fov) * 1.05f;
-    const vec3 dir = glm::normalize(vec3(0.0f, 0.35f, 1.0f));
-    const vec3 eye = centre + dir * distance;
+    const float tan_v = std::tan(0.5f * cam.yfov);
+    const float tan_h = tan_v * (aspect_ratio > 0.0f ? aspect_ratio : 1.0f);
+    // Seen from the front (+Z, glTF's forward-facing convention) and slightly above, as close
+    // as keeps the eight corners of the bounding box inside both fields of view: a corner at
+    // (x, y) across and z towards the eye is inside when |x| <= (d - z) tan_h and
+    // |y| <= (d - z) tan_v.
+    const vec3 back = glm::normalize(vec3(0.0f, 0.35f, 1.0f));
+    const vec3 right = glm::normalize(glm::cross(vec3(0, 1, 0), back));
+    const vec3 up = glm::cross(back, right);
+    float distance = 0.0f, nearest = 0.0f;
+    for (int k = 0; k < 8; ++k) {
+        const vec3 corner((k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z);
+        const vec3 r = corner - centre;
+        const float x = glm::dot(r, right), y = glm::dot(r, up), z = glm::dot(r, back);
+        distance = std::max({distance, z + std::abs(x) / tan_h, z + std::abs(y) / tan_v});
+        nearest = std::max(nearest, z);
+    }
+    // A 5 % margin, and never inside the box (a flat box's corners allow d close to z).
+    distance = std::max(distance * 1.05f, nearest + 0.1f * radius);
+    const vec3 eye = centre + back * distance;
     cam.camera_to_world = glm::inverse(glm::lookAt(eye, centre, vec3(0, 1, 0)));
     cam.znear = std::max(1e-4f, distance - radius) * 0.01f;
     cam.focus_distance = distance;

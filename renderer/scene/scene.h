@@ -134,6 +134,9 @@ struct Camera {
     /// Distance along the view axis to what the camera looks at (a scene file's look_at);
     /// 0 = unknown. `relief compare` orbits that point.
     float focus_distance = 0.0f;
+    /// Made by make_framing_camera for a scene without cameras: select_camera makes it again
+    /// for the image's final aspect ratio (--width and --height come after loading).
+    bool framing = false;
 };
 
 enum class LightType { Directional, Point, Spot, Rect, Environment };

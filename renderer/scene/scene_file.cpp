@@ -22,6 +22,7 @@
 #include "renderer/scene/detail_mode.h"
 #include "renderer/scene/gltf_loader.h"
 #include "renderer/scene/json_reader.h"
+#include "renderer/scene/mesh_import.h"
 #include "renderer/scene/mesh_reference.h"
 #include "renderer/scene/shapes.h"
 #include "renderer/shading/plugin.h"
@@ -90,16 +91,19 @@ class SceneFileLoader {
                        const std::string& what);
     /// Checks every object and queues its build in m_builds; nothing is loaded yet.
     void read_objects(const json& v);
-    /// Builds the queued objects in order: the glTF files are loaded here.
+    /// Builds the queued objects in order: the mesh files are loaded here.
     void build_objects();
     /// The mesh of a shape object, to be appended by its build.
     std::function<void()> read_shape(ObjectReader& r, const std::optional<mat4>& transform);
-    /// Checks a glTF object's keys and file; its build loads the file.
-    std::function<void()> read_gltf(ObjectReader& r, const std::optional<mat4>& transform);
-    /// A glTF object's build: appends the file's meshes and applies its material choices.
-    void import_gltf(const std::string& gpath, const std::string& file, const std::string& resolved,
-                     const mat4& transform, int every, const std::string& every_path,
-                     const std::vector<std::tuple<std::string, std::string, int>>& overrides);
+    /// Checks a mesh file object's keys and file (`key`: "gltf", glTF only, or "mesh", any of
+    /// append_asset's kinds); its build loads the file.
+    std::function<void()> read_asset(ObjectReader& r, const std::optional<mat4>& transform,
+                                     const std::string& key);
+    /// A mesh file object's build: appends the file's meshes and applies its material choices.
+    void import_asset(const std::string& gpath, const std::string& file,
+                      const std::string& resolved, const mat4& transform, int every,
+                      const std::string& every_path,
+                      const std::vector<std::tuple<std::string, std::string, int>>& overrides);
     std::optional<mat4> read_placement(ObjectReader& r);
     std::optional<mat3> read_rotation(const json& v, const std::string& path);
     void read_cameras(const json& v);
@@ -406,20 +410,24 @@ void SceneFileLoader::read_objects(const json& v) {
     for (size_t i = 0; i < v.size(); ++i) {
         ObjectReader r(m_ctx, v[i], join_path("objects", i));
         if (!r.ok()) continue;
-        const bool is_shape = r.has("shape"), is_gltf = r.has("gltf");
+        std::vector<const char*> kinds;
+        for (const char* k : {"shape", "gltf", "mesh"})
+            if (r.has(k)) kinds.push_back(k);
         const std::optional<mat4> transform = read_placement(r);
         std::function<void()> geometry;
-        if (is_shape && is_gltf) {
-            m_ctx.error(r.path(), "has both \"shape\" and \"gltf\"; an object is one or the other");
+        if (kinds.size() > 1) {
+            m_ctx.error(r.path(), std::string("has both \"") + kinds[0] + "\" and \"" + kinds[1] +
+                                      "\"; an object is one of \"shape\", \"gltf\" or \"mesh\"");
             r.skip_unknown_keys();
-        } else if (is_shape) {
-            geometry = read_shape(r, transform);
-        } else if (is_gltf) {
-            geometry = read_gltf(r, transform);
-        } else {
+        } else if (kinds.empty()) {
             m_ctx.error(r.path(), "needs \"shape\" (one of " + join_names(kShapes) +
-                                      ") or \"gltf\" (a .gltf/.glb file)");
+                                      "), \"gltf\" (a .gltf/.glb file) or \"mesh\" (" +
+                                      kAssetKinds + ")");
             r.skip_unknown_keys();
+        } else if (kinds[0] == std::string("shape")) {
+            geometry = read_shape(r, transform);
+        } else {
+            geometry = read_asset(r, transform, kinds[0]);
         }
         std::function<void(size_t)> reference;
         if (const json* ref = r.find("reference"))
@@ -445,9 +453,9 @@ std::function<void(size_t)> SceneFileLoader::read_reference(const json& v, const
     if (!read_string(m_ctx, v, path, file)) return {};
     const std::string resolved = resolve(file);
     const std::string ext = lower_extension(resolved);
-    if (ext != ".gltf" && ext != ".glb") {
-        m_ctx.error(path,
-                    "expected the high-poly mesh as a .gltf or .glb file, got \"" + file + "\"");
+    if (!is_asset_extension(ext)) {
+        m_ctx.error(path, std::string("expected the high-poly mesh as ") + kAssetKinds +
+                              ", got \"" + file + "\"");
         return {};
     }
     if (!check_file(resolved, path)) return {};
@@ -594,10 +602,11 @@ std::function<void()> SceneFileLoader::read_shape(ObjectReader& r,
     return [this, built] { m_scene.meshes.push_back(std::move(*built)); };
 }
 
-std::function<void()> SceneFileLoader::read_gltf(ObjectReader& r,
-                                                 const std::optional<mat4>& transform) {
+std::function<void()> SceneFileLoader::read_asset(ObjectReader& r,
+                                                  const std::optional<mat4>& transform,
+                                                  const std::string& key) {
     std::string file;
-    const std::string gpath = r.path_of("gltf");
+    const std::string gpath = r.path_of(key);
     // Overrides are checked against the scene's materials even when the import fails.
     std::vector<std::tuple<std::string, std::string, int>> overrides;  // gltf name, path, index
     if (const json* o = r.find("materials")) {
@@ -623,28 +632,34 @@ std::function<void()> SceneFileLoader::read_gltf(ObjectReader& r,
         else
             every = material_ref(m, r.path_of("material"));
     }
-    if (!read_string(m_ctx, *r.find("gltf"), gpath, file)) return {};
+    if (!read_string(m_ctx, *r.find(key), gpath, file)) return {};
     const std::string resolved = resolve(file);
     const std::string ext = lower_extension(resolved);
-    if (ext != ".gltf" && ext != ".glb") {
-        m_ctx.error(gpath, "expected a .gltf or .glb file, got \"" + file + "\"");
+    if (key == "gltf" && ext != ".gltf" && ext != ".glb") {
+        m_ctx.error(gpath,
+                    "expected a .gltf or .glb file, got \"" + file + "\"" +
+                        (is_asset_extension(ext) ? "; give other mesh files as \"mesh\"" : ""));
+        return {};
+    }
+    if (!is_asset_extension(ext)) {
+        m_ctx.error(gpath, std::string("expected ") + kAssetKinds + ", got \"" + file + "\"");
         return {};
     }
     if (!check_file(resolved, gpath)) return {};
     const std::string every_path = r.path_of("material");
     const mat4 m = transform.value_or(mat4(1.0f));
     return [this, gpath, file, resolved, m, every, every_path, overrides] {
-        import_gltf(gpath, file, resolved, m, every, every_path, overrides);
+        import_asset(gpath, file, resolved, m, every, every_path, overrides);
     };
 }
 
-void SceneFileLoader::import_gltf(
+void SceneFileLoader::import_asset(
     const std::string& gpath, const std::string& file, const std::string& resolved,
     const mat4& transform, int every, const std::string& every_path,
     const std::vector<std::tuple<std::string, std::string, int>>& overrides) {
-    GltfImport import;
+    AssetImport import;
     try {
-        import = append_gltf(resolved, transform, m_scene);
+        import = append_asset(resolved, transform, m_scene);
     } catch (const InputError& e) {
         m_ctx.error(gpath, indent_nested(e.what()));
         return;

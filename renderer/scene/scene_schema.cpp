@@ -182,8 +182,9 @@ json placement_properties() {
           {"minItems", 16},
           {"maxItems", 16},
           {"description", "A column-major 4x4 affine matrix, as glTF's node.matrix."}}},
-        {"reference", text("A .gltf or .glb high-poly mesh that stands for the object in relief "
-                           "compare's reference render.")},
+        {"reference",
+         text("A .gltf, .glb, .obj or .ply high-poly mesh that stands for the object in relief "
+              "compare's reference render.")},
     };
 }
 
@@ -294,10 +295,17 @@ json scene_json_schema() {
                          {"additionalProperties", {{"type", "string"}}},
                          {"description", "{\"glTF material name\": \"scene material\"}."}}},
                        {"material", text("One scene material for every primitive of the file.")}});
-    const json objects = {{"type", "array"},
-                          {"items",
-                           {{"oneOf", json::array({object(shape_props, {"shape", "material"}),
-                                                   object(gltf_props, {"gltf"})})}}}};
+    // "mesh": the same object for any mesh file (glTF, OBJ with its MTL, PLY).
+    json mesh_props = gltf_props;
+    mesh_props.erase("gltf");
+    mesh_props["mesh"] = text("A .gltf, .glb, .obj or .ply file, relative to the scene file.");
+    mesh_props["materials"]["description"] =
+        "{\"material name in the file (glTF, MTL)\": \"scene material\"}.";
+    const json objects = {
+        {"type", "array"},
+        {"items",
+         {{"oneOf", json::array({object(shape_props, {"shape", "material"}),
+                                 object(gltf_props, {"gltf"}), object(mesh_props, {"mesh"})})}}}};
 
     json schema = object(
         {

@@ -37,7 +37,8 @@ std::vector<fs::path> bad_files() {
     if (!fs::exists(root)) return out;
     for (const auto& e : fs::recursive_directory_iterator(root)) {
         const std::string ext = e.path().extension().string();
-        if (e.is_regular_file() && (ext == ".json" || ext == ".gltf" || ext == ".glb"))
+        if (e.is_regular_file() &&
+            (ext == ".json" || ext == ".gltf" || ext == ".glb" || ext == ".obj" || ext == ".ply"))
             out.push_back(e.path());
     }
     std::sort(out.begin(), out.end());

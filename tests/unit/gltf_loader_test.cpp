@@ -69,7 +69,7 @@ const std::vector<uint32_t> kQuadIndices = {0, 1, 2, 0, 2, 3};
 
 TEST(GltfLoader, EveryIndexTypeAndNonIndexed) {
     Scene scene;
-    const GltfImport r = append_gltf(fixture("index_types.gltf"), mat4(1.0f), scene);
+    const AssetImport r = append_gltf(fixture("index_types.gltf"), mat4(1.0f), scene);
     EXPECT_EQ(r.first_mesh, 0u);
     EXPECT_EQ(r.mesh_count, 4u);
     EXPECT_EQ(r.first_material, 0u);
@@ -95,7 +95,7 @@ TEST(GltfLoader, EveryIndexTypeAndNonIndexed) {
 TEST(GltfLoader, SecondImportAppendsWithOffsets) {
     Scene scene;
     append_gltf(fixture("index_types.gltf"), mat4(1.0f), scene);
-    const GltfImport r = append_gltf(fixture("index_types.gltf"), mat4(1.0f), scene);
+    const AssetImport r = append_gltf(fixture("index_types.gltf"), mat4(1.0f), scene);
     EXPECT_EQ(r.first_mesh, 4u);
     EXPECT_EQ(r.mesh_count, 4u);
     EXPECT_EQ(r.first_material, 1u);
@@ -373,7 +373,7 @@ TEST(GltfLoader, DroppedFeaturesAreNamed) {
 TEST(GltfLoader, MaterialsTexturesAndWrapModes) {
     testing::internal::CaptureStderr();
     Scene scene;
-    const GltfImport r = append_gltf(fixture("materials.gltf"), mat4(1.0f), scene);
+    const AssetImport r = append_gltf(fixture("materials.gltf"), mat4(1.0f), scene);
     const std::string err = testing::internal::GetCapturedStderr();
     // KHR_texture_transform (on the emissive texture) is read, not ignored.
     EXPECT_EQ(err.find("KHR_texture_transform"), std::string::npos) << err;
