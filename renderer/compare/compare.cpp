@@ -28,6 +28,7 @@
 #include "renderer/scene/displace.h"
 #include "renderer/scene/load.h"
 #include "renderer/scene/mesh_reference.h"
+#include "renderer/shading/plugin.h"
 #include "renderer/util/atomic_file.h"
 #include "renderer/util/error.h"
 #include "renderer/util/image_end.h"
@@ -471,6 +472,25 @@ ComparePlan plan_compare(CompareResult& result) {
     result.seed = settings.seed;
     result.exposure = settings.exposure;
     const std::string scene_text = read_file(o.scene);
+    // A displacement reference needs a height to displace: checked on the materials before
+    // anything is created or rendered (render_units checks the built geometry again).
+    if (ref_mode == "displacement" && !mesh_reference) {
+        Scene probe;
+        probe.materials = base.materials;
+        probe.settings = base.settings;
+        probe.textures = base.textures;
+        apply_detail_mode(probe, "displacement");
+        bool displaces = false;
+        for (const Material& m : probe.materials)
+            for (const auto& d : m.detail)
+                displaces = displaces || std::string(d->mode()) == "displacement";
+        if (!displaces)
+            throw InputError(o.scene +
+                             ": --reference displacement: no material has a height source to "
+                             "displace, so the reference would be the base mesh; give the "
+                             "materials a height (bump_map, parallax or displacement) or choose "
+                             "another --reference");
+    }
 
     const fs::path dir(o.out_dir);
     std::error_code ec;

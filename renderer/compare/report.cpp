@@ -224,6 +224,80 @@ std::vector<std::string> findings(const CompareResult& r) {
     return out;
 }
 
+/// Axis ticks: values and their labels. Linear: multiples of a step of 1, 2 or 5 times a power
+/// of ten, about four of them, each label with as many decimals as the step needs (so that no
+/// two read the same). Log (lo and hi are exponents): the powers of ten inside, with 2 and 5
+/// times them when fewer than three powers fit.
+struct Tick {
+    double value;  ///< on the axis (the exponent for log axes)
+    std::string label;
+};
+std::vector<Tick> axis_ticks(double lo, double hi, bool log_scale) {
+    std::vector<Tick> ticks;
+    char buf[48];
+    if (log_scale) {
+        for (int k = int(std::ceil(lo)); k <= int(std::floor(hi)); ++k) {
+            std::snprintf(buf, sizeof buf, "%g", std::pow(10.0, k));
+            ticks.push_back({double(k), buf});
+        }
+        if (ticks.size() < 3) {
+            ticks.clear();
+            for (int k = int(std::floor(lo)); k <= int(std::ceil(hi)); ++k)
+                for (double f : {1.0, 2.0, 5.0}) {
+                    const double t = std::log10(f) + k;
+                    if (t < lo || t > hi) continue;
+                    std::snprintf(buf, sizeof buf, "%g", f * std::pow(10.0, k));
+                    ticks.push_back({t, buf});
+                }
+        }
+        return ticks;
+    }
+    const double raw = (hi - lo) / 4.0, mag = std::pow(10.0, std::floor(std::log10(raw)));
+    const double step = raw / mag < 1.5   ? mag
+                        : raw / mag < 3.5 ? 2 * mag
+                        : raw / mag < 7.5 ? 5 * mag
+                                          : 10 * mag;
+    const int decimals = std::max(0, -int(std::floor(std::log10(step) + 1e-9)));
+    for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) {
+        const double shown = std::abs(v) < 1e-9 * step ? 0.0 : v;
+        if (std::abs(shown) >= 1e5 || (shown != 0.0 && std::abs(shown) < 1e-4))
+            std::snprintf(buf, sizeof buf, "%.2g", shown);
+        else
+            std::snprintf(buf, sizeof buf, "%.*f", decimals, shown);
+        ticks.push_back({v, buf});
+    }
+    return ticks;
+}
+
+/// Point markers, so that modes with the same values stay distinguishable: a circle, then a
+/// square, a diamond and a triangle for the second, third and fourth mode on the same values.
+std::string marker(int shape, double x, double y, const char* colour, bool hollow,
+                   const std::string& title) {
+    std::ostringstream s;
+    const std::string paint = hollow ? std::string("fill=\"#fff\" stroke=\"") + colour + "\""
+                                     : std::string("fill=\"") + colour + "\"";
+    switch (shape % 4) {
+        case 0:
+            s << "<circle cx=\"" << x << "\" cy=\"" << y << "\" r=\"3\" ";
+            break;
+        case 1:
+            s << "<rect x=\"" << x - 3 << "\" y=\"" << y - 3 << "\" width=\"6\" height=\"6\" ";
+            break;
+        case 2:
+            s << "<polygon points=\"" << x << "," << y - 4 << " " << x + 4 << "," << y << " " << x
+              << "," << y + 4 << " " << x - 4 << "," << y << "\" ";
+            break;
+        default:
+            s << "<polygon points=\"" << x << "," << y - 4 << " " << x + 4 << "," << y + 3 << " "
+              << x - 4 << "," << y + 3 << "\" ";
+    }
+    s << paint << "><title>" << title << "</title>"
+      << (shape % 4 == 0   ? "</circle>"
+          : shape % 4 == 1 ? "</rect>"
+                           : "</polygon>");
+    return s.str();
+}
+
 /// An SVG line plot of one metric against elevation, one line per mode. Elevation runs from
 /// the top view on the left to grazing on the right.
 std::string plot(const CompareResult& r, const std::string& region, const std::string& metric,
@@ -246,6 +320,12 @@ std::string plot(const CompareResult& r, const std::string& region, const std::s
             hi = std::max(hi, v);
         }
     }
+    // relMSE has a noise floor: the reference's own relMSE against a render with another seed
+    // (the reference check). Differences below it are Monte Carlo noise, not the technique's;
+    // the band shows it and values inside it are drawn hollow.
+    const double noise =
+        metric == "relmse" && r.reference_check.done ? r.reference_check.seed_relmse : std::nan("");
+    if (std::isfinite(noise) && noise > 0.0 && hi >= lo) lo = std::min(lo, 0.5 * noise);
     std::ostringstream s;
     s << "<svg class=\"plot\" viewBox=\"0 0 " << W << " " << H << "\" width=\"" << W
       << "\" height=\"" << H << "\" role=\"img\"><title>" << escape(title) << "</title>";
@@ -286,34 +366,61 @@ std::string plot(const CompareResult& r, const std::string& region, const std::s
           << "\" text-anchor=\"middle\">" << number(e) << "&#176;</text>";
     s << "<text x=\"" << (L + W - R) / 2 << "\" y=\"" << H - 6
       << "\" text-anchor=\"middle\">camera elevation (grazing &#8594;)</text>";
-    for (int k = 0; k <= 4; ++k) {
-        const double t = lo + (hi - lo) * k / 4.0, v = log_scale ? std::pow(10.0, t) : t;
-        const double y = T + (H - T - B) * (1.0 - k / 4.0);
+    for (const Tick& t : axis_ticks(lo, hi, log_scale)) {
+        const double y = T + (H - T - B) * (1.0 - (t.value - lo) / (hi - lo));
         s << "<line x1=\"" << L << "\" x2=\"" << W - R << "\" y1=\"" << y << "\" y2=\"" << y
           << "\" class=\"grid\"/><text x=\"" << L - 4 << "\" y=\"" << y + 4
-          << "\" text-anchor=\"end\">" << number(v, 3) << "</text>";
+          << "\" text-anchor=\"end\">" << t.label << "</text>";
+    }
+    if (std::isfinite(noise) && noise > 0.0) {
+        const double y = std::clamp(py(noise), double(T), double(H - B));
+        s << "<rect x=\"" << L << "\" y=\"" << y << "\" width=\"" << W - L - R << "\" height=\""
+          << (H - B) - y << "\" class=\"noise\"><title>reference noise: relMSE " << number(noise)
+          << " between two seeds of the reference; values inside are noise</title></rect>"
+          << "<text x=\"" << W - R - 4 << "\" y=\"" << H - B - 4
+          << "\" text-anchor=\"end\" class=\"noiselabel\">reference noise</text>";
     }
     // One polyline per mode, with its points and a legend entry.
+    // Modes whose values equal an earlier mode's everywhere (e.g. normal and bump on the same
+    // height) would hide each other: each gets the next marker, a dashed line and "= that mode"
+    // in the legend.
+    const auto same_values = [&](const std::string& a, const std::string& b) {
+        const auto &sa = series[a], &sb = series[b];
+        if (sa.size() != sb.size() || sa.empty()) return false;
+        for (const auto& [e, v] : sa) {
+            const auto it = sb.find(e);
+            if (it == sb.end() || !(std::abs(it->second - v) <= 1e-9 * std::abs(v))) return false;
+        }
+        return true;
+    };
     int legend = 0;
-    for (const std::string& m : r.modes) {
+    for (size_t mi = 0; mi < r.modes.size(); ++mi) {
+        const std::string& m = r.modes[mi];
+        int shape = 0;
+        std::string same_as;
+        for (size_t k = 0; k < mi; ++k)
+            if (same_values(m, r.modes[k])) {
+                if (same_as.empty()) same_as = r.modes[k];
+                ++shape;
+            }
         std::ostringstream pts;
         for (const auto& [e, v] : series[m])
             if (std::isfinite(v) && (!log_scale || v > 0.0)) pts << px(e) << "," << py(v) << " ";
         if (pts.str().empty()) continue;
-        s << "<polyline fill=\"none\" stroke=\"" << mode_colour(m)
-          << "\" stroke-width=\"2\" points=\"" << pts.str() << "\"><title>" << escape(m)
-          << "</title></polyline>";
+        s << "<polyline fill=\"none\" stroke=\"" << mode_colour(m) << "\" stroke-width=\"2\""
+          << (shape ? " stroke-dasharray=\"5 4\"" : "") << " points=\"" << pts.str() << "\"><title>"
+          << escape(m) << "</title></polyline>";
         for (const auto& [e, v] : series[m])
             if (std::isfinite(v) && (!log_scale || v > 0.0))
-                s << "<circle cx=\"" << px(e) << "\" cy=\"" << py(v) << "\" r=\"3\" fill=\""
-                  << mode_colour(m) << "\"><title>" << escape(m) << " at " << number(e)
-                  << "&#176;: " << number(v) << "</title></circle>";
+                s << marker(shape, px(e), py(v), mode_colour(m), std::isfinite(noise) && v <= noise,
+                            escape(m) + " at " + number(e) + "&#176;: " + number(v) +
+                                (std::isfinite(noise) && v <= noise ? " (within the noise)" : ""));
         // Three legend columns, or two when a name (a detail variant) is long.
         const int columns = longest_mode_name(r) > 12 ? 2 : 3;
         const int lx = L + (legend % columns) * (330 / columns), ly = 34 + (legend / columns) * 14;
         s << "<rect x=\"" << lx << "\" y=\"" << ly - 8 << "\" width=\"10\" height=\"10\" fill=\""
           << mode_colour(m) << "\"/><text x=\"" << lx + 14 << "\" y=\"" << ly + 1 << "\">"
-          << escape(m) << "</text>";
+          << escape(m) << (same_as.empty() ? "" : " (= " + escape(same_as) + ")") << "</text>";
         ++legend;
     }
     s << "</svg>";
@@ -354,13 +461,13 @@ std::string cost_plot(const CompareResult& r, const std::string& region, const s
     auto py = [&](double e) { return T + (H - T - B) * (1.0 - e / e_hi); };
     s << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << W - L - R << "\" height=\""
       << H - T - B << "\" class=\"frame\"/>";
-    for (int k = 0; k <= 4; ++k) {
-        const double c = c_hi * k / 4.0, e = e_hi * k / 4.0;
-        s << "<text x=\"" << px(c) << "\" y=\"" << H - B + 16 << "\" text-anchor=\"middle\">"
-          << number(c, 3) << "</text><line x1=\"" << L << "\" x2=\"" << W - R << "\" y1=\"" << py(e)
-          << "\" y2=\"" << py(e) << "\" class=\"grid\"/><text x=\"" << L - 4 << "\" y=\""
-          << py(e) + 4 << "\" text-anchor=\"end\">" << number(e, 3) << "</text>";
-    }
+    for (const Tick& t : axis_ticks(0.0, c_hi, false))
+        s << "<text x=\"" << px(t.value) << "\" y=\"" << H - B + 16 << "\" text-anchor=\"middle\">"
+          << t.label << "</text>";
+    for (const Tick& t : axis_ticks(0.0, e_hi, false))
+        s << "<line x1=\"" << L << "\" x2=\"" << W - R << "\" y1=\"" << py(t.value) << "\" y2=\""
+          << py(t.value) << "\" class=\"grid\"/><text x=\"" << L - 4 << "\" y=\"" << py(t.value) + 4
+          << "\" text-anchor=\"end\">" << t.label << "</text>";
     s << "<text x=\"" << (L + W - R) / 2 << "\" y=\"" << H - 6
       << "\" text-anchor=\"middle\">mean seconds per image: geometry + render</text>";
     if (std::isfinite(ref_cost))
@@ -381,12 +488,36 @@ std::string cost_plot(const CompareResult& r, const std::string& region, const s
         else
             it->mode += ", " + p.mode;
     }
-    for (const Point& p : merged)
-        s << "<circle cx=\"" << px(p.cost) << "\" cy=\"" << py(p.error) << "\" r=\"5\" fill=\""
+    // Labels go right of their point, or left of it near the right edge, moved up or down
+    // a line at a time until they overlap no label placed before (about 6 px per character).
+    struct Box {
+        double x0, y0, x1, y1;
+    };
+    std::vector<Box> placed;
+    for (const Point& p : merged) {
+        const double cx = px(p.cost), cy = py(p.error), width = 6.0 * double(p.mode.size());
+        const bool left = cx + 7 + width > W - 2;
+        const double x0 = left ? cx - 7 - width : cx + 7;
+        double y = cy + 4;
+        for (int k = 0; k < 12; ++k) {
+            const double trial = cy + 4 + (k % 2 ? -1 : 1) * 12.0 * double((k + 1) / 2);
+            const bool clash = std::any_of(placed.begin(), placed.end(), [&](const Box& b) {
+                return x0 < b.x1 && x0 + width > b.x0 && trial - 10 < b.y1 && trial > b.y0;
+            });
+            if (!clash) {
+                y = trial;
+                break;
+            }
+        }
+        placed.push_back({x0, y - 10, x0 + width, y});
+        s << "<circle cx=\"" << cx << "\" cy=\"" << cy << "\" r=\"5\" fill=\""
           << mode_colour(p.mode.substr(0, p.mode.find(','))) << "\"><title>" << escape(p.mode)
-          << ": " << number(p.cost, 3) << " s, " << number(p.error, 4)
-          << "</title></circle><text x=\"" << px(p.cost) + 7 << "\" y=\"" << py(p.error) + 4
-          << "\">" << escape(p.mode) << "</text>";
+          << ": " << number(p.cost, 3) << " s, " << number(p.error, 4) << "</title></circle>";
+        if (std::abs(y - (cy + 4)) > 1.0)  // a leader from the moved label to its point
+            s << "<line x1=\"" << cx << "\" y1=\"" << cy << "\" x2=\"" << (left ? x0 + width : x0)
+              << "\" y2=\"" << y - 4 << "\" class=\"grid\" stroke=\"#999\"/>";
+        s << "<text x=\"" << x0 << "\" y=\"" << y << "\">" << escape(p.mode) << "</text>";
+    }
     return s.str() + "</svg>";
 }
 
@@ -404,6 +535,8 @@ figure img { display: block; image-rendering: pixelated; width: 100%; height: au
 svg.plot { background: #fff; border: 1px solid #ddd; font-size: 11px; }
 svg .frame { fill: none; stroke: #888; } svg .grid { stroke: #eee; } svg .tick { stroke: #888; }
 svg .pt { font-size: 13px; font-weight: bold; }
+svg .noise { fill: #f2e3b3; opacity: .55; } svg .noiselabel { fill: #8a6d1a; font-size: 10px; }
+.zoombox { overflow: auto; max-width: 92vw; }
 .viewer { position: relative; display: block; cursor: ew-resize; }
 .viewer img { display: block; image-rendering: pixelated; width: 100%; height: auto; }
 .viewer img.over { position: absolute; left: 0; top: 0; }
@@ -418,8 +551,10 @@ svg .pt { font-size: 13px; font-weight: bold; }
 // outcome in body[data-status], which the browser test reads.
 const char* kScript = R"(
 function setupViewer(v) {
-  const over = v.querySelector('img.over'), slider = v.parentNode.querySelector('input[type=range]');
-  const select = v.parentNode.querySelector('select'), flip = v.parentNode.querySelector('button');
+  const over = v.querySelector('img.over'), slider = v.parentNode.parentNode.querySelector('input[type=range]');
+  const box = v.parentNode.parentNode;
+  const select = box.querySelector('select.mode'), flip = box.querySelector('button');
+  const zoom = box.querySelector('select.zoom'), base = v.querySelector('img.base');
   const tag = v.querySelector('.tag.right');
   v.querySelector('img.base').src = document.getElementById(v.dataset.ref).src;
   function show(p) { over.style.clipPath = 'inset(0 0 0 ' + p + '%)'; }
@@ -433,6 +568,10 @@ function setupViewer(v) {
     slider.value = Math.round(100 * (e.clientX - r.left) / r.width); show(slider.value);
   });
   select.addEventListener('change', pick);
+  // Zoom: the images' own pixels at 1x, 2x or 4x (scrolling inside the box), or fit the column.
+  zoom.addEventListener('change', () => {
+    v.style.width = zoom.value === 'fit' ? '' : (base.naturalWidth * Number(zoom.value)) + 'px';
+  });
   let timer = null;
   flip.addEventListener('click', () => {
     if (timer) { clearInterval(timer); timer = null; show(slider.value); flip.textContent = 'flip'; return; }
@@ -594,18 +733,21 @@ void write_report(const CompareResult& r, const std::string& path) {
         }
         h << "</div>\n" << grid;
         // The viewer starts with the last mode before the reference (usually POM).
-        h << "<div><div class=\"viewer\" data-ref=\"" << ref_id
+        h << "<div><div class=\"zoombox\"><div class=\"viewer\" data-ref=\"" << ref_id
           << "\"><img class=\"base\" alt=\"reference\"><img class=\"over\" alt=\"mode\"><span "
              "class=\"tag\" style=\"left:4px\">"
           << escape(r.reference_label())
-          << "</span><span class=\"tag right\" style=\"right:4px\"></span></div><br>"
+          << "</span><span class=\"tag right\" style=\"right:4px\"></span></div></div><br>"
           << "<input type=\"range\" min=\"0\" max=\"100\" value=\"50\" aria-label=\"split\"> "
-          << "<select aria-label=\"mode\">";
+          << "<select class=\"mode\" aria-label=\"mode\">";
         for (size_t k = 0; k < mode_ids.size(); ++k)
             h << "<option value=\"" << mode_ids[k].second << "\""
               << (k + 1 == mode_ids.size() ? " selected" : "") << ">" << escape(mode_ids[k].first)
               << "</option>";
-        h << "</select> <button type=\"button\">flip</button></div>\n";
+        h << "</select> <button type=\"button\">flip</button> <select class=\"zoom\" "
+             "aria-label=\"zoom\"><option value=\"fit\">fit</option><option value=\"1\">1:1"
+             "</option><option value=\"2\">2x</option><option value=\"4\">4x</option>"
+             "</select></div>\n";
         for (const std::string& m : r.modes) {
             const CompareUnit* u = r.unit(m, cam.name);
             h << "<figure><img alt=\"FLIP of " << escape(m) << "\" src=\""

@@ -12,6 +12,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <set>
 #include <sstream>
 
 #include "renderer/compare/sweep.h"
@@ -417,6 +418,9 @@ TEST(Compare, AReferenceWithoutReliefIsAnError) {
                    " --modes normal --elevations 30 --size 32x32 --spp 1");
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find("no material has a height source"), std::string::npos) << r.output;
+    // Found before rendering: nothing was created.
+    EXPECT_EQ(r.output.find("rendered"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out / "c")) << "an empty output folder was left";
 }
 
 TEST(Compare, FailAboveAndBelowSetTheExitCode) {
@@ -457,6 +461,44 @@ TEST(Compare, BadInputExitsTwoWithOneMessage) {
         EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
         EXPECT_EQ(count_lines(r.output, "error"), 1) << r.output;
     }
+}
+
+TEST(CompareReport, PlotsTellCoincidentModesAndNoiseApart) {
+    // normal and bump on the brick plane's height share one outline (shading-only techniques):
+    // their IoU lines coincide and the legend must say so; the relMSE plot has the reference's
+    // noise band; no axis repeats a tick label.
+    const fs::path out = temp_dir("report-plots");
+    const test::RunResult r =
+        relief_cmd("compare " + scene("brick_plane") + " -o " + out.string() +
+                   " --modes normal,bump,pom --elevations 60,30,10 --size 48x48 --spp 2 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    std::ifstream in(out / "report.html");
+    std::stringstream html;
+    html << in.rdbuf();
+    const std::string h = html.str();
+    EXPECT_NE(h.find("bump (= normal)"), std::string::npos);
+    EXPECT_NE(h.find("class=\"noise\""), std::string::npos) << "no noise band";
+    EXPECT_NE(h.find("select class=\"zoom\""), std::string::npos) << "no zoom in the viewer";
+    // Each plot's y labels (text-anchor end, left of the frame) are distinct.
+    size_t at = 0, plots = 0;
+    while ((at = h.find("<svg class=\"plot\"", at)) != std::string::npos) {
+        const size_t end = h.find("</svg>", at);
+        const std::string svg = h.substr(at, end - at);
+        std::set<std::string> labels;
+        size_t k = 0, count = 0;
+        const std::string key = "text-anchor=\"end\">";
+        while ((k = svg.find(key, k)) != std::string::npos) {
+            k += key.size();
+            const std::string label = svg.substr(k, svg.find('<', k) - k);
+            if (label.find_first_of("0123456789") == std::string::npos) continue;
+            ++count;
+            EXPECT_TRUE(labels.insert(label).second) << "repeated tick " << label;
+        }
+        EXPECT_GE(count, 2u) << svg.substr(0, 200);
+        ++plots;
+        at = end;
+    }
+    EXPECT_GE(plots, 6u);
 }
 
 TEST(CompareReport, LoadsInHeadlessChromiumWithoutErrors) {
