@@ -125,13 +125,15 @@ tools::RenderCliOptions render_overrides(const py::kwargs& kw, const std::string
             o.normal_policy = value.cast<std::string>();
         else if (k == "texture_filter")
             o.texture_filter = value.cast<std::string>();
+        else if (k == "background")
+            o.background = value.cast<std::string>();
         else if (k == "exposure")
             o.exposure = value.cast<float>();
         else
             throw InputError("render: unknown option \"" + k +
                              "\"; expected spp, width, height, seed, max_depth, threads, camera, "
                              "integrator, detail, filter, sampler, normal_policy, "
-                             "texture_filter, exposure");
+                             "texture_filter, background, exposure");
     }
     const auto one_of = [](const std::optional<std::string>& v, const char* what,
                            std::vector<std::string> names) {
@@ -144,6 +146,7 @@ tools::RenderCliOptions render_overrides(const py::kwargs& kw, const std::string
     one_of(o.sampler, "sampler", {"sobol", "independent"});
     one_of(o.normal_policy, "normal_policy", normal_policy_names());
     one_of(o.texture_filter, "texture_filter", texture_filter_names());
+    one_of(o.background, "background", background_names());
     if ((o.spp && *o.spp < 1) || (o.width && *o.width < 1) || (o.height && *o.height < 1) ||
         (o.max_depth && *o.max_depth < 0))
         throw InputError("render: spp, width and height must be at least 1, max_depth at least 0");

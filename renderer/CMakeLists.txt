@@ -4,6 +4,12 @@ file(GLOB_RECURSE RELIEF_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_D
 add_library(relief_core STATIC ${RELIEF_CORE_SOURCES})
 target_include_directories(relief_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(relief_core PUBLIC RELIEF_VERSION="${PROJECT_VERSION}")
+# Where "$RELIEF_DATA/" in scene files points when the environment does not say
+# (renderer/util/data_path.h): the shared assets' data folder beside the source tree.
+set(RELIEF_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Default folder of the shared assets that \$RELIEF_DATA/ names in scene files")
+set_property(SOURCE util/data_path.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             RELIEF_DATA_DIR="${RELIEF_DATA_DIR}")
 # errno is never read after maths calls; without it sqrt and friends inline to one instruction.
 target_compile_options(relief_core PUBLIC -fno-math-errno $<$<BOOL:${RELIEF_NATIVE}>:-march=native>)
 # Position independent, for the Python module (python/); without semantic interposition, so that

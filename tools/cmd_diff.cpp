@@ -6,6 +6,8 @@
 #include <optional>
 
 #include "renderer/compare/flip.h"
+#include "renderer/compare/pictures.h"
+#include "renderer/compare/ssim.h"
 #include "renderer/film/film.h"
 #include "renderer/film/image_diff.h"
 #include "renderer/util/error.h"
@@ -34,28 +36,40 @@ void write_heatmap_png(const std::string& path, int w, int h, size_t nc,
     write_rgb8_image(path, w, h, rgb.data());
 }
 
-/// Mean HDR-FLIP of the R, G, B channels of two images (FLIP needs colour), or NaN when the
-/// comparison is not of exactly those channels.
-double mean_hdr_flip(const ImageData& test, const ImageData& reference,
-                     const std::vector<std::string>& channels) {
-    if (channels != std::vector<std::string>{"R", "G", "B"}) return std::nan("");
-    const auto rgb = [](const ImageData& image) {
-        FloatImage out(image.width, image.height, 3);
-        const size_t n = image.channels.size();
-        int index[3];
-        for (int c = 0; c < 3; ++c)
-            index[c] = int(
-                std::find(image.channels.begin(), image.channels.end(), std::string(1, "RGB"[c])) -
+/// The R, G, B channels of an image (FLIP and SSIM need colour).
+FloatImage rgb_of(const ImageData& image) {
+    FloatImage out(image.width, image.height, 3);
+    const size_t n = image.channels.size();
+    int index[3];
+    for (int c = 0; c < 3; ++c)
+        index[c] =
+            int(std::find(image.channels.begin(), image.channels.end(), std::string(1, "RGB"[c])) -
                 image.channels.begin());
-        for (size_t p = 0; p < out.pixels(); ++p)
-            for (int c = 0; c < 3; ++c)
-                out.data[p * 3 + c] = image.pixels[p * n + size_t(index[c])];
-        return out;
-    };
-    const FloatImage error = flip_hdr(rgb(reference), rgb(test));
+    for (size_t p = 0; p < out.pixels(); ++p)
+        for (int c = 0; c < 3; ++c) out.data[p * 3 + c] = image.pixels[p * n + size_t(index[c])];
+    return out;
+}
+
+double mean_of(const FloatImage& image) {
     double sum = 0.0;
-    for (float e : error.data) sum += e;
-    return error.data.empty() ? 0.0 : sum / double(error.data.size());
+    for (float e : image.data) sum += e;
+    return image.data.empty() ? 0.0 : sum / double(image.data.size());
+}
+
+/// Mean HDR-FLIP and mean SSIM (of the sRGB-encoded images, as relief compare measures them) of
+/// the R, G, B channels of two images, or NaNs when the comparison is not of exactly those
+/// channels.
+struct ColourMetrics {
+    double flip = std::nan(""), ssim = std::nan("");
+};
+ColourMetrics colour_metrics(const ImageData& test, const ImageData& reference,
+                             const std::vector<std::string>& channels) {
+    ColourMetrics m;
+    if (channels != std::vector<std::string>{"R", "G", "B"}) return m;
+    const FloatImage r = rgb_of(reference), t = rgb_of(test);
+    m.flip = mean_of(flip_hdr(r, t));
+    m.ssim = mean_of(ssim_map(display_srgb(r, 0.0f), display_srgb(t, 0.0f)));
+    return m;
 }
 
 /// Angles between two tangent-space normal maps (RGB = 0.5 n + 0.5), in degrees, over the pixels
@@ -140,10 +154,10 @@ Runner add_diff_command(CLI::App& app) {
         int erode = 0;
     };
     auto o = std::make_shared<Options>();
-    CLI::App* cmd = app.add_subcommand(
-        "diff",
-        "Compare two images: RMSE, relMSE, PSNR, max error and where, HDR-FLIP; exit 1 above a "
-        "threshold");
+    CLI::App* cmd = app.add_subcommand("diff",
+                                       "Compare two images: RMSE, relMSE, PSNR, max error and "
+                                       "where, HDR-FLIP, SSIM; exit 1 above a "
+                                       "threshold");
     cmd->add_option("test", o->test, "Image under test")->required();
     cmd->add_option("reference", o->reference, "Reference image")->required();
     cmd->add_option(
@@ -155,10 +169,10 @@ Runner add_diff_command(CLI::App& app) {
         "-o,--error", o->error_out,
         "Write |test - reference| per channel to this EXR, and a heat-map PNG beside it");
     cmd->add_option("--metric", o->metric, "Metric that --fail-above tests")
-        ->check(CLI::IsMember({"rmse", "relmse", "max", "psnr-below", "flip"}));
+        ->check(CLI::IsMember({"rmse", "relmse", "max", "psnr-below", "flip", "ssim-below"}));
     cmd->add_option(
         "--fail-above", o->fail_above,
-        "Exit 1 when the metric exceeds this value (for psnr-below: when PSNR is below)");
+        "Exit 1 when the metric exceeds this value (psnr-below, ssim-below: when it is below)");
     cmd->add_flag("--json", o->json, "Print the metrics as JSON");
     cmd->add_flag("--normal-map", o->normal_map,
                   "Compare two tangent-space normal maps (RGB = 0.5 n + 0.5): the angle between "
@@ -206,15 +220,17 @@ Runner add_diff_command(CLI::App& app) {
         const std::vector<std::string> channels = resolve_layers(reference, o->layers);
         std::vector<float> err;
         const DiffMetrics m = compare_images(test, reference, channels, &err);
-        const double flip = mean_hdr_flip(test, reference, channels);
+        const ColourMetrics colour = colour_metrics(test, reference, channels);
+        const double flip = colour.flip, ssim = colour.ssim;
         if (o->json) {
             std::printf(
                 "{\"rmse\": %.9g, \"relmse\": %.9g, \"relmse_epsilon\": %g, \"psnr\": %.6g, "
                 "\"max_error\": %.9g, \"max_x\": %d, \"max_y\": %d, \"max_channel\": \"%s\", "
-                "\"values\": %zu, \"hdr_flip\": %s}\n",
+                "\"values\": %zu, \"hdr_flip\": %s, \"ssim\": %s}\n",
                 m.rmse, m.relmse, kRelMseEpsilon, std::isfinite(m.psnr) ? m.psnr : 999.0,
                 m.max_error, m.max_x, m.max_y, m.max_channel.c_str(), m.values,
-                std::isfinite(flip) ? std::to_string(flip).c_str() : "null");
+                std::isfinite(flip) ? std::to_string(flip).c_str() : "null",
+                std::isfinite(ssim) ? std::to_string(ssim).c_str() : "null");
         } else {
             std::printf("compared %zu values (%d x %d x %zu channels)\n", m.values, test.width,
                         test.height, channels.size());
@@ -225,6 +241,9 @@ Runner add_diff_command(CLI::App& app) {
                         m.max_channel.c_str());
             if (std::isfinite(flip))
                 std::printf("HDR-FLIP   %.6g   (mean over pixels, 67 px/deg)\n", flip);
+            if (std::isfinite(ssim))
+                std::printf("SSIM       %.6g   (mean over pixels, of the sRGB images; 1 = same)\n",
+                            ssim);
         }
         if (!o->error_out.empty()) {
             write_float_image(o->error_out, test.width, test.height, channels, err.data());
@@ -233,15 +252,17 @@ Runner add_diff_command(CLI::App& app) {
             write_heatmap_png(png, test.width, test.height, channels.size(), err, m.max_error);
         }
         if (o->fail_above) {
-            if (o->metric == "flip" && !std::isfinite(flip))
-                throw InputError("--metric flip compares colour: give --layers beauty");
-            const double value = o->metric == "rmse"     ? m.rmse
-                                 : o->metric == "relmse" ? m.relmse
-                                 : o->metric == "max"    ? m.max_error
-                                 : o->metric == "flip"   ? flip
-                                                         : m.psnr;
-            const bool fail =
-                o->metric == "psnr-below" ? value < *o->fail_above : value > *o->fail_above;
+            if ((o->metric == "flip" || o->metric == "ssim-below") && !std::isfinite(flip))
+                throw InputError("--metric " + o->metric +
+                                 " compares colour: give --layers beauty");
+            const double value = o->metric == "rmse"         ? m.rmse
+                                 : o->metric == "relmse"     ? m.relmse
+                                 : o->metric == "max"        ? m.max_error
+                                 : o->metric == "flip"       ? flip
+                                 : o->metric == "ssim-below" ? ssim
+                                                             : m.psnr;
+            const bool below = o->metric == "psnr-below" || o->metric == "ssim-below";
+            const bool fail = below ? value < *o->fail_above : value > *o->fail_above;
             if (fail) {
                 std::fprintf(stderr, "relief diff: FAIL: %s = %.6g, threshold %.6g\n",
                              o->metric.c_str(), value, *o->fail_above);

@@ -75,14 +75,18 @@ std::string extension_of(const std::string& path) {
 
 /// How an output is written, from its extension: float, or unsigned integers. InputError for
 /// formats the tools do not write (checked before any work is done).
-enum class OutputKind { Float, Unorm, Unorm8 };
+enum class OutputKind { Float, Unorm };
 OutputKind output_kind(const std::string& path) {
     const std::string ext = extension_of(path);
     if (ext == "exr" || ext == "hdr" || ext == "pfm") return OutputKind::Float;
     if (ext == "png" || ext == "tif" || ext == "tiff") return OutputKind::Unorm;
-    if (ext == "jpg" || ext == "jpeg") return OutputKind::Unorm8;
+    if (ext == "jpg" || ext == "jpeg")
+        throw InputError(path +
+                         ": JPEG is lossy: its 8x8 blocks and halved chroma bend the vectors of a "
+                         "normal map and step a height map; write .png or .tif (8 or 16 bit) or "
+                         ".exr (float)");
     throw InputError(path + ": unsupported output format \"" + ext +
-                     "\"; use .png, .exr, .tif or .jpg");
+                     "\"; use .png or .tif (8 or 16 bit) or .exr (float)");
 }
 
 /// Writes float pixels: EXR (and HDR formats) as float, PNG/TIFF quantised to `bits`.
@@ -94,9 +98,6 @@ void write_output(const std::string& path, int w, int h, const std::vector<std::
             break;
         case OutputKind::Unorm:
             write_unorm_image(path, w, h, channels, pixels.data(), bits);
-            break;
-        case OutputKind::Unorm8:
-            write_unorm_image(path, w, h, channels, pixels.data(), 8);
             break;
     }
 }

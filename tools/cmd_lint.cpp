@@ -1,6 +1,8 @@
 // tools/cmd_lint.cpp: `relief lint MODEL` - normal-mapping problems of a glTF asset, each with
 // the file, the JSON path and an explanation. Exit 0 clean, 1 findings, 2 unreadable input.
+#include <cctype>
 #include <cstdio>
+#include <filesystem>
 
 #include "renderer/scene/normal_lint.h"
 #include "renderer/util/error.h"
@@ -22,6 +24,16 @@ Runner add_lint_command(CLI::App& app) {
     cmd->add_option("model", o->model, "glTF model (.gltf or .glb)")->required();
     cmd->add_flag("--json", o->json, "Print the findings as JSON");
     return [o]() {
+        std::string ext = std::filesystem::path(o->model).extension().string();
+        for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+        if (ext != ".gltf" && ext != ".glb")
+            throw InputError(
+                o->model + ": relief lint reads glTF files (.gltf, .glb)" +
+                (ext == ".obj" || ext == ".ply"
+                     ? "; an OBJ or PLY file is checked as `relief render` loads it (numbers, "
+                       "indices, maps: docs/mesh-files.md)"
+                 : ext == ".json" ? "; a scene file is checked as `relief render` loads it"
+                                  : ""));
         const GltfDocument doc = read_gltf_document(o->model, /*allow_missing_uv_sets=*/true);
         const LintResult result = lint_document(doc);
         const std::vector<LintFinding>& findings = result.findings;

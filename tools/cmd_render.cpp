@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "renderer/accel/accel.h"
 #include "renderer/film/film.h"
@@ -29,9 +30,16 @@ Runner add_render_command(CLI::App& app) {
     cmd->add_flag("!--no-png", *png, "Do not write the PNG preview");
     add_render_options(*cmd, *opts);
     return [opts, out, png]() {
-        Scene scene = load_scene(opts->scene);
+        Scene scene = [&] {
+            PhaseNote note("render: loading " + opts->scene, opts->quiet);
+            return load_scene(opts->scene);
+        }();
         apply_render_options(*opts, scene.settings);
-        const std::string displacement = prepare_detail(scene);
+        const std::string displacement = [&] {
+            PhaseNote note("render: preparing the detail (tessellation, height bounds)",
+                           opts->quiet);
+            return prepare_detail(scene);
+        }();
         const std::filesystem::path out_path(*out);
         if (out_path.extension() != ".exr")
             throw InputError(*out + ": the output must be an .exr file");
@@ -43,7 +51,12 @@ Runner add_render_command(CLI::App& app) {
         check_not_inputs(scene.inputs, *png ? std::vector<std::string>{*out, png_out}
                                             : std::vector<std::string>{*out});
 
-        Accel accel(scene);
+        std::optional<Accel> built;
+        {
+            PhaseNote note("render: building the BVH", opts->quiet);
+            built.emplace(scene);
+        }
+        Accel& accel = *built;
         Progress progress("render", opts->quiet);
         RenderOptions ro;
         ro.threads = resolve_threads(opts->threads, opts->quiet);
@@ -55,7 +68,9 @@ Runner add_render_command(CLI::App& app) {
 
         // The EXR and its preview are replaced together: both or neither.
         OutputGroup outputs;
-        write_exr(film, *out, scene.settings.half_float, render_metadata(scene, stats));
+        const ExrCameraMatrices matrices = exr_camera_matrices(
+            select_camera(scene, scene.settings), scene.settings.width, scene.settings.height);
+        write_exr(film, *out, scene.settings.half_float, render_metadata(scene, stats), &matrices);
         std::string png_path;
         if (*png) {
             png_path = png_out;

@@ -74,6 +74,29 @@ int main(int argc, char** argv) {
         return app.exit(e);
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
+    } catch (const CLI::ExtrasError& e) {
+        // An option the command does not have: name the closest one it has (`--sp` for
+        // `--spp`), as for commands.
+        const CLI::App* sub = argc >= 2 && argv[1][0] != '-' ? app.get_subcommand(argv[1]) : &app;
+        std::vector<std::string> names;
+        for (const CLI::Option* o : sub->get_options())
+            for (const std::string& n : o->get_lnames()) names.push_back("--" + n);
+        for (int i = 1; i < argc; ++i) {
+            const std::string word = argv[i];
+            if (word.rfind("-", 0) != 0 || word == "-" || word == "--") continue;
+            const std::string flag = word.substr(0, word.find('='));
+            bool known = false;
+            for (const CLI::Option* o : sub->get_options()) known = known || o->check_name(flag);
+            if (known) continue;
+            std::string msg = "unknown option " + flag + " for `relief " + sub->get_name() + "`";
+            const std::string guess = relief::closest_name(flag, names);
+            if (!guess.empty()) msg += " (did you mean " + guess + "?)";
+            std::fprintf(stderr, "relief: error: %s\nRun `relief %s --help` for its options.\n",
+                         msg.c_str(), sub->get_name().c_str());
+            return 2;
+        }
+        app.exit(e);
+        return 2;
     } catch (const CLI::ParseError& e) {
         app.exit(e);
         return 2;

@@ -44,6 +44,10 @@ void add_render_options(CLI::App& cmd, RenderCliOptions& o) {
                    "Texture lookups: footprint (ray differentials that shrink with spp, "
                    "MIP-mapped) or point (bilinear, no MIP)")
         ->check(CLI::IsMember(texture_filter_names()));
+    cmd.add_option("--background", o.background,
+                   "What camera rays that miss show: env (the environment; A = coverage), black "
+                   "(A = 1) or transparent (premultiplied RGBA, A = coverage)")
+        ->check(CLI::IsMember(background_names()));
     cmd.add_option("--exposure", o.exposure, "PNG preview exposure in stops")
         ->check(CLI::Range(-64.0, 64.0));  // as the scene file's render.exposure
     cmd.add_flag("--float", o.full_float, "Write 32-bit float EXR channels (default: half)");
@@ -78,6 +82,7 @@ void apply_render_options(const RenderCliOptions& o, RenderSettings& s) {
     if (o.sampler) s.sobol = *o.sampler == "sobol";
     if (o.normal_policy) parse_normal_policy(*o.normal_policy, s.normal_policy);
     if (o.texture_filter) parse_texture_filter(*o.texture_filter, s.texture_filter);
+    if (o.background) parse_background(*o.background, s.background);
     // The film keeps 22 float channels per pixel; refuse sizes that cannot fit in memory here
     // rather than failing with an allocation error mid-way.
     constexpr long long kMaxPixels = 8192LL * 8192LL;
@@ -118,6 +123,7 @@ std::map<std::string, std::string> render_metadata(const Scene& scene, const Ren
         {"relief:max_depth", std::to_string(s.max_depth)},
         {"relief:normal_policy", normal_policy_name(s.normal_policy)},
         {"relief:texture_filter", texture_filter_name(s.texture_filter)},
+        {"relief:background", background_name(s.background)},
         {"relief:camera", stats.camera},
         {"relief:render_seconds", seconds},
         {"relief:bvh_bytes", std::to_string(stats.bvh_bytes)},

@@ -17,7 +17,7 @@ struct RenderCliOptions {
     std::optional<int> spp, width, height, max_depth, threads_opt;
     std::optional<uint32_t> seed;
     std::optional<std::string> camera, integrator, detail, filter, sampler, normal_policy,
-        texture_filter;
+        texture_filter, background;
     std::optional<float> exposure;
     bool full_float = false;
     bool quiet = false;

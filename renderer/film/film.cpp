@@ -104,8 +104,13 @@ void write_spec(const std::string& path, const OIIO::ImageSpec& spec, OIIO::Type
 
 }  // namespace
 
+void Film::make_opaque() {
+    for (size_t i = 3; i < m_pixels.size(); i += size_t(m_channels)) m_pixels[i] = 1.0f;
+}
+
 void write_exr(const Film& film, const std::string& path, bool half,
-               const std::map<std::string, std::string>& metadata) {
+               const std::map<std::string, std::string>& metadata,
+               const ExrCameraMatrices* camera) {
     OIIO::ImageSpec spec(film.width(), film.height(), film.channel_count(),
                          half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
     spec.channelnames.clear();
@@ -121,7 +126,7 @@ void write_exr(const Film& film, const std::string& path, bool half,
         size_t first = 0;
         for (const Layer& l : Film::layers()) {
             const size_t n = l.channels.size();
-            bool fits = true;
+            bool fits = l.name != "position" && l.name != "depth";
             for (size_t i = 0; i < count && fits; ++i)
                 for (size_t c = first; c < first + n; ++c)
                     fits = fits && std::abs(px[i * nc + c]) <= 65504.0f;
@@ -135,6 +140,12 @@ void write_exr(const Film& film, const std::string& path, bool half,
     spec.z_channel = -1;
     spec.attribute("compression", "zip");
     for (const auto& [key, value] : metadata) spec.attribute(key, value);
+    if (camera) {
+        // Imath's matrices multiply row vectors (p M): the transpose of glm's column-vector
+        // matrix, which has the same memory layout.
+        spec.attribute("worldToCamera", OIIO::TypeMatrix44, &camera->world_to_camera[0][0]);
+        spec.attribute("worldToNDC", OIIO::TypeMatrix44, &camera->world_to_ndc[0][0]);
+    }
     write_spec(path, spec, OIIO::TypeDesc::FLOAT, film.pixels().data());
 }
 

@@ -41,6 +41,8 @@ class Film {
     void add(int x, int y, const SampleRecord* samples, int count);
     /// Divides the sums (call once, after all samples).
     void resolve();
+    /// Sets the beauty's alpha to 1 everywhere (an opaque image: `--background black`).
+    void make_opaque();
 
     /// Every layer, beauty first, and its channels (channel-major per pixel).
     static const std::vector<Layer>& layers();
@@ -62,11 +64,23 @@ class Film {
     std::vector<float> m_hits;     ///< hit samples per pixel
 };
 
+/// The camera of a render as OpenEXR's standard attributes hold it, in glm's column-vector
+/// form: worldToCamera (camera space: +x right, +y up, +z the viewing direction, left-handed)
+/// and worldToNDC (after dividing by w: x right and y down across the display window, (0, 0)
+/// its top-left corner and (1, 1) its bottom-right one).
+struct ExrCameraMatrices {
+    mat4 world_to_camera{1.0f};
+    mat4 world_to_ndc{1.0f};
+};
+
 /// Writes the film as one layered EXR (temporary file then rename), with `metadata` as string
-/// attributes in the header ("relief:scene", ...). `half` selects the pixel type; with it, a
-/// layer holding a value beyond half's range (65504) is written as float, not as infinities.
+/// attributes in the header ("relief:scene", ...) and, when given, the camera's matrices.
+/// `half` selects the pixel type of the beauty and the directions; position and depth are
+/// always 32-bit float (half keeps 11 bits: 4 mm steps 10 m away), and with half a layer
+/// holding a value beyond half's range (65504) is written as float, not as infinities.
 void write_exr(const Film& film, const std::string& path, bool half,
-               const std::map<std::string, std::string>& metadata);
+               const std::map<std::string, std::string>& metadata,
+               const ExrCameraMatrices* camera = nullptr);
 
 /// Writes interleaved float pixels with the given channel names (format from the extension),
 /// through a temporary file and a rename.

@@ -66,6 +66,7 @@ struct PathState {
     float prev_bsdf_pdf = 0.0f;
     bool prev_specular = true;  // camera rays count as specular: no MIS on what they see
     bool in_shell = false;      // sp already holds the next hit: a bounce met the same height field
+    bool camera_ray = true;     // the ray is the camera's: the background setting applies
     ShadingPoint sp;
 
     /// Starts a new path along the camera ray `r`. Leaves `sp` as it is: it is read only after
@@ -77,6 +78,7 @@ struct PathState {
         prev_bsdf_pdf = 0.0f;
         prev_specular = true;
         in_shell = false;
+        camera_ray = true;
     }
 };
 
@@ -136,7 +138,10 @@ bool arrive(const IntegratorContext& ctx, PathState& state, bool found, const Hi
     state.radiance +=
         state.throughput * ctx.lights.area_emission(ray.origin, ray.dir, found ? hit.t : kInfinity,
                                                     state.prev_specular, state.prev_bsdf_pdf);
+    const bool camera_ray = state.camera_ray;
+    state.camera_ray = false;
     if (!found) {
+        if (camera_ray && ctx.settings.background != Background::Env) return false;
         float pdf_light;
         const Color l_env = ctx.lights.escaped(
             ctx.lights.escaped_reads_direction() ? glm::normalize(ray.dir) : ray.dir, pdf_light);

@@ -84,6 +84,35 @@ Camera select_camera(const Scene& scene, const RenderSettings& settings) {
                      ": no such camera; the scene has " + names + " (and \"framing\")");
 }
 
+ExrCameraMatrices exr_camera_matrices(const Camera& camera, int width, int height) {
+    const mat3 rot(camera.camera_to_world);
+    const vec3 right = glm::normalize(rot[0]), up = glm::normalize(rot[1]);
+    const vec3 forward = -glm::normalize(rot[2]);
+    const vec3 origin(camera.camera_to_world[3]);
+    ExrCameraMatrices m;
+    // Rows right, up, forward (glm indexes [column][row]).
+    for (int c = 0; c < 3; ++c) {
+        m.world_to_camera[c][0] = right[c];
+        m.world_to_camera[c][1] = up[c];
+        m.world_to_camera[c][2] = forward[c];
+    }
+    m.world_to_camera[3] =
+        vec4(-glm::dot(right, origin), -glm::dot(up, origin), -glm::dot(forward, origin), 1.0f);
+    // A camera-space point (x, y, z) lands at x_ndc = 0.5 + 0.5 x / (z tan_h) and
+    // y_ndc = 0.5 - 0.5 y / (z tan_v); with w = z both are linear in (x, y, z).
+    const float tan_v = std::tan(0.5f * camera.yfov);
+    const float tan_h = tan_v * float(width) / float(height);
+    mat4 ndc(0.0f);
+    ndc[0][0] = 0.5f / tan_h;
+    ndc[1][1] = -0.5f / tan_v;
+    ndc[2][0] = 0.5f;
+    ndc[2][1] = 0.5f;
+    ndc[2][2] = 1.0f;
+    ndc[2][3] = 1.0f;  // w = z
+    m.world_to_ndc = ndc * m.world_to_camera;
+    return m;
+}
+
 Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
             const RenderOptions& options, RenderStats& stats) {
     const Camera camera = select_camera(scene, settings);
@@ -227,6 +256,7 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
     });
     accel.set_filter(nullptr);
     film.resolve();
+    if (settings.background == Background::Black) film.make_opaque();
 
     stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     stats.build_seconds = accel.build_seconds();

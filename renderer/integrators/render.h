@@ -48,6 +48,10 @@ struct RenderOptions {
 /// has none. Throws InputError naming the cameras that exist when the name is unknown.
 Camera select_camera(const Scene& scene, const RenderSettings& settings);
 
+/// OpenEXR's camera matrices (film.h) of `camera` rendering a width x height image, as
+/// PinholeCamera projects it.
+ExrCameraMatrices exr_camera_matrices(const Camera& camera, int width, int height);
+
 /// Renders the scene with the settings' integrator. Deterministic: the same settings give a
 /// bit-identical film for any thread count. Installs the material alpha filter on `accel`
 /// for the duration of the call.

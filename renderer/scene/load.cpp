@@ -19,16 +19,18 @@ void add_default_lights(Scene& scene) {
     Light sky;
     sky.type = LightType::Environment;
     sky.name = "default sky";
-    sky.intensity = 1.0f;
+    sky.intensity = kDefaultSkyRadiance;
     scene.lights.push_back(sky);
 
     // Sunlight from above, in front and to the left of the default view (+Z), so that relief
-    // casts visible shadows; 3 W/m^2 against the sky's pi W/m^2 on a horizontal surface.
+    // casts visible shadows: 2.5 W/m^2 against the sky's 0.3 pi W/m^2 on a horizontal surface.
+    // A white (0.8) diffuse surface facing the sun then leaves 0.8 (0.3 + 2.5 / pi) = 0.88,
+    // below the preview's clipping, and the sky behind reads as a mid grey.
     Light sun;
     sun.type = LightType::Directional;
     sun.name = "default sun";
     sun.direction = glm::normalize(vec3(0.4f, -1.0f, -0.6f));
-    sun.intensity = 3.0f;
+    sun.intensity = kDefaultSunIrradiance;
     sun.angular_diameter = glm::radians(0.53f);
     scene.lights.push_back(sun);
 }

@@ -24,8 +24,11 @@ Scene load_scene_text(const std::string& text, const std::string& path);
 /// normalTexture already got theirs in the loader).
 void prepare_tangents(Scene& scene);
 
-/// Adds the lights used for a glTF asset that brings none: a constant environment of
-/// radiance 1 and a sun from the front-left above, so that its shape and relief are visible.
+/// Adds the lights used for a mesh file that brings none: a dim constant environment and a sun
+/// from the front-left above, so that its shape and relief are visible and a white surface
+/// stays below 1 (neutral exposure).
 void add_default_lights(Scene& scene);
+inline constexpr float kDefaultSkyRadiance = 0.3f;    ///< W/(m^2 sr)
+inline constexpr float kDefaultSunIrradiance = 2.5f;  ///< W/m^2
 
 }  // namespace relief

@@ -19,24 +19,36 @@ glm::uvec3 Mesh::grid_triangle(size_t prim) const {
     return glm::uvec3(at(i + 1, j + 1), at(i, j + 1), at(i + 1, j));
 }
 
+namespace {
+
+/// The enum value whose name (in the enum's order) is `name`; false for anything else.
+template <class E>
+bool parse_by_name(const std::vector<std::string>& names, const std::string& name, E& out) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it == names.end()) return false;
+    out = E(it - names.begin());
+    return true;
+}
+
+template <class E>
+const char* name_of(const std::vector<std::string>& names, E value) {
+    const size_t i = size_t(value);
+    return i < names.size() ? names[i].c_str() : "?";
+}
+
+}  // namespace
+
 const std::vector<std::string>& normal_policy_names() {
     static const std::vector<std::string> kNames = {"leave", "flip", "bend", "microfacet"};
     return kNames;
 }
 
 const char* normal_policy_name(NormalPolicy policy) {
-    const size_t i = size_t(policy);
-    return i < normal_policy_names().size() ? normal_policy_names()[i].c_str() : "?";
+    return name_of(normal_policy_names(), policy);
 }
 
 bool parse_normal_policy(const std::string& name, NormalPolicy& policy) {
-    const auto& names = normal_policy_names();
-    for (size_t i = 0; i < names.size(); ++i)
-        if (name == names[i]) {
-            policy = NormalPolicy(i);
-            return true;
-        }
-    return false;
+    return parse_by_name(normal_policy_names(), name, policy);
 }
 
 const std::vector<std::string>& texture_filter_names() {
@@ -45,17 +57,24 @@ const std::vector<std::string>& texture_filter_names() {
 }
 
 const char* texture_filter_name(TextureFilter filter) {
-    return texture_filter_names()[size_t(filter)].c_str();
+    return name_of(texture_filter_names(), filter);
 }
 
 bool parse_texture_filter(const std::string& name, TextureFilter& filter) {
-    const auto& names = texture_filter_names();
-    for (size_t i = 0; i < names.size(); ++i)
-        if (name == names[i]) {
-            filter = TextureFilter(i);
-            return true;
-        }
-    return false;
+    return parse_by_name(texture_filter_names(), name, filter);
+}
+
+const std::vector<std::string>& background_names() {
+    static const std::vector<std::string> kNames = {"env", "black", "transparent"};
+    return kNames;
+}
+
+const char* background_name(Background background) {
+    return name_of(background_names(), background);
+}
+
+bool parse_background(const std::string& name, Background& background) {
+    return parse_by_name(background_names(), name, background);
 }
 
 float footprint_scale(TextureFilter filter, int spp) {

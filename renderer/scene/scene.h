@@ -195,6 +195,18 @@ const char* texture_filter_name(TextureFilter filter);
 const std::vector<std::string>& texture_filter_names();
 /// False for anything but a name of texture_filter_names().
 bool parse_texture_filter(const std::string& name, TextureFilter& filter);
+/// What camera rays that miss the scene show, and the beauty layer's alpha:
+///  - Env: the environment (A is the coverage of geometry: the sky is light without coverage,
+///    which premultiplied RGBA composites additively, as EXR defines it);
+///  - Black: nothing (RGB 0 where nothing is hit; A = 1, an opaque image on black);
+///  - Transparent: nothing (RGB 0, A the coverage: premultiplied RGBA for compositing).
+/// The environment lights the scene in all three.
+enum class Background { Env, Black, Transparent };
+/// "env", "black" or "transparent".
+const char* background_name(Background background);
+const std::vector<std::string>& background_names();
+/// False for anything but a name of background_names().
+bool parse_background(const std::string& name, Background& background);
 /// The width of a camera sample's texture footprint, in pixels: max(1/8, 1/sqrt(spp)) for
 /// Footprint (pbrt-v4's rule: spp samples share a pixel's area, 1/spp each, so each sample
 /// prefilters 1/sqrt(spp) of its width; the floor keeps MIP filtering of what one pixel sees
@@ -219,6 +231,7 @@ struct RenderSettings {
     std::string camera = "";     ///< camera name or index ("" = first)
     NormalPolicy normal_policy = NormalPolicy::Bend;  ///< chosen by measurement, see docs
     TextureFilter texture_filter = TextureFilter::Footprint;
+    Background background = Background::Env;
 };
 
 /// The geometry that stands for some of a scene's meshes in `relief compare`'s reference

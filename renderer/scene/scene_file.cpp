@@ -27,6 +27,7 @@
 #include "renderer/scene/shapes.h"
 #include "renderer/shading/plugin.h"
 #include "renderer/shading/plugin_library.h"
+#include "renderer/util/data_path.h"
 
 namespace relief {
 
@@ -234,6 +235,9 @@ void SceneFileLoader::read_render(const json& v) {
     parse_texture_filter(r.get_enum("texture_filter", texture_filter_name(s.texture_filter),
                                     texture_filter_names(), "texture filter"),
                          s.texture_filter);
+    parse_background(
+        r.get_enum("background", background_name(s.background), background_names(), "background"),
+        s.background);
     if (const json* cam = r.find("camera")) {
         if (cam->is_string() || cam->is_number_integer()) {
             m_render_camera = *cam;
@@ -383,7 +387,7 @@ int SceneFileLoader::material_ref(const json* v, const std::string& path) {
 }
 
 std::string SceneFileLoader::resolve(const std::string& file) const {
-    fs::path p(file);
+    fs::path p(expand_data_path(file));
     if (p.is_relative() && !m_base_dir.empty()) p = fs::path(m_base_dir) / p;
     return p.lexically_normal().string();
 }

@@ -211,6 +211,7 @@ json scene_json_schema() {
         {"detail", text("A --detail mode, optionally with fixes: \"normal+chiang\".")},
         {"normal_policy", string_of(normal_policy_names())},
         {"texture_filter", string_of(texture_filter_names())},
+        {"background", string_of(background_names())},
         {"camera",
          {{"type", json::array({"string", "integer"})},
           {"description", "The camera to render, by name or index, or \"framing\"."}}},

@@ -3,6 +3,8 @@
 
 #include <filesystem>
 
+#include "renderer/util/data_path.h"
+
 namespace relief {
 
 using nlohmann::json;
@@ -235,7 +237,13 @@ bool parse_texture(const ParamSpec& spec, const json& v, const std::string& file
             ok = false;
     }
     if (!ok) return false;
-    std::filesystem::path p = v["texture"].get<std::string>();
+    std::filesystem::path p;
+    try {
+        p = expand_data_path(v["texture"].get<std::string>());
+    } catch (const InputError& e) {
+        problems.add(file, join_path(path, "texture"), e.what());
+        return false;
+    }
     if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
     desc.path = p.lexically_normal().string();
     try {
@@ -250,7 +258,12 @@ bool parse_texture(const ParamSpec& spec, const json& v, const std::string& file
 
 /// True when a bare string texture parameter names an existing file (relative to base_dir).
 bool bare_texture_exists(const json& v, const std::string& base_dir) {
-    std::filesystem::path p = v.get<std::string>();
+    std::filesystem::path p;
+    try {
+        p = expand_data_path(v.get<std::string>());
+    } catch (const InputError&) {
+        return false;
+    }
     if (p.empty()) return false;
     if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
     std::error_code ec;

@@ -38,6 +38,38 @@ std::string format_count(double n) {
     return buf;
 }
 
+std::string eta_text(double elapsed, double fraction) {
+    if (fraction >= 1.0) return "ETA 0 s";
+    if (!(fraction >= 0.05) || elapsed < 1.0) return "ETA ...";
+    return "ETA " + format_seconds(elapsed * (1.0 - fraction) / fraction);
+}
+
+PhaseNote::PhaseNote(std::string label, bool quiet)
+    : m_label(std::move(label)), m_start(std::chrono::steady_clock::now()) {
+    if (quiet) return;
+    m_watch = std::thread([this] {
+        std::unique_lock<std::mutex> lock(m_mutex);
+        if (m_done_cv.wait_for(lock, std::chrono::seconds(1), [this] { return m_done; })) return;
+        std::fprintf(stderr, "%s ...\n", m_label.c_str());
+        m_printed = true;
+    });
+}
+
+PhaseNote::~PhaseNote() {
+    if (!m_watch.joinable()) return;
+    {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        m_done = true;
+    }
+    m_done_cv.notify_one();
+    m_watch.join();
+    if (m_printed) {
+        const double s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - m_start).count();
+        std::fprintf(stderr, "%s: done in %s\n", m_label.c_str(), format_seconds(s).c_str());
+    }
+}
+
 void Progress::update(double fraction) {
     if (m_quiet) return;
     std::lock_guard<std::mutex> lock(m_mutex);
@@ -50,18 +82,16 @@ void Progress::update(double fraction) {
         const int filled = int(fraction * kWidth + 0.5);
         std::string bar(size_t(filled), '#');
         bar.resize(kWidth, '.');
-        const double eta = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
-        std::fprintf(stderr, "\r%s [%s] %5.1f%%  elapsed %s  ETA %s   ", m_label.c_str(),
-                     bar.c_str(), fraction * 100.0, format_seconds(elapsed).c_str(),
-                     format_seconds(eta).c_str());
+        std::fprintf(stderr, "\r%s [%s] %5.1f%%  elapsed %s  %s   ", m_label.c_str(), bar.c_str(),
+                     fraction * 100.0, format_seconds(elapsed).c_str(),
+                     eta_text(elapsed, fraction).c_str());
         std::fflush(stderr);
     } else {
         const int decile = int(fraction * 10.0);
         if (decile <= m_last_decile) return;
         m_last_decile = decile;
-        const double eta = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
-        std::fprintf(stderr, "%s: %3d%% (elapsed %s, ETA %s)\n", m_label.c_str(), decile * 10,
-                     format_seconds(elapsed).c_str(), format_seconds(eta).c_str());
+        std::fprintf(stderr, "%s: %3d%% (elapsed %s, %s)\n", m_label.c_str(), decile * 10,
+                     format_seconds(elapsed).c_str(), eta_text(elapsed, fraction).c_str());
     }
 }
 

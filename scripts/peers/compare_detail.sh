@@ -31,7 +31,7 @@ spp=${1:-64}
 threads=${2:-$(nproc)}
 out=${3:-out/cycles-detail}
 relief=${RELIEF:-build/tools/relief}
-textures=${RELIEF_SHARED_DIR:-../shared}/data/textures/ambientCG_Bricks061_1K-JPG
+textures=${RELIEF_DATA:-${RELIEF_SHARED_DIR:-../shared}/data}/textures/ambientCG_Bricks061_1K-JPG
 peers_require_asset compare_detail.sh "$textures" "the ambientCG Bricks061 set"
 peers_require_blender compare_detail.sh
 peers_require_tools compare_detail.sh "$relief" oiiotool python3

@@ -23,8 +23,9 @@ cd "$(dirname "$0")/../.."
 spp=${1:-64}
 threads=${2:-$(nproc)}
 scene=scenes/bench/bricks_image_plane.json
-if [ ! -d ../shared/data/textures/ambientCG_Bricks061_1K-JPG ]; then
-  echo "skipped: $scene needs ../shared/data/textures (the ambientCG Bricks061 set)"
+data=${RELIEF_DATA:-../shared/data}
+if [ ! -d "$data/textures/ambientCG_Bricks061_1K-JPG" ]; then
+  echo "skipped: $scene needs the shared data (set RELIEF_DATA: the ambientCG Bricks061 set in textures/)"
   exit 0
 fi
 command -v blender > /dev/null || { echo "skipped: blender is not installed"; exit 0; }

@@ -20,7 +20,7 @@ spp=${1:-64}
 threads=${2:-$(nproc)}
 out=${3:-out/cycles-normal-tangent}
 relief=${RELIEF:-build/tools/relief}
-model=${RELIEF_SHARED_DIR:-../shared}/data/gltf/NormalTangentTest/glTF/NormalTangentTest.gltf
+model=${RELIEF_DATA:-${RELIEF_SHARED_DIR:-../shared}/data}/gltf/NormalTangentTest/glTF/NormalTangentTest.gltf
 peers_require_asset compare_normal_tangent.sh "$model" "the Khronos sample model"
 peers_require_blender compare_normal_tangent.sh
 peers_require_tools compare_normal_tangent.sh "$relief" oiiotool python3

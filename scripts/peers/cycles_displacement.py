@@ -25,7 +25,10 @@ scene_path = os.path.join("scenes", "bench", "bricks_image_plane.json")
 with open(os.path.join(root, scene_path)) as f:
     spec = json.load(f)
 detail = spec["materials"]["bricks"]["detail"][0]
-height_path = os.path.normpath(os.path.join(root, "scenes", "bench", detail["height"]["texture"]))
+# "$RELIEF_DATA/" names the shared data folder, as Relief reads it (docs/scene-format.md).
+data = os.environ.get("RELIEF_DATA") or os.path.join(os.path.dirname(root), "shared", "data")
+height_path = os.path.normpath(os.path.join(root, "scenes", "bench",
+                                            detail["height"]["texture"].replace("$RELIEF_DATA", data)))
 
 
 scene = setup_cycles(spec, out, spp, threads, seed, "EXPERIMENTAL")  # adaptive subdivision

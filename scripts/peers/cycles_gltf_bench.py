@@ -26,7 +26,10 @@ for k, obj in enumerate(spec["objects"]):
     if "gltf" not in obj or "transform" in obj:
         sys.exit("%s: objects[%d]: only untransformed glTF objects are supported here" %
                  (scene_path, k))
-    import_gltf(os.path.join(base, obj["gltf"]))
+    # "$RELIEF_DATA/" names the shared data folder, as Relief reads it (docs/scene-format.md).
+    data = os.environ.get("RELIEF_DATA") or os.path.join(
+        os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "..", "shared", "data")
+    import_gltf(os.path.join(base, obj["gltf"].replace("$RELIEF_DATA", data)))
 for material in bpy.data.materials:
     if material.use_nodes:
         for node in material.node_tree.nodes:

@@ -5,7 +5,8 @@
 #   scripts/slurm/compare.sh [--tasks N] [--relief PATH] SCENE OUT [relief compare options...]
 # Every compare option (modes, elevations, size, spp, seed, ...) goes to the shards and to the
 # merge alike. A rerun resumes: finished units are kept. Exit: 0, 1 (a --fail-above
-# threshold), 2 (bad input), or the highest exit code of a failed task.
+# threshold), 2 (bad input), 3 (the submission or a task failed: sbatch's code and the tasks'
+# logs are named; nothing is merged).
 set -euo pipefail
 
 tasks=4
@@ -41,7 +42,13 @@ relief=$(realpath "$relief")
 wrap="$(printf '%q ' "$relief" compare "$scene" -o "$out")--shard \"\$SLURM_ARRAY_TASK_ID/$tasks\""
 if [ $# -gt 0 ]; then wrap="$wrap $(printf '%q ' "$@")"; fi
 echo "slurm: submitting $tasks tasks" >&2
+rc=0
 sbatch --parsable --wait --job-name=relief-compare --array=0-$((tasks - 1)) \
-  --output="$out/slurm-%A_%a.log" --wrap="$wrap" >/dev/null
+  --output="$out/slurm-%A_%a.log" --wrap="$wrap" >/dev/null || rc=$?
+if [ "$rc" -ne 0 ]; then
+  echo "$0: the job array failed (sbatch exit $rc); the tasks' logs: $out/slurm-*.log;" \
+    "a rerun renders only the units that are missing" >&2
+  exit 3
+fi
 echo "slurm: all tasks done; merging" >&2
 exec "$relief" compare "$scene" -o "$out" --merge-only "$@"

@@ -732,12 +732,13 @@ TEST(GltfTwoSidedPlane, BackSideIsShadedLikeTheFrontUnderAUniformSky) {
     const std::string path = model_path(kTwoSidedPlane);
     if (!fs::is_regular_file(path)) GTEST_SKIP() << missing_message(path);
     Scene scene = load_model(path);
-    // Keep the default sky (radiance 1 from every direction), drop the sun, which lights the
+    // Keep the default sky, at radiance 1 from every direction, drop the sun, which lights the
     // front only. The detail stack is removed so that the mirror symmetry is exact: a normal
     // map on a back face is read in a frame whose bitangent is reversed too (glTF), which is
     // not the mirror image of the front's.
     std::erase_if(scene.lights, [](const Light& l) { return l.type != LightType::Environment; });
     ASSERT_EQ(scene.lights.size(), 1u);
+    scene.lights[0].intensity = 1.0f;
     for (Material& m : scene.materials) m.detail.clear();
     int front_covered = 0, back_covered = 0;
     const RenderResult front =

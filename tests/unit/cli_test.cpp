@@ -140,7 +140,12 @@ TEST(Cli, RenderWritesLayeredExrAndDiffThresholds) {
         EXPECT_EQ(spec.get_string_attribute("relief:resolution"), "48x32");
         EXPECT_GE(std::stod(spec.get_string_attribute("relief:render_seconds", "-1")), 0.0);
         EXPECT_FALSE(spec.get_string_attribute("relief:version").empty());
-        EXPECT_EQ(spec.format, OIIO::TypeDesc::HALF);  // half by default
+        // Half by default, but position and depth are always 32-bit float.
+        EXPECT_EQ(spec.channelformat(spec.channelindex("R")), OIIO::TypeDesc::HALF);
+        EXPECT_EQ(spec.channelformat(spec.channelindex("normal.X")), OIIO::TypeDesc::HALF);
+        EXPECT_EQ(spec.channelformat(spec.channelindex("position.X")), OIIO::TypeDesc::FLOAT);
+        EXPECT_EQ(spec.channelformat(spec.channelindex("depth.Z")), OIIO::TypeDesc::FLOAT);
+        EXPECT_EQ(spec.get_string_attribute("relief:background"), "env");
     }
     {
         const fs::path f = dir / "float.exr";
@@ -422,6 +427,71 @@ TEST(Cli, AnOutputThatIsAnInputIsRefused) {
         run("export '" + (dir / "T.gltf").string() + "' -o '" + (dir / "T.gltf").string() + "'");
     EXPECT_EQ(e.exit_code, 2) << e.output;
     fs::remove_all(dir);
+}
+
+}  // namespace
+
+namespace {
+
+// The rough edges a new user hit, each with its fix: an option's typo gets the closest option,
+// lint on an OBJ says what it reads, diff reports SSIM and tests it, a failed Slurm submission
+// exits 3 (not 1, the code of a failed threshold).
+TEST(Cli, TyposGetTheClosestOption) {
+    const RunResult sp = run("render x.json -o y.exr --sp 16");
+    EXPECT_EQ(sp.exit_code, 2);
+    EXPECT_NE(sp.output.find("unknown option --sp for `relief render` (did you mean --spp?)"),
+              std::string::npos)
+        << sp.output;
+    const RunResult layers = run("diff a.exr b.exr --layrs normal");
+    EXPECT_EQ(layers.exit_code, 2);
+    EXPECT_NE(layers.output.find("(did you mean --layers?)"), std::string::npos) << layers.output;
+}
+
+TEST(Cli, LintSaysWhatItReads) {
+    const std::string obj = std::string(RELIEF_FIXTURES_DIR) + "/mesh/tile.obj";
+    const RunResult r = run("lint '" + obj + "'");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.output.find("tile.obj: relief lint reads glTF files (.gltf, .glb); an OBJ or PLY "
+                            "file is checked as `relief render` loads it"),
+              std::string::npos)
+        << r.output;
+    EXPECT_EQ(r.output.find("JSON"), std::string::npos) << r.output;
+}
+
+TEST(Cli, DiffReportsSsimAndTestsItFromBelow) {
+    const fs::path dir = temp_dir();
+    const std::string a = (dir / "ssim_a.exr").string(), b = (dir / "ssim_b.exr").string();
+    std::vector<float> pa(32 * 32 * 3), pb(32 * 32 * 3);
+    for (size_t i = 0; i < pa.size(); ++i) {
+        pa[i] = float((i / 3) % 32) / 32.0f;
+        pb[i] = pa[i] + (i % 7 == 0 ? 0.2f : 0.0f);
+    }
+    relief::write_float_image(a, 32, 32, {"R", "G", "B"}, pa.data());
+    relief::write_float_image(b, 32, 32, {"R", "G", "B"}, pb.data());
+    const RunResult same = run("diff '" + a + "' '" + a + "' --json");
+    EXPECT_EQ(same.exit_code, 0) << same.output;
+    EXPECT_NE(same.output.find("\"ssim\": 1.0"), std::string::npos) << same.output;
+    const RunResult differ = run("diff '" + b + "' '" + a + "'");
+    EXPECT_NE(differ.output.find("SSIM "), std::string::npos) << differ.output;
+    EXPECT_EQ(run("diff '" + b + "' '" + a + "' --metric ssim-below --fail-above 0.999").exit_code,
+              1);
+    EXPECT_EQ(run("diff '" + b + "' '" + a + "' --metric ssim-below --fail-above 0.1").exit_code,
+              0);
+}
+
+TEST(Cli, AFailedSlurmSubmissionExitsThree) {
+    // A stand-in sbatch that fails as a cancelled job array does (--wait returns its code).
+    const fs::path bin = temp_dir() / "fake-slurm";
+    fs::create_directories(bin);
+    std::ofstream(bin / "sbatch") << "#!/bin/sh\necho 'sbatch: error: Job cancelled' >&2\nexit 1\n";
+    fs::permissions(bin / "sbatch", fs::perms::owner_all);
+    const std::string script = std::string(RELIEF_SOURCE_DIR) + "/scripts/slurm/compare.sh";
+    const std::string scene = std::string(RELIEF_SOURCE_DIR) + "/scenes/compare/brick_plane.json";
+    const RunResult r = relief::test::run_command(
+        "PATH='" + bin.string() + "':$PATH '" + script + "' --relief " + RELIEF_BINARY + " '" +
+        scene + "' '" + (temp_dir() / "slurm-out").string() + "'");
+    EXPECT_EQ(r.exit_code, 3) << r.output;
+    EXPECT_NE(r.output.find("the job array failed (sbatch exit 1)"), std::string::npos) << r.output;
 }
 
 }  // namespace

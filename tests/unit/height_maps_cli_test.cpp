@@ -136,6 +136,11 @@ TEST_F(HeightMapCli, RefusesToOverwriteTheInputAndAbsurdSizes) {
     EXPECT_EQ(bmp.exit_code, 2) << bmp.output;
     EXPECT_NE(bmp.output.find("unsupported output format"), std::string::npos) << bmp.output;
     EXPECT_EQ(bmp.output.find("height2normal:"), std::string::npos) << "no report first";
+    // JPEG is refused with the reason (the help lists .png, .tif and .exr only).
+    const auto jpg = run("height2normal " + q(in) + " -o " + q(dir / "n.jpg") + " --strength 1");
+    EXPECT_EQ(jpg.exit_code, 2) << jpg.output;
+    EXPECT_NE(jpg.output.find("n.jpg: JPEG is lossy"), std::string::npos) << jpg.output;
+    EXPECT_FALSE(fs::exists(dir / "n.jpg"));
     // Units are required, and must be sane.
     for (const char* units : {"", "--depth -1", "--depth 0.1 --extent 0,1", "--strength nan",
                               "--depth 0.1 --strength 1"}) {

@@ -602,12 +602,15 @@ TEST(SceneFile, EveryExampleSceneLoads) {
 
 TEST(LoadScene, DispatchesByExtension) {
     try {
-        load_scene("model.obj");
+        load_scene("model.fbx");
         ADD_FAILURE() << "no error";
     } catch (const InputError& e) {
-        EXPECT_CONTAINS(e.what(), "model.obj");
+        EXPECT_CONTAINS(e.what(), "model.fbx");
         EXPECT_CONTAINS(e.what(), ".json");
+        EXPECT_CONTAINS(e.what(), ".obj, .ply");
     }
+    EXPECT_THROW(load_scene("/no/such/model.obj"), InputError);
+    EXPECT_THROW(load_scene("/no/such/model.ply"), InputError);
     try {
         load_scene("/no/such/scene.json");
         ADD_FAILURE() << "no error";
@@ -627,7 +630,8 @@ TEST(LoadScene, GltfWithoutLightsGetsASkyAndASun) {
     EXPECT_EQ(scene.cameras[0].name, "Cam");
     ASSERT_EQ(scene.lights.size(), 2u);
     EXPECT_EQ(scene.lights[0].type, LightType::Environment);
-    EXPECT_FLOAT_EQ(scene.lights[0].intensity, 1.0f);
+    EXPECT_FLOAT_EQ(scene.lights[0].intensity, kDefaultSkyRadiance);
+    EXPECT_FLOAT_EQ(scene.lights[1].intensity, kDefaultSunIrradiance);
     EXPECT_EQ(scene.lights[0].env_map, kNoTexture);
     EXPECT_EQ(scene.lights[1].type, LightType::Directional);
     EXPECT_GT(scene.lights[1].intensity, 0.0f);
