@@ -28,8 +28,21 @@ Runner add_render_command(CLI::App& app) {
     cmd->add_option("-o,--output", *out, "Output layered EXR (a PNG preview is written beside it)")
         ->required();
     cmd->add_flag("!--no-png", *png, "Do not write the PNG preview");
+    auto tile = std::make_shared<std::string>();
+    cmd->add_option("--tile", *tile,
+                    "I/N: render only band I of N equal bands of rows (0 <= I < N), as an EXR of "
+                    "that band (no preview); relief merge joins the bands into the whole image");
     add_render_options(*cmd, *opts);
-    return [opts, out, png]() {
+    return [opts, out, png, tile]() {
+        int tile_index = 0, tile_count = 0;
+        if (!tile->empty()) {
+            char slash = 0, rest = 0;
+            if (std::sscanf(tile->c_str(), "%d%c%d%c", &tile_index, &slash, &tile_count, &rest) !=
+                    3 ||
+                slash != '/' || tile_count < 1 || tile_index < 0 || tile_index >= tile_count)
+                throw InputError("--tile " + *tile + ": expected I/N with 0 <= I < N");
+            *png = false;
+        }
         Scene scene = [&] {
             PhaseNote note("render: loading " + opts->scene, opts->quiet);
             return load_scene(opts->scene);
@@ -61,6 +74,15 @@ Runner add_render_command(CLI::App& app) {
         RenderOptions ro;
         ro.threads = resolve_threads(opts->threads, opts->quiet);
         ro.progress = [&progress](double f) { progress.update(f); };
+        std::pair<int, int> rows{0, -1};
+        if (tile_count > 0) {
+            if (tile_count > scene.settings.height)
+                throw InputError("--tile " + *tile + ": more bands than the image's " +
+                                 std::to_string(scene.settings.height) + " rows");
+            rows = tile_rows(tile_index, tile_count, scene.settings.height);
+            ro.row_begin = rows.first;
+            ro.row_end = rows.second;
+        }
         RenderStats stats;
         Film film = render(scene, accel, scene.settings, ro, stats);
         stats.displacement = displacement;
@@ -70,7 +92,9 @@ Runner add_render_command(CLI::App& app) {
         OutputGroup outputs;
         const ExrCameraMatrices matrices = exr_camera_matrices(
             select_camera(scene, scene.settings), scene.settings.width, scene.settings.height);
-        write_exr(film, *out, scene.settings.half_float, render_metadata(scene, stats), &matrices);
+        std::map<std::string, std::string> metadata = render_metadata(scene, stats);
+        if (tile_count > 0) metadata["relief:tile"] = *tile;
+        write_exr(film, *out, scene.settings.half_float, metadata, &matrices, rows);
         std::string png_path;
         if (*png) {
             png_path = png_out;

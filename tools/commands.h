@@ -27,6 +27,7 @@ Runner add_normal2height_command(CLI::App& app);
 Runner add_bake_command(CLI::App& app);
 Runner add_export_command(CLI::App& app);
 Runner add_schema_command(CLI::App& app);
+Runner add_merge_command(CLI::App& app);
 
 /// Refuses to write `output` when it is the file `input` (directly or through another
 /// spelling): a run must never destroy what it reads.

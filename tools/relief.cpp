@@ -52,6 +52,7 @@ int main(int argc, char** argv) {
     add(relief::tools::add_bake_command);
     add(relief::tools::add_export_command);
     add(relief::tools::add_schema_command);
+    add(relief::tools::add_merge_command);
     // A first word that names no command: say so (CLI11 would only say one is required).
     if (argc >= 2 && argv[1][0] != '-') {
         std::vector<std::string> names;

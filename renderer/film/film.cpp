@@ -3,6 +3,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <cassert>
 #include <filesystem>
 #include <stdexcept>
@@ -109,8 +110,8 @@ void Film::make_opaque() {
 }
 
 void write_exr(const Film& film, const std::string& path, bool half,
-               const std::map<std::string, std::string>& metadata,
-               const ExrCameraMatrices* camera) {
+               const std::map<std::string, std::string>& metadata, const ExrCameraMatrices* camera,
+               std::pair<int, int> rows) {
     OIIO::ImageSpec spec(film.width(), film.height(), film.channel_count(),
                          half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
     spec.channelnames.clear();
@@ -140,13 +141,22 @@ void write_exr(const Film& film, const std::string& path, bool half,
     spec.z_channel = -1;
     spec.attribute("compression", "zip");
     for (const auto& [key, value] : metadata) spec.attribute(key, value);
+    const int row_begin = std::clamp(rows.first, 0, film.height());
+    const int row_end =
+        rows.second < 0 ? film.height() : std::clamp(rows.second, row_begin, film.height());
+    spec.full_width = film.width();
+    spec.full_height = film.height();
+    spec.y = row_begin;
+    spec.height = row_end - row_begin;
     if (camera) {
         // Imath's matrices multiply row vectors (p M): the transpose of glm's column-vector
         // matrix, which has the same memory layout.
         spec.attribute("worldToCamera", OIIO::TypeMatrix44, &camera->world_to_camera[0][0]);
         spec.attribute("worldToNDC", OIIO::TypeMatrix44, &camera->world_to_ndc[0][0]);
     }
-    write_spec(path, spec, OIIO::TypeDesc::FLOAT, film.pixels().data());
+    write_spec(path, spec, OIIO::TypeDesc::FLOAT,
+               film.pixels().data() +
+                   size_t(row_begin) * size_t(film.width()) * size_t(film.channel_count()));
 }
 
 void write_float_image(const std::string& path, int width, int height,

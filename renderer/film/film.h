@@ -3,6 +3,7 @@
 
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "renderer/math/math.h"
@@ -78,9 +79,11 @@ struct ExrCameraMatrices {
 /// `half` selects the pixel type of the beauty and the directions; position and depth are
 /// always 32-bit float (half keeps 11 bits: 4 mm steps 10 m away), and with half a layer
 /// holding a value beyond half's range (65504) is written as float, not as infinities.
+/// With `rows` (begin, end), only those rows are written: an EXR whose data window is that
+/// band of the full display window (a band of `relief render --tile`).
 void write_exr(const Film& film, const std::string& path, bool half,
                const std::map<std::string, std::string>& metadata,
-               const ExrCameraMatrices* camera = nullptr);
+               const ExrCameraMatrices* camera = nullptr, std::pair<int, int> rows = {0, -1});
 
 /// Writes interleaved float pixels with the given channel names (format from the extension),
 /// through a temporary file and a rename.

@@ -113,6 +113,11 @@ ExrCameraMatrices exr_camera_matrices(const Camera& camera, int width, int heigh
     return m;
 }
 
+std::pair<int, int> tile_rows(int index, int count, int height) {
+    const auto start = [&](int i) { return int(int64_t(height) * i / count); };
+    return {start(index), start(index + 1)};
+}
+
 Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
             const RenderOptions& options, RenderStats& stats) {
     const Camera camera = select_camera(scene, settings);
@@ -146,7 +151,11 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
     // Progress counts pixels: a tile reports after each 2^16 samples and when it is done, so
     // that a render of few tiles and many samples per pixel still shows progress.
     std::atomic<uint64_t> pixels_done{0};
-    const uint64_t pixel_count = uint64_t(settings.width) * uint64_t(settings.height);
+    const int row_begin = std::clamp(options.row_begin, 0, settings.height);
+    const int row_end = options.row_end < 0
+                            ? settings.height
+                            : std::clamp(options.row_end, row_begin, settings.height);
+    const uint64_t pixel_count = uint64_t(settings.width) * uint64_t(row_end - row_begin);
     constexpr uint64_t kReportSamples = 1 << 16;
     std::mutex report_mutex;
     int bad_x = -1, bad_y = -1;
@@ -158,9 +167,12 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
         ThreadState ts;
         const LookupCounts lookups_before = t_lookups;
         if (options.record) ts.record = &(*options.record)[size_t(tile)];
-        const int x0 = (tile % tiles_x) * kTileSize, y0 = (tile / tiles_x) * kTileSize;
+        const int x0 = (tile % tiles_x) * kTileSize;
+        const int y0 = std::max((tile / tiles_x) * kTileSize, row_begin);
         const int x1 = std::min(x0 + kTileSize, settings.width);
-        const int y1 = std::min(y0 + kTileSize, settings.height);
+        const int y1 =
+            std::min({(tile / tiles_x) * kTileSize + kTileSize, settings.height, row_end});
+        if (y0 >= y1) return;  // outside the band
         uint64_t tile_bad = 0;
         int first_bad_x = -1, first_bad_y = -1;
         // A NaN or infinite sample is counted and added as black.
@@ -261,7 +273,7 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
     stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     stats.build_seconds = accel.build_seconds();
     stats.bvh_bytes = accel.bytes();
-    stats.samples = uint64_t(settings.width) * settings.height * uint64_t(settings.spp);
+    stats.samples = pixel_count * uint64_t(settings.spp);
     stats.rays = rays;
     stats.shadow_rays = shadow_rays;
     stats.vertices = vertices;

@@ -42,7 +42,15 @@ struct RenderOptions {
     /// to coherent lights, as packet queries (trace_path_packet). Off: one ray at a time, for
     /// benchmarks; the image is the same up to Embree's rounding.
     bool packets = true;
+    /// Render only rows [row_begin, row_end) of the image (row_end -1: to the bottom): one band
+    /// of `relief render --tile I/N`. Every pixel is computed as in the whole image (its
+    /// samples depend on the seed and the pixel only), so bands merge into the same pixels.
+    int row_begin = 0, row_end = -1;
 };
+
+/// The rows [begin, end) of band `index` of `count` equal horizontal bands of an image
+/// `height` rows tall (the first rows go to the first bands when it does not divide).
+std::pair<int, int> tile_rows(int index, int count, int height);
 
 /// Picks the camera named (or numbered) in settings.camera; a framing camera when the scene
 /// has none. Throws InputError naming the cameras that exist when the name is unknown.

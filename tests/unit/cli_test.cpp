@@ -47,7 +47,7 @@ std::vector<fs::path> bad_files() {
 
 TEST(Cli, HelpOnEverySubcommand) {
     for (const char* sub : {"render", "compare", "diff", "plugins", "bench", "tangents", "lint",
-                            "height2normal", "normal2height"}) {
+                            "height2normal", "normal2height", "merge"}) {
         const RunResult r = run(std::string(sub) + " --help");
         EXPECT_EQ(r.exit_code, 0) << sub << ": " << r.output;
         EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
