@@ -1,15 +1,18 @@
 #!/usr/bin/env bash
 # A throw-away Slurm cluster on this machine, every file under RUN (nothing in /etc, no
 # systemd), for trying and testing job arrays. As root. Emulated nodes n1..nN share the host.
-#   scripts/slurm/local-cluster.sh start RUN [NODES]   start munged, slurmctld, N slurmd
+#   scripts/slurm/local-cluster.sh start RUN [NODES] [CPUS]   start munged, slurmctld, NODES
+#                                                            slurmd of CPUS CPUs each (2, 1)
 #   scripts/slurm/local-cluster.sh stop RUN            stop them (by their pid files)
-# After start, `export SLURM_CONF=RUN/slurm.conf` points sbatch/squeue/sinfo at it.
+# After start, `export SLURM_CONF=RUN/slurm.conf` points sbatch/squeue/sinfo at it. The ports
+# are free ones the kernel hands out (two clusters can run side by side), and a start that
+# fails stops whatever it had started.
 set -euo pipefail
 
 cmd=${1:-}
 run=${2:-}
 if [ -z "$cmd" ] || [ -z "$run" ]; then
-  echo "usage: $0 start RUN [NODES] | stop RUN" >&2
+  echo "usage: $0 start RUN [NODES] [CPUS] | stop RUN" >&2
   exit 2
 fi
 run=$(mkdir -p "$run" && cd "$run" && pwd)
@@ -39,12 +42,42 @@ if [ "$cmd" != start ]; then
 fi
 
 nodes=${3:-2}
-for tool in mungekey munged slurmctld slurmd sbatch sinfo; do
+cpus=${4:-1}
+for n in "$nodes" "$cpus"; do
+  [[ "$n" =~ ^[1-9][0-9]*$ ]] || { echo "$0: NODES and CPUS must be positive numbers" >&2; exit 2; }
+done
+for tool in mungekey munged slurmctld slurmd sbatch sinfo python3; do
   if ! command -v "$tool" >/dev/null 2>&1; then
     echo "$0: $tool not found; install slurmctld slurmd slurm-client munge" >&2
     exit 3
   fi
 done
+
+# A failed start leaves nothing running.
+started=0
+on_exit() {
+  [ "$started" -eq 1 ] && return
+  echo "$0: start failed; stopping what it started (logs: $run/log, $run/munge)" >&2
+  for f in "$run"/slurmd-*.pid; do stop_pid "$f"; done
+  stop_pid "$run/slurmctld.pid"
+  stop_pid "$run/munge/munged.pid"
+}
+trap on_exit EXIT
+
+# Ports nothing listens on now: bound to port 0, the kernel picks them; closed again, they stay
+# free for the daemons unless another program takes them in between (then the start fails and
+# cleans up).
+mapfile -t ports < <(python3 - "$((nodes + 1))" <<'PY'
+import socket, sys
+socks = []
+for _ in range(int(sys.argv[1])):
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    socks.append(s)
+for s in socks:
+    print(s.getsockname()[1])
+PY
+)
 
 mkdir -p "$run/munge" "$run/state" "$run/log"
 chmod 0755 "$run" "$run/munge"
@@ -68,7 +101,7 @@ munged --key-file="$run/munge/munge.key" --socket="$run/munge/munge.socket" \
   echo "SlurmdPidFile=$run/slurmd-%n.pid"
   echo "SlurmctldLogFile=$run/log/slurmctld.log"
   echo "SlurmdLogFile=$run/log/slurmd-%n.log"
-  echo "SlurmctldPort=$((6817 + 100))"
+  echo "SlurmctldPort=${ports[0]}"
   echo "ProctrackType=proctrack/linuxproc"
   echo "TaskPlugin=task/none"
   echo "JobAcctGatherType=jobacct_gather/none"
@@ -82,7 +115,7 @@ munged --key-file="$run/munge/munge.key" --socket="$run/munge/munge.socket" \
   echo "SelectTypeParameters=CR_Core"
   echo "ReturnToService=2"
   for i in $(seq "$nodes"); do
-    echo "NodeName=n$i NodeHostname=localhost NodeAddr=127.0.0.1 Port=$((6917 + i)) CPUs=1 RealMemory=1024 State=UNKNOWN"
+    echo "NodeName=n$i NodeHostname=localhost NodeAddr=127.0.0.1 Port=${ports[$i]} CPUs=$cpus RealMemory=1024 State=UNKNOWN"
   done
   echo "PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP"
 } > "$run/slurm.conf"
@@ -93,7 +126,8 @@ for i in $(seq "$nodes"); do slurmd -f "$SLURM_CONF" -N "n$i"; done
 for _ in $(seq 100); do
   idle=$(sinfo -h -N -t idle -o %N 2>/dev/null | sort -u | wc -l || true)
   if [ "$idle" -ge "$nodes" ]; then
-    echo "slurm: $nodes nodes idle; export SLURM_CONF=$SLURM_CONF"
+    echo "slurm: $nodes nodes of $cpus CPUs idle (port ${ports[0]}); export SLURM_CONF=$SLURM_CONF"
+    started=1
     exit 0
   fi
   sleep 0.2

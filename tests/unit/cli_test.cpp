@@ -491,7 +491,8 @@ TEST(Cli, AFailedSlurmSubmissionExitsThree) {
         "PATH='" + bin.string() + "':$PATH '" + script + "' --relief " + RELIEF_BINARY + " '" +
         scene + "' '" + (temp_dir() / "slurm-out").string() + "'");
     EXPECT_EQ(r.exit_code, 3) << r.output;
-    EXPECT_NE(r.output.find("the job array failed (sbatch exit 1)"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("sbatch refused the job array (exit 1)"), std::string::npos)
+        << r.output;
 }
 
 }  // namespace

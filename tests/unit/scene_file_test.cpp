@@ -15,6 +15,7 @@
 #include "renderer/film/film.h"
 #include "renderer/scene/load.h"
 #include "renderer/shading/plugin.h"
+#include "renderer/util/data_path.h"
 #include "renderer/util/error.h"
 
 namespace fs = std::filesystem;
@@ -586,14 +587,24 @@ TEST(SceneFile, DemoSceneLoads) {
 }
 
 TEST(SceneFile, EveryExampleSceneLoads) {
-    const bool have_shared = fs::exists(fs::path(RELIEF_SHARED_DIR) / "data");
+    // Scenes that name shared assets ($RELIEF_DATA/...) load when the data folder exists, and
+    // otherwise fail with the message that says what to set.
+    const bool have_shared = fs::is_directory(data_folder());
     int loaded = 0;
     for (const auto& entry : fs::directory_iterator(kScenes)) {
         if (entry.path().extension() != ".json") continue;
         std::ifstream in(entry.path());
         std::stringstream text;
         text << in.rdbuf();
-        if (!have_shared && text.str().find("shared/data") != std::string::npos) continue;
+        if (!have_shared && text.str().find("$RELIEF_DATA/") != std::string::npos) {
+            try {
+                load_scene_file(entry.path().string());
+                ADD_FAILURE() << entry.path() << " loaded without the shared data";
+            } catch (const InputError& e) {
+                EXPECT_CONTAINS(e.what(), "set RELIEF_DATA to the folder");
+            }
+            continue;
+        }
         EXPECT_NO_THROW(load_scene_file(entry.path().string())) << entry.path();
         ++loaded;
     }
