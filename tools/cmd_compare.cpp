@@ -119,6 +119,10 @@ Runner add_compare_command(CLI::App& app) {
     cmd->add_flag("--merge-only", co.merge_only,
                   "Render nothing: measure and report units that shards rendered (exit 2 if "
                   "any is missing)");
+    cmd->add_option("--missing-shards", co.missing_shards_of,
+                    "N: render nothing; print the shards I of N (comma-separated, empty when "
+                    "none) whose units are not all complete: what a resubmission must run")
+        ->check(CLI::Range(1, 1 << 20));
     cmd->add_flag("-q,--quiet", co.quiet, "No progress or summary");
     return [o]() {
         CompareOptions c = o->compare;
@@ -157,6 +161,12 @@ Runner add_compare_command(CLI::App& app) {
         };
         const CompareResult r = run_compare(c);
         progress.finish();
+        if (c.missing_shards_of > 0) {
+            std::string list;
+            for (int s : r.missing_shards) list += (list.empty() ? "" : ",") + std::to_string(s);
+            std::printf("%s\n", list.c_str());
+            return 0;
+        }
         if (!r.measured) {
             if (!c.quiet)
                 std::printf("shard %d/%d: rendered %zu, found %zu complete\n", c.shard_index,

@@ -570,7 +570,11 @@ void render_units(ComparePlan& plan, CompareResult& result,
     if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
         throw InputError("--shard: expected I/N with 0 <= I < N");
     if (sharded && o.merge_only) throw InputError("--shard and --merge-only exclude each other");
+    const bool listing = o.missing_shards_of > 0;
+    if (listing && (sharded || o.merge_only))
+        throw InputError("--missing-shards excludes --shard and --merge-only");
     std::vector<std::string> missing;
+    std::set<int> unfinished;
     auto render_unit = [&](CompareUnit& u, size_t index, const std::string& variant) {
         if (sharded && int(index % size_t(o.shard_count)) != o.shard_index) return;
         fs::create_directories(dir / fs::path(u.exr).parent_path(), ec);
@@ -604,8 +608,9 @@ void render_units(ComparePlan& plan, CompareResult& result,
             if (o.progress) o.progress(double(index + 1) / double(n_work));
             return;
         }
-        if (o.merge_only) {
+        if (o.merge_only || listing) {
             missing.push_back(u.exr);
+            if (listing) unfinished.insert(int(index % size_t(o.missing_shards_of)));
             return;
         }
         ++result.rendered;
@@ -693,6 +698,10 @@ void render_units(ComparePlan& plan, CompareResult& result,
     }
     for (size_t k = 0; k < checks.size(); ++k)
         render_unit(checks[k], n_units + k, k == 0 ? "coarse" : "reseed");
+    if (listing) {
+        result.missing_shards.assign(unfinished.begin(), unfinished.end());
+        return;
+    }
     if (!missing.empty())
         throw InputError(o.out_dir + ": --merge-only: " + std::to_string(missing.size()) + " of " +
                          std::to_string(n_work) + " units are not rendered (first: " +
@@ -813,7 +822,7 @@ CompareResult run_compare(const CompareOptions& o) {
     const CompareLock lock(o.out_dir, plan_run_key(plan, result));
     render_units(plan, result, say);
     const bool sharded = o.shard_count > 1;
-    if (sharded) {
+    if (sharded || o.missing_shards_of > 0) {
         result.seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return result;

@@ -41,6 +41,9 @@ struct CompareOptions {
     int shard_index = 0, shard_count = 1;
     /// Render nothing: every unit must be complete (from shards); then metrics and report.
     bool merge_only = false;
+    /// > 0: render nothing, measure nothing; list (CompareResult::missing_shards) the shards
+    /// I of this many whose work items are not all complete (what a resubmission must run).
+    int missing_shards_of = 0;
     /// Called with (units done + fraction of the current one) / units, and a line per unit.
     std::function<void(double)> progress;
     std::function<void(const std::string&)> log;
@@ -99,6 +102,7 @@ struct CompareResult {
     /// How the report names the reference: the mode, or the high-poly mesh(es).
     std::string reference_label() const;
     size_t rendered = 0, resumed = 0;  ///< work items rendered now, found complete
+    std::vector<int> missing_shards;   ///< with missing_shards_of: the unfinished shards
     bool measured = false;             ///< metrics and report written (not a shard)
     double seconds = 0.0;
     const CompareUnit* unit(const std::string& mode, const std::string& camera) const;

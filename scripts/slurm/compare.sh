@@ -11,6 +11,8 @@
 #   --time T, --partition P, --account A   passed to sbatch for the array and the merge
 #   --throttle K         at most K tasks at once (--array=0-(N-1)%K)
 #   --no-wait            submit and return (the job ids are printed); default: wait for the merge
+#   --resubmit-failed    submit only the tasks whose units are not all complete (a cancelled or
+#                        failed task, a node lost), with the same --tasks, then the merge
 #   --relief PATH        the relief binary the nodes run (default: this tree's build)
 # Every compare option (modes, elevations, size, spp, seed, ...) goes to the shards and to the
 # merge alike. A rerun resumes: finished units are kept and tasks skip them.
@@ -19,7 +21,7 @@
 # a task failed: the merge did not run; a rerun renders only the units that are missing).
 set -euo pipefail
 
-tasks=4 cpus=1 wait=1 throttle=""
+tasks=4 cpus=1 wait=1 throttle="" resubmit=0
 sbatch_opts=()
 relief="$(cd "$(dirname "$0")/../.." && pwd)/build/tools/relief"
 while [ $# -gt 0 ]; do
@@ -29,13 +31,15 @@ while [ $# -gt 0 ]; do
     --time|--partition|--account) sbatch_opts+=("$1=$2"); shift 2 ;;
     --throttle) throttle=$2; shift 2 ;;
     --no-wait) wait=0; shift ;;
+    --resubmit-failed) resubmit=1; shift ;;
     --relief) relief=$2; shift 2 ;;
     *) break ;;
   esac
 done
 if [ $# -lt 2 ]; then
   echo "usage: $0 [--tasks N] [--cpus-per-task C] [--time T] [--partition P] [--account A]" \
-    "[--throttle K] [--no-wait] [--relief PATH] SCENE OUT [relief compare options...]" >&2
+    "[--throttle K] [--no-wait] [--resubmit-failed] [--relief PATH] SCENE OUT" \
+    "[relief compare options...]" >&2
   exit 2
 fi
 scene=$1 out=$2
@@ -67,25 +71,53 @@ merge="$(printf '%q ' "$relief" compare "$scene" -o "$out") --merge-only$quoted_
 task="$task; rc=\$?; echo \"relief-exit: \$rc\"; exit \$rc"
 merge="$merge; rc=\$?; echo \"relief-exit: \$rc\"; exit \$rc"
 
+# "0-3" or "1,4" -> 0 1 2 3 or 1 4.
+expand_indices() {
+  local part
+  for part in ${1//,/ }; do
+    if [[ "$part" == *-* ]]; then seq "${part%-*}" "${part#*-}"; else echo "$part"; fi
+  done
+}
+
+# The tasks to run: all, or (--resubmit-failed) those whose units are not all complete, as
+# relief itself finds them (the units' keys, as a resumed run checks them).
+indices="0-$((tasks - 1))"
+if [ "$resubmit" -eq 1 ]; then
+  indices=$("$relief" compare "$scene" -o "$out" --missing-shards "$tasks" -q "$@") || {
+    echo "$0: relief compare --missing-shards failed" >&2
+    exit 2
+  }
+  if [ -z "$indices" ]; then
+    echo "slurm: every task of $tasks is complete; submitting the merge alone" >&2
+  else
+    echo "slurm: resubmitting tasks $indices of $tasks" >&2
+  fi
+fi
+
 rc=0
+array=""
+if [ -n "$indices" ]; then
 array=$(sbatch --parsable --job-name=relief-compare "${sbatch_opts[@]}" --cpus-per-task="$cpus" \
-  --array="0-$((tasks - 1))${throttle:+%$throttle}" --output="$out/slurm-%A_%a.log" \
+  --array="$indices${throttle:+%$throttle}" --output="$out/slurm-%A_%a.log" \
   --wrap="$task") || rc=$?
 if [ "$rc" -ne 0 ]; then
   echo "$0: sbatch refused the job array (exit $rc)" >&2
   exit 3
 fi
 array=${array%%;*}
+fi
 # The merge waits for every task to succeed; if one fails it is cancelled, not left pending.
+dependency=()
+if [ -n "$array" ]; then dependency=(--dependency="afterok:$array" --kill-on-invalid-dep=yes); fi
 merge_job=$(sbatch --parsable --job-name=relief-compare-merge "${sbatch_opts[@]}" \
-  --cpus-per-task="$cpus" --dependency="afterok:$array" --kill-on-invalid-dep=yes \
+  --cpus-per-task="$cpus" "${dependency[@]}" \
   --output="$out/slurm-merge-%j.log" --wrap="$merge") || rc=$?
 if [ "$rc" -ne 0 ]; then
   echo "$0: sbatch refused the merge job (exit $rc); the array $array runs without it" >&2
   exit 3
 fi
 merge_job=${merge_job%%;*}
-echo "slurm: job array $array ($tasks tasks, $cpus CPUs each), merge job $merge_job" >&2
+echo "slurm: job array ${array:-(none)} (tasks $indices of $tasks, $cpus CPUs each), merge job $merge_job" >&2
 echo "slurm: logs in $out/slurm-${array}_*.log and $out/slurm-merge-$merge_job.log" >&2
 [ "$wait" -eq 1 ] || exit 0
 
@@ -94,7 +126,7 @@ while squeue -h -j "$merge_job" 2>/dev/null | grep -q .; do sleep 1; done
 log="$out/slurm-merge-$merge_job.log"
 if [ ! -f "$log" ]; then
   failed=()
-  for i in $(seq 0 $((tasks - 1))); do
+  for i in $(expand_indices "$indices"); do
     grep -q "relief-exit: 0" "$out/slurm-${array}_$i.log" 2>/dev/null || failed+=("$i")
   done
   echo "$0: a task of the job array failed (tasks without a result: ${failed[*]:-?}), so the" \

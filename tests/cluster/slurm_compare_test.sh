@@ -74,6 +74,26 @@ if rows(a) != rows(b):
 print("OK: %d metric rows identical; %s" % (len(rows(a)), a["reference_check"]["summary"]))
 PY
 
+# A lost unit (as a cancelled task leaves it): --resubmit-failed runs only the shard that owns
+# it (pom at 10 degrees is work item 5: task 5 % 3 = 2), then the merge, and the metrics are
+# the same again.
+rm "$run/slurm/renders/pom/e10_a0.exr"
+"$src/scripts/slurm/compare.sh" --tasks 3 --resubmit-failed --relief "$relief" "$scene" \
+  "$run/slurm" "${opts[@]}" > "$run/resubmit.out" 2>&1 || { cat "$run/resubmit.out"; exit 1; }
+grep -q "resubmitting tasks 2 of 3" "$run/resubmit.out" || {
+  echo "FAIL: expected only task 2 to be resubmitted"
+  cat "$run/resubmit.out"
+  exit 1
+}
+python3 - "$run/slurm/metrics.json" "$run/local/metrics.json" <<'PY'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+rows = lambda j: [r for r in j["rows"] if r["metric"] not in ("render_seconds", "build_seconds")]
+if rows(a) != rows(b):
+    sys.exit("FAIL: after --resubmit-failed the metrics differ from the in-process run")
+print("OK: --resubmit-failed ran one task; %d metric rows identical again" % len(rows(a)))
+PY
+
 # A task that fails (here: a "relief" that always exits 1) cancels the merge, and the waiting
 # script says so with exit 3, not 1 (a failed threshold) or 0.
 rc=0

@@ -423,6 +423,25 @@ TEST(Compare, AReferenceWithoutReliefIsAnError) {
     EXPECT_FALSE(fs::exists(out / "c")) << "an empty output folder was left";
 }
 
+TEST(Compare, MissingShardsNameWhatAResubmissionMustRun) {
+    // Work items in order: the reference at 45 and 10 degrees, normal at both, the two checks.
+    const fs::path out = temp_dir("missing-shards");
+    const std::string base = "compare " + scene("brick_plane") + " -o " + out.string() +
+                             " --modes normal --elevations 45,10 --size 32x32 --spp 1 -q ";
+    test::RunResult r = relief_cmd(base + "--missing-shards 4");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(r.output, "0,1,2,3\n") << "nothing rendered yet: every shard";
+    ASSERT_EQ(relief_cmd(base).exit_code, 0);
+    r = relief_cmd(base + "--missing-shards 4");
+    EXPECT_EQ(r.output, "\n") << "all complete";
+    fs::remove(out / "renders" / "normal" / "e10_a0.exr");  // work item 3
+    r = relief_cmd(base + "--missing-shards 4");
+    EXPECT_EQ(r.output, "3\n");
+    r = relief_cmd(base + "--missing-shards 2");
+    EXPECT_EQ(r.output, "1\n");
+    EXPECT_EQ(relief_cmd(base + "--missing-shards 2 --merge-only").exit_code, 2);
+}
+
 TEST(Compare, FailAboveAndBelowSetTheExitCode) {
     const fs::path out = temp_dir("thresholds");
     const std::string base = "compare " + scene("brick_plane") + " -o " + out.string() +
