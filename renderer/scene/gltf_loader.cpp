@@ -72,7 +72,6 @@ constexpr uint32_t kChunkJson = 0x4E4F534A;
 constexpr uint32_t kChunkBin = 0x004E4942;
 constexpr uint64_t kMaxFileSize = 0xFFFFFFFFull;  // tinygltf takes an unsigned int length
 constexpr int kWrapRepeat = 10497, kWrapMirror = 33648;
-constexpr size_t kListedTriangles = 5;  // degenerate triangles named in messages
 
 void warn(const std::string& file, const std::string& path, const std::string& message) {
     warn_at(file, path, message);
@@ -502,36 +501,12 @@ class GltfLoader {
         return out;
     }
 
-    /// Removes zero-area triangles: a warning when some are, an error when all are. Strips
-    /// and fans repeat indices on purpose to stitch, so those are dropped silently.
+    /// Removes zero-area triangles (drop_degenerate_triangles); strips and fans stitch with
+    /// repeated indices on purpose.
     void drop_degenerate(ObjectPrimitive& p, int mode, const std::string& path) {
-        std::vector<uint32_t> kept;
-        kept.reserve(p.indices.size());
-        std::vector<size_t> listed;
-        size_t dropped = 0;
-        const size_t triangles = p.indices.size() / 3;
-        for (size_t t = 0; t < triangles; ++t) {
-            const uint32_t a = p.indices[3 * t], b = p.indices[3 * t + 1], c = p.indices[3 * t + 2];
-            if ((a == b || b == c || a == c) && mode != TINYGLTF_MODE_TRIANGLES) continue;
-            if (zero_area(p.positions[a], p.positions[b], p.positions[c])) {
-                if (dropped++ < kListedTriangles) listed.push_back(t);
-                continue;
-            }
-            kept.insert(kept.end(), {a, b, c});
-        }
-        if (kept.empty()) {
-            m_problems.add(
-                m_file, path,
-                (triangles == 1 ? std::string("its only triangle is")
-                                : "all " + std::to_string(triangles) + " triangles are") +
-                    " degenerate (zero area): triangles " + list_indices(listed, dropped));
+        if (!drop_degenerate_triangles(p.indices, p.positions, mode != TINYGLTF_MODE_TRIANGLES,
+                                       m_file, path, m_problems))
             p.ok = false;
-        } else if (dropped) {
-            warn(m_file, path,
-                 "dropped " + std::to_string(dropped) + " of " + std::to_string(triangles) +
-                     " triangles with zero area: " + list_indices(listed, dropped));
-        }
-        p.indices = std::move(kept);
     }
 
     /// One warning per kind of data the file has and Relief does not render: skins (the bind

@@ -66,6 +66,41 @@ void warn_at(const std::string& file, const std::string& path, const std::string
     std::cerr << "warning: " << Location{file, path}.str() << ": " << message << "\n";
 }
 
+bool drop_degenerate_triangles(std::vector<uint32_t>& indices, const std::vector<vec3>& positions,
+                               bool stitching, const std::string& file, const std::string& path,
+                               ProblemList& problems) {
+    std::vector<uint32_t> kept;
+    kept.reserve(indices.size());
+    std::vector<size_t> listed;
+    size_t dropped = 0;
+    const size_t triangles = indices.size() / 3;
+    for (size_t t = 0; t < triangles; ++t) {
+        const uint32_t a = indices[3 * t], b = indices[3 * t + 1], c = indices[3 * t + 2];
+        if (stitching && (a == b || b == c || a == c)) continue;
+        if (zero_area(positions[a], positions[b], positions[c])) {
+            if (dropped++ < kListedTriangles) listed.push_back(t);
+            continue;
+        }
+        kept.insert(kept.end(), {a, b, c});
+    }
+    indices = std::move(kept);
+    if (indices.empty()) {
+        problems.add(
+            file, path,
+            triangles == 0
+                ? std::string("has no triangles")
+                : (triangles == 1 ? std::string("its only triangle is")
+                                  : "all " + std::to_string(triangles) + " triangles are") +
+                      " degenerate (zero area): triangles " + list_indices(listed, dropped));
+        return false;
+    }
+    if (dropped)
+        warn_at(file, path,
+                "dropped " + std::to_string(dropped) + " of " + std::to_string(triangles) +
+                    " triangles with zero area: " + list_indices(listed, dropped));
+    return true;
+}
+
 bool append_object_mesh(ObjectMesh m, const mat4& transform, const std::string& file,
                         ProblemList& problems, Scene& scene) {
     for (size_t i = 0; i < m.positions.size(); ++i)
@@ -98,33 +133,8 @@ bool append_object_mesh(ObjectMesh m, const mat4& transform, const std::string& 
         m.normals.clear();
     }
 
-    std::vector<uint32_t> kept;
-    kept.reserve(m.indices.size());
-    std::vector<size_t> listed;
-    size_t dropped = 0;
-    const size_t triangles = m.indices.size() / 3;
-    for (size_t t = 0; t < triangles; ++t) {
-        const uint32_t a = m.indices[3 * t], b = m.indices[3 * t + 1], c = m.indices[3 * t + 2];
-        if (zero_area(m.positions[a], m.positions[b], m.positions[c])) {
-            if (dropped++ < kListedTriangles) listed.push_back(t);
-            continue;
-        }
-        kept.insert(kept.end(), {a, b, c});
-    }
-    if (kept.empty()) {
-        problems.add(
-            file, m.path,
-            triangles == 0
-                ? std::string("has no triangles")
-                : (triangles == 1 ? std::string("its only triangle is")
-                                  : "all " + std::to_string(triangles) + " triangles are") +
-                      " degenerate (zero area): triangles " + list_indices(listed, dropped));
+    if (!drop_degenerate_triangles(m.indices, m.positions, false, file, m.path, problems))
         return false;
-    }
-    if (dropped)
-        warn_at(file, m.path,
-                "dropped " + std::to_string(dropped) + " of " + std::to_string(triangles) +
-                    " triangles with zero area: " + list_indices(listed, dropped));
 
     Mesh mesh;
     mesh.name = m.name;
@@ -132,7 +142,7 @@ bool append_object_mesh(ObjectMesh m, const mat4& transform, const std::string& 
     mesh.normals = std::move(m.normals);
     if (!m.uvs.empty()) mesh.uvs.push_back(std::move(m.uvs));
     mesh.colors = std::move(m.colors);
-    mesh.indices = std::move(kept);
+    mesh.indices = std::move(m.indices);
     mesh.material = m.material;
     try {
         transform_mesh(mesh, transform);

@@ -32,6 +32,13 @@ AssetImport append_asset(const std::string& path, const mat4& transform, Scene& 
 /// times the longest edge squared.
 bool zero_area(const vec3& a, const vec3& b, const vec3& c);
 
+/// Removes zero-area triangles from `indices`: a warning naming them when some are, a problem
+/// at `path` (and false) when all are. `stitching` (strips and fans, which repeat indices on
+/// purpose): triangles with a repeated index are dropped silently.
+bool drop_degenerate_triangles(std::vector<uint32_t>& indices, const std::vector<vec3>& positions,
+                               bool stitching, const std::string& file, const std::string& path,
+                               ProblemList& problems);
+
 /// "3, 17, 20, ..." for messages: the listed items, and "..." when there are more in total.
 std::string list_indices(const std::vector<size_t>& items, size_t total);
 

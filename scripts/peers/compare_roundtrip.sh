@@ -32,7 +32,7 @@ blender -b --factory-startup -P scripts/peers/blender_roundtrip.py -- "$out" "$s
 read -r width height <"$out/settings.txt"
 "$relief" render "$out/scene.gltf" -o "$out/relief.exr" --width "$width" --height "$height" \
   --spp "$spp" --max-depth 4 --filter box --texture-filter point --float --threads "$threads" -q
-oiiotool "$out/cycles.exr" --ch R,G,B "$out/relief.exr" --ch R,G,B --mosaic 2x1 \
+oiiotool --nosoftwareattrib "$out/cycles.exr" --ch R,G,B "$out/relief.exr" --ch R,G,B --mosaic 2x1 \
   --colorconvert linear sRGB -o "$out/cycles-relief.png"
 "$python" - "$out" <<'PY'
 import sys

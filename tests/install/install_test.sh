@@ -10,7 +10,7 @@
 set -euo pipefail
 build=$(cd "$1" && pwd)
 source=$(cd "$2" && pwd)
-work=$(mktemp -d /tmp/relief-install-test.XXXXXX)
+work=$(mktemp -d -t relief-install-test.XXXXXX)
 trap '[ -n "${KEEP:-}" ] || rm -rf "$work"' EXIT
 prefix="$work/prefix"
 fail() { echo "install_test: FAILED: $*" >&2; exit 1; }
