@@ -6,6 +6,7 @@
 
 #include "renderer/accel/accel.h"
 #include "renderer/film/film.h"
+#include "renderer/film/film_parts.h"
 #include "renderer/integrators/render.h"
 #include "renderer/scene/detail_mode.h"
 #include "renderer/scene/load.h"
@@ -32,8 +33,17 @@ Runner add_render_command(CLI::App& app) {
     cmd->add_option("--tile", *tile,
                     "I/N: render only band I of N equal bands of rows (0 <= I < N), as an EXR of "
                     "that band (no preview); relief merge joins the bands into the whole image");
+    auto spp_range = std::make_shared<std::string>();
+    cmd->add_option("--spp-range", *spp_range,
+                    "A:B: take only samples A to B-1 of each pixel's --spp, and write their exact "
+                    "sums (no preview); relief merge adds the ranges up to the whole render");
+    auto band_rows = std::make_shared<int>(0);
+    cmd->add_option("--band-rows", *band_rows,
+                    "Render and write the image in bands of this many rows, holding one band in "
+                    "memory (default: images whose film needs over 0.5 GB, in bands of 64 rows)")
+        ->check(CLI::Range(1, 16384));
     add_render_options(*cmd, *opts);
-    return [opts, out, png, tile]() {
+    return [opts, out, png, tile, spp_range, band_rows]() {
         int tile_index = 0, tile_count = 0;
         if (!tile->empty()) {
             char slash = 0, rest = 0;
@@ -43,11 +53,31 @@ Runner add_render_command(CLI::App& app) {
                 throw InputError("--tile " + *tile + ": expected I/N with 0 <= I < N");
             *png = false;
         }
+        int sample_begin = 0, sample_end = 0;
+        if (!spp_range->empty()) {
+            char colon = 0, rest = 0;
+            if (std::sscanf(spp_range->c_str(), "%d%c%d%c", &sample_begin, &colon, &sample_end,
+                            &rest) != 3 ||
+                colon != ':' || sample_begin < 0 || sample_end <= sample_begin)
+                throw InputError("--spp-range " + *spp_range + ": expected A:B with 0 <= A < B");
+            *png = false;
+        }
         Scene scene = [&] {
             PhaseNote note("render: loading " + opts->scene, opts->quiet);
             return load_scene(opts->scene);
         }();
         apply_render_options(*opts, scene.settings);
+        if (sample_end > scene.settings.spp)
+            throw InputError("--spp-range " + *spp_range + ": the render takes " +
+                             std::to_string(scene.settings.spp) + " samples per pixel (--spp)");
+        constexpr int kBlock = PixelSums::kBlock;
+        if (sample_end > 0 && (sample_begin % kBlock != 0 ||
+                               (sample_end % kBlock != 0 && sample_end != scene.settings.spp)))
+            throw InputError("--spp-range " + *spp_range + ": A and B must be multiples of " +
+                             std::to_string(kBlock) + " (B may also be the --spp, " +
+                             std::to_string(scene.settings.spp) +
+                             "): samples are summed exactly in blocks of " +
+                             std::to_string(kBlock));
         const std::string displacement = [&] {
             PhaseNote note("render: preparing the detail (tessellation, height bounds)",
                            opts->quiet);
@@ -83,22 +113,75 @@ Runner add_render_command(CLI::App& app) {
             ro.row_begin = rows.first;
             ro.row_end = rows.second;
         }
-        RenderStats stats;
-        Film film = render(scene, accel, scene.settings, ro, stats);
-        stats.displacement = displacement;
-        progress.finish();
+        if (sample_end > 0) {
+            ro.sample_begin = sample_begin;
+            ro.sample_end = sample_end;
+            ro.keep_sums = true;
+        }
+        const int film_rows = (rows.second < 0 ? scene.settings.height : rows.second) - rows.first;
+        constexpr double kStreamBytes = 0.5e9;
+        if (*band_rows == 0 && sample_end == 0 &&
+            Film::bytes_needed(scene.settings.width, film_rows) > kStreamBytes)
+            *band_rows = 64;
+        if (*band_rows > 0 && sample_end > 0)
+            throw InputError(
+                "--band-rows: a part of the samples (--spp-range) is written whole; "
+                "split a large image with --tile as well");
 
-        // The EXR and its preview are replaced together: both or neither.
-        OutputGroup outputs;
+        RenderStats stats;
+        stats.displacement = displacement;
         const ExrCameraMatrices matrices = exr_camera_matrices(
             select_camera(scene, scene.settings), scene.settings.width, scene.settings.height);
-        std::map<std::string, std::string> metadata = render_metadata(scene, stats);
-        if (tile_count > 0) metadata["relief:tile"] = *tile;
-        write_exr(film, *out, scene.settings.half_float, metadata, &matrices, rows);
-        std::string png_path;
-        if (*png) {
-            png_path = png_out;
-            write_png_preview(film, png_path, scene.settings.exposure);
+        // A band of --tile or a part of the samples keeps float, whatever --half says:
+        // relief merge picks the pixel types from the whole image's values, as one render does.
+        const bool partial = tile_count > 0 || sample_end > 0;
+        const bool half = scene.settings.half_float && !partial;
+        const auto part_metadata = [&] {
+            std::map<std::string, std::string> m = render_metadata(scene, stats);
+            if (tile_count > 0) m["relief:tile"] = *tile;
+            if (sample_end > 0)
+                m["relief:samples"] =
+                    std::to_string(sample_begin) + ":" + std::to_string(sample_end);
+            return m;
+        };
+        std::string png_path = *png ? png_out : "";
+        // The EXR and its preview are replaced together: both or neither.
+        OutputGroup outputs;
+        if (*band_rows > 0) {
+            // Streamed: the header goes first, before the render's time is known.
+            ro.band_rows = *band_rows;
+            stats.bvh_bytes = accel.bytes();
+            stats.camera = select_camera(scene, scene.settings).name;
+            std::map<std::string, std::string> metadata = part_metadata();
+            metadata.erase("relief:render_seconds");
+            const int height = scene.settings.height, width = scene.settings.width;
+            write_atomically(*out, [&](const std::string& exr_tmp) {
+                ExrWriter exr(exr_tmp, *out, width, height, streamed_exr_float_channels(half),
+                              metadata, &matrices, rows);
+                const auto run = [&](PngPreviewWriter* preview) {
+                    render_bands(scene, accel, scene.settings, ro, stats, [&](Film& band) {
+                        exr.write(band);
+                        if (preview) preview->write(band);
+                    });
+                    progress.finish();
+                    exr.close();
+                    if (preview) preview->close();
+                };
+                if (png_path.empty()) return run(nullptr);
+                write_atomically(png_path, [&](const std::string& png_tmp) {
+                    PngPreviewWriter preview(png_tmp, png_path, width, height,
+                                             scene.settings.exposure);
+                    run(&preview);
+                });
+            });
+        } else {
+            Film film = render(scene, accel, scene.settings, ro, stats);
+            progress.finish();
+            if (sample_end > 0)
+                write_sample_part(film, *out, part_metadata(), &matrices);
+            else
+                write_exr(film, *out, half, part_metadata(), &matrices);
+            if (!png_path.empty()) write_png_preview(film, png_path, scene.settings.exposure);
         }
         outputs.commit();
         for (const std::string& e : scene.textures->take_errors())

@@ -10,6 +10,7 @@
 #include "renderer/scene/detail_mode.h"
 #include "renderer/scene/displace.h"
 #include "renderer/util/error.h"
+#include "renderer/util/memory.h"
 #include "renderer/util/progress.h"
 
 namespace relief::tools {
@@ -83,13 +84,6 @@ void apply_render_options(const RenderCliOptions& o, RenderSettings& s) {
     if (o.normal_policy) parse_normal_policy(*o.normal_policy, s.normal_policy);
     if (o.texture_filter) parse_texture_filter(*o.texture_filter, s.texture_filter);
     if (o.background) parse_background(*o.background, s.background);
-    // The film keeps 22 float channels per pixel; refuse sizes that cannot fit in memory here
-    // rather than failing with an allocation error mid-way.
-    constexpr long long kMaxPixels = 8192LL * 8192LL;
-    if ((long long)s.width * s.height > kMaxPixels)
-        throw InputError(o.scene + ": image size " + std::to_string(s.width) + "x" +
-                         std::to_string(s.height) + " is too large (at most " +
-                         std::to_string(kMaxPixels) + " pixels)");
     if (o.integrator) {
         s.integrator = *o.integrator == "raster" ? IntegratorKind::Raster
                        : *o.integrator == "aov"  ? IntegratorKind::Aov
@@ -124,6 +118,7 @@ std::map<std::string, std::string> render_metadata(const Scene& scene, const Ren
         {"relief:normal_policy", normal_policy_name(s.normal_policy)},
         {"relief:texture_filter", texture_filter_name(s.texture_filter)},
         {"relief:background", background_name(s.background)},
+        {"relief:half", s.half_float ? "1" : "0"},
         {"relief:camera", stats.camera},
         {"relief:render_seconds", seconds},
         {"relief:bvh_bytes", std::to_string(stats.bvh_bytes)},
@@ -154,7 +149,8 @@ void print_summary(const Scene& scene, const RenderStats& stats, const std::stri
         std::fprintf(stderr, "%s; BVH %s, %.1f MiB (Embree)\n", stats.displacement.c_str(),
                      format_seconds(stats.build_seconds).c_str(),
                      double(stats.bvh_bytes) / (1024.0 * 1024.0));
-    std::fprintf(stderr, "wrote %s%s%s\n", exr.c_str(), png.empty() ? "" : " and ", png.c_str());
+    std::fprintf(stderr, "wrote %s%s%s (peak memory %.2f GB)\n", exr.c_str(),
+                 png.empty() ? "" : " and ", png.c_str(), peak_memory_bytes() / 1e9);
 }
 
 }  // namespace relief::tools

@@ -9,7 +9,10 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <memory>
 #include <mutex>
+#include <optional>
+#include <stdexcept>
 
 #include "renderer/shading/plugin.h"
 #include "renderer/util/error.h"
@@ -120,6 +123,20 @@ std::pair<int, int> tile_rows(int index, int count, int height) {
 
 Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
             const RenderOptions& options, RenderStats& stats) {
+    RenderOptions one_band = options;
+    one_band.band_rows = 0;
+    std::optional<Film> film;
+    render_bands(scene, accel, settings, one_band, stats, [&](Film& f) { film = std::move(f); });
+    return std::move(*film);
+}
+
+void render_bands(const Scene& scene, Accel& accel, const RenderSettings& settings,
+                  const RenderOptions& options, RenderStats& stats,
+                  const std::function<void(Film&)>& band_done) {
+    if (options.sample_begin % PixelSums::kBlock != 0 ||
+        (options.sample_end >= 0 && options.sample_end % PixelSums::kBlock != 0 &&
+         options.sample_end != settings.spp))
+        throw std::invalid_argument("render: a sample range must be whole blocks of samples");
     const Camera camera = select_camera(scene, settings);
     const PinholeCamera pinhole(camera, settings.width, settings.height,
                                 footprint_scale(settings.texture_filter, settings.spp));
@@ -128,39 +145,53 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
     accel.set_filter(&alpha);
     const IntegratorContext ctx{scene, accel, lights, settings};
 
-    // Refuse an image this machine cannot hold before allocating it (16384 x 16384 needs
-    // about 50 GB), rather than be killed, or fail with bad_alloc, in the middle of it.
-    const double needed = Film::bytes_needed(settings.width, settings.height);
+    const int row_begin = std::clamp(options.row_begin, 0, settings.height);
+    const int row_end = options.row_end < 0
+                            ? settings.height
+                            : std::clamp(options.row_end, row_begin, settings.height);
+    const int band_rows = options.band_rows > 0 ? options.band_rows : row_end - row_begin;
+    const int sample_begin = std::clamp(options.sample_begin, 0, settings.spp);
+    const int sample_end = options.sample_end < 0
+                               ? settings.spp
+                               : std::clamp(options.sample_end, sample_begin, settings.spp);
+    const int samples = sample_end - sample_begin;
+
+    // Refuse a film this machine cannot hold before allocating it (16384 x 16384 in one band
+    // needs about 50 GB), rather than be killed, or fail with bad_alloc, in the middle of it.
+    const double needed = Film::bytes_needed(
+        settings.width, std::min(band_rows, row_end - row_begin), options.keep_sums);
     const double memory = physical_memory_bytes();
     if (memory > 0.0 && needed > 0.8 * memory) {
-        char text[200];
+        char text[240];
         std::snprintf(text, sizeof text,
-                      ": a %dx%d image needs about %.1f GB (its film and output), more than "
-                      "80%% of this machine's %.1f GB of memory; render it smaller",
-                      settings.width, settings.height, needed / 1e9, memory / 1e9);
+                      ": a %dx%d film needs about %.1f GB, more than 80%% of this machine's "
+                      "%.1f GB of memory; render it smaller, or in bands (relief render "
+                      "streams images of over 0.5 GB in bands)",
+                      settings.width, std::min(band_rows, row_end - row_begin), needed / 1e9,
+                      memory / 1e9);
+        accel.set_filter(nullptr);
         throw InputError(scene.source + text);
     }
-    Film film(settings.width, settings.height);
     const int tiles_x = (settings.width + kTileSize - 1) / kTileSize;
-    const int tiles_y = (settings.height + kTileSize - 1) / kTileSize;
-    const int tile_count = tiles_x * tiles_y;
-    if (options.record) options.record->assign(size_t(tile_count), {});
 
     std::atomic<uint64_t> rays{0}, shadow_rays{0}, vertices{0}, texture_lookups{0},
         height_lookups{0}, texture_ns{0}, height_ns{0}, bad{0};
     // Progress counts pixels: a tile reports after each 2^16 samples and when it is done, so
     // that a render of few tiles and many samples per pixel still shows progress.
     std::atomic<uint64_t> pixels_done{0};
-    const int row_begin = std::clamp(options.row_begin, 0, settings.height);
-    const int row_end = options.row_end < 0
-                            ? settings.height
-                            : std::clamp(options.row_end, row_begin, settings.height);
     const uint64_t pixel_count = uint64_t(settings.width) * uint64_t(row_end - row_begin);
     constexpr uint64_t kReportSamples = 1 << 16;
     std::mutex report_mutex;
     int bad_x = -1, bad_y = -1;
     const PixelFilter filter(settings.filter, settings.filter_radius);
     const SamplerKind sampler_kind = settings.sobol ? SamplerKind::Sobol : SamplerKind::Independent;
+    // Tiles are numbered over the whole image (tile rows of kTileSize from row 0), so that
+    // `record` holds the same rays in the same places whatever the bands.
+    const int tiles_y = (settings.height + kTileSize - 1) / kTileSize;
+    if (options.record) options.record->assign(size_t(tiles_x) * size_t(tiles_y), {});
+    // The film of one band, made (and its memory touched) before the clock starts.
+    int band_begin = row_begin, band_end = std::min(row_begin + band_rows, row_end);
+    Film film(settings.width, settings.height, RowRange{band_begin, band_end}, options.keep_sums);
 
     const auto start = std::chrono::steady_clock::now();
     auto render_tile = [&](int tile) {
@@ -168,10 +199,10 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
         const LookupCounts lookups_before = t_lookups;
         if (options.record) ts.record = &(*options.record)[size_t(tile)];
         const int x0 = (tile % tiles_x) * kTileSize;
-        const int y0 = std::max((tile / tiles_x) * kTileSize, row_begin);
+        const int y0 = std::max((tile / tiles_x) * kTileSize, band_begin);
         const int x1 = std::min(x0 + kTileSize, settings.width);
         const int y1 =
-            std::min({(tile / tiles_x) * kTileSize + kTileSize, settings.height, row_end});
+            std::min({(tile / tiles_x) * kTileSize + kTileSize, settings.height, band_end});
         if (y0 >= y1) return;  // outside the band
         uint64_t tile_bad = 0;
         int first_bad_x = -1, first_bad_y = -1;
@@ -182,10 +213,6 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
                 rec.radiance = Color(0.0f);
             }
         };
-        auto add_sample = [&](int x, int y, SampleRecord& rec) {
-            check_sample(x, y, rec);
-            film.add(x, y, rec);
-        };
         // A packet's samplers, camera rays and records, for all of the tile's pixels: start_
         // camera_samples and trace_path_packet write what they read (constructing them per pixel
         // would clear 2.7 KB each time).
@@ -193,7 +220,9 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
         PixelSampler samplers[N];
         CameraRay crs[N];
         SampleRecord recs[N];
-        uint64_t unreported_pixels = 0;  // finished since this tile's last progress report
+        static_assert(N % PixelSums::kBlock == 0, "a packet is whole blocks of samples");
+        SampleRecord block[PixelSums::kBlock];  // one pixel's block, one sample at a time
+        uint64_t unreported_pixels = 0;         // finished since this tile's last progress report
         auto report_progress = [&] {
             std::lock_guard<std::mutex> lock(report_mutex);  // reports in order: never backwards
             const uint64_t done = pixels_done += unreported_pixels;
@@ -201,28 +230,30 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
             if (options.progress) options.progress(double(done) / double(pixel_count));
         };
         auto pixel_finished = [&] {
-            if (++unreported_pixels * uint64_t(settings.spp) >= kReportSamples) report_progress();
+            if (++unreported_pixels * uint64_t(samples) >= kReportSamples) report_progress();
         };
         for (int y = y0; y < y1; ++y)
             // (pixel_finished in the increment: it runs after a `continue` too.)
             for (int x = x0; x < x1; ++x, pixel_finished()) {
                 const uint32_t pixel_key =
                     PixelSampler::pixel_key(settings.seed, uint32_t(x), uint32_t(y));
+                PixelSums sums;
                 if (settings.integrator == IntegratorKind::Path && options.packets) {
                     // The pixel's samples in packets (trace_path_packet).
                     static_assert(N <= PixelSampler::kBatch);
-                    for (int s0 = 0; s0 < settings.spp; s0 += N) {
-                        const int count = std::min(N, settings.spp - s0);
+                    for (int s0 = sample_begin; s0 < sample_end; s0 += N) {
+                        const int count = std::min(N, sample_end - s0);
                         start_camera_samples(pinhole, filter, sampler_kind, pixel_key, x, y,
                                              uint32_t(s0), count, uint32_t(settings.spp), samplers,
                                              crs);
                         trace_path_packet(ctx, crs, samplers, count, ts, recs);
                         for (int i = 0; i < count; ++i) check_sample(x, y, recs[i]);
-                        film.add(x, y, recs, count);
+                        sums.add(recs, count);  // (sample_begin and N are whole blocks)
                     }
+                    film.set(x, y, sums);
                     continue;
                 }
-                for (int s = 0; s < settings.spp; ++s) {
+                for (int s = sample_begin; s < sample_end; ++s) {
                     PixelSampler sampler;
                     const CameraRay cr =
                         start_camera_sample(pinhole, filter, sampler_kind, pixel_key, x, y,
@@ -239,8 +270,12 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
                             trace_aov(ctx, cr, sampler.key(), ts, rec);
                             break;
                     }
-                    add_sample(x, y, rec);
+                    check_sample(x, y, rec);
+                    block[(s - sample_begin) % PixelSums::kBlock] = rec;
+                    if ((s - sample_begin + 1) % PixelSums::kBlock == 0 || s + 1 == sample_end)
+                        sums.add_block(block, (s - sample_begin) % PixelSums::kBlock + 1);
                 }
+                film.set(x, y, sums);
             }
         rays += ts.rays;
         shadow_rays += ts.shadow_rays;
@@ -260,20 +295,38 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
     const int threads =
         options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
     tbb::task_arena arena(threads);
-    arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<int>(0, tile_count, 1),
-                          [&](const tbb::blocked_range<int>& r) {
-                              for (int t = r.begin(); t != r.end(); ++t) render_tile(t);
-                          });
-    });
-    accel.set_filter(nullptr);
-    film.resolve();
-    if (settings.background == Background::Black) film.make_opaque();
+    const auto end = [&] { accel.set_filter(nullptr); };
+    std::chrono::steady_clock::duration outside{0};
+    try {
+        for (band_begin = row_begin;; band_begin = band_end) {
+            band_end = std::min(band_begin + band_rows, row_end);
+            film.set_rows({band_begin, band_end});
+            const int first_tile = (band_begin / kTileSize) * tiles_x;
+            const int last_tile =
+                ((std::max(band_end, band_begin + 1) - 1) / kTileSize + 1) * tiles_x;
+            arena.execute([&] {
+                tbb::parallel_for(tbb::blocked_range<int>(first_tile, last_tile, 1),
+                                  [&](const tbb::blocked_range<int>& r) {
+                                      for (int t = r.begin(); t != r.end(); ++t) render_tile(t);
+                                  });
+            });
+            if (settings.background == Background::Black) film.make_opaque();
+            const auto handed = std::chrono::steady_clock::now();
+            band_done(film);
+            outside += std::chrono::steady_clock::now() - handed;  // writing is not rendering
+            if (band_end >= row_end) break;
+        }
+    } catch (...) {
+        end();
+        throw;
+    }
+    end();
 
-    stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    stats.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start - outside).count();
     stats.build_seconds = accel.build_seconds();
     stats.bvh_bytes = accel.bytes();
-    stats.samples = pixel_count * uint64_t(settings.spp);
+    stats.samples = pixel_count * uint64_t(samples);
     stats.rays = rays;
     stats.shadow_rays = shadow_rays;
     stats.vertices = vertices;
@@ -285,7 +338,6 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
     stats.bad_x = bad_x;
     stats.bad_y = bad_y;
     stats.camera = camera.name;
-    return film;
 }
 
 }  // namespace relief

@@ -46,6 +46,15 @@ struct RenderOptions {
     /// of `relief render --tile I/N`. Every pixel is computed as in the whole image (its
     /// samples depend on the seed and the pixel only), so bands merge into the same pixels.
     int row_begin = 0, row_end = -1;
+    /// Take only samples [sample_begin, sample_end) of each pixel's settings.spp (sample_end
+    /// -1: to the last): one part of `relief render --spp-range`. The samples are the ones the
+    /// whole render takes, and the film's exact sums (PixelSums) add up across parts to the
+    /// whole render's pixels, bit for bit.
+    int sample_begin = 0, sample_end = -1;
+    /// Keep the exact sums in the film (Film::keeps_sums), for writing a part of the samples.
+    bool keep_sums = false;
+    /// render_bands: rows per band (0: the whole row range in one band).
+    int band_rows = 0;
 };
 
 /// The rows [begin, end) of band `index` of `count` equal horizontal bands of an image
@@ -62,8 +71,17 @@ ExrCameraMatrices exr_camera_matrices(const Camera& camera, int width, int heigh
 
 /// Renders the scene with the settings' integrator. Deterministic: the same settings give a
 /// bit-identical film for any thread count. Installs the material alpha filter on `accel`
-/// for the duration of the call.
+/// for the duration of the call. Refuses (InputError) a film this machine cannot hold.
 Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
             const RenderOptions& options, RenderStats& stats);
+
+/// render() in bands of options.band_rows rows, top to bottom, each band's film handed to
+/// `band_done` when it is finished; the next band reuses its memory, so that memory holds one
+/// band and an image of any size renders (16384 x 16384 in bands of 64 rows holds 0.1 GB of
+/// film). The pixels are the ones render() gives. band_done may take the film (move from it)
+/// only for the last band.
+void render_bands(const Scene& scene, Accel& accel, const RenderSettings& settings,
+                  const RenderOptions& options, RenderStats& stats,
+                  const std::function<void(Film&)>& band_done);
 
 }  // namespace relief

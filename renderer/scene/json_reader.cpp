@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 namespace relief {
@@ -300,13 +301,16 @@ std::string key_path(const std::string& base, const std::string& key) {
 std::string closest_name(const std::string& word, const std::vector<std::string>& names) {
     std::string best;
     // A typo is a few edits away (more for longer words), or the start of the name.
-    size_t best_distance = std::max<size_t>(2, word.size() / 3) + 1;
+    // Among equals, the fewest edits: `--sp` is `--spp` rather than `--spp-range`.
+    size_t best_distance = std::max<size_t>(2, word.size() / 3) + 1, best_edits = SIZE_MAX;
     for (const std::string& name : names) {
         const bool prefix = word.size() >= 3 && name.size() > word.size() &&
                             name.compare(0, word.size(), word) == 0;
-        const size_t d = prefix ? 1 : edit_distance(word, name);
-        if (d < best_distance) {
+        const size_t edits = edit_distance(word, name);
+        const size_t d = prefix ? 1 : edits;
+        if (d < best_distance || (d == best_distance && edits < best_edits)) {
             best_distance = d;
+            best_edits = edits;
             best = name;
         }
     }

@@ -67,9 +67,10 @@ TEST(Cli, UsageErrorsExitWithTwo) {
     EXPECT_EQ(run("render x.json -o y.exr --integrator magic").exit_code, 2);
     const std::string demo = std::string(RELIEF_SOURCE_DIR) + "/scenes/demo.json";
     const RunResult huge = run("render '" + demo + "' -o '" + (temp_dir() / "huge.exr").string() +
-                               "' --width 16000 --height 16000");
+                               "' --width 16384 --height 16385");
     EXPECT_EQ(huge.exit_code, 2) << huge.output;
-    EXPECT_NE(huge.output.find("too large"), std::string::npos) << huge.output;
+    // 16384 x 16384 renders (in bands); one more row is refused where the option is read.
+    EXPECT_NE(huge.output.find("16384"), std::string::npos) << huge.output;
     // Options outside what the scene file allows for the same setting, and NaNs, which pass
     // range checks that only compare.
     const std::string small = "render '" + demo + "' -o '" + (temp_dir() / "small.exr").string() +

@@ -228,8 +228,10 @@ TEST(Cli, OutOfMemoryNamesTheSceneAndWritesNothing) {
         GTEST_SKIP() << "AddressSanitizer reserves terabytes of address space; a ulimit -v "
                         "would stop it before Relief runs";
     const fs::path dir = temp_dir("memory");
-    const test::RunResult r = test::run_command("bash -c \"ulimit -v 1000000; " +
-                                                render_command(dir / "big.exr", 1, 8000) + "\"");
+    // --band-rows 8000: the film in one band (unbanded, an image this size streams in bands).
+    const test::RunResult r =
+        test::run_command("bash -c \"ulimit -v 1000000; " +
+                          render_command(dir / "big.exr", 1, 8000) + " --band-rows 8000\"");
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find("relief: error: out of memory running `relief render "),
               std::string::npos)
