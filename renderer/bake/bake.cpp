@@ -222,178 +222,197 @@ BakeResult bake_maps(const Scene& high, const Scene& low, const BakeOptions& o,
     Accel accel(high);
     r.build_seconds = accel.build_seconds();
     const auto start = std::chrono::steady_clock::now();
-    const size_t texels = size_t(size) * size_t(size);
-    r.normal_tangent.assign(texels * 3, 0.0f);
-    r.normal_object.assign(texels * 3, 0.0f);
-    r.distance.assign(texels, 0.0f);
-    r.coverage.assign(texels, 0.0f);
-    r.hit.assign(texels, 0.0f);
+    allocate_maps(r, size);
     std::atomic<size_t> rays{0}, misses{0}, overlaps{0}, samples_on_low{0}, rows_done{0};
     std::mutex range_mutex;
     float d_min = kInfinity, d_max = -kInfinity;
     const int per_texel = s * s;
     const float flip_y = o.dx ? -1.0f : 1.0f;
 
-    tbb::parallel_for(tbb::blocked_range<int>(0, size, 1), [&](const tbb::blocked_range<int>& br) {
-        std::vector<int32_t> owner(size_t(size) * size_t(per_texel));
-        std::vector<vec3> bary(owner.size());
-        float local_min = kInfinity, local_max = -kInfinity;
-        size_t local_rays = 0, local_misses = 0, local_overlaps = 0, local_on = 0;
-        Ray packet[Accel::kPacketSize];
-        uint32_t keys[Accel::kPacketSize] = {};
-        Hit hits[Accel::kPacketSize];
-        bool found[Accel::kPacketSize];
-        for (int y = br.begin(); y != br.end(); ++y) {
-            std::fill(owner.begin(), owner.end(), -1);
-            // Which triangle claims each sample of the row (the first one; later ones overlap).
-            for (uint32_t t : rows[size_t(y)]) {
-                const LowTriangle& lt = tris[t];
-                const float x_min = std::min({lt.uv[0].x, lt.uv[1].x, lt.uv[2].x});
-                const float x_max = std::max({lt.uv[0].x, lt.uv[1].x, lt.uv[2].x});
-                const int x0 = std::clamp(int(std::floor(x_min)), 0, size - 1);
-                const int x1 = std::clamp(int(std::floor(x_max)), 0, size - 1);
-                for (int x = x0; x <= x1; ++x)
-                    for (int j = 0; j < s; ++j)
-                        for (int i = 0; i < s; ++i) {
-                            const vec2 p(float(x) + (float(i) + 0.5f) / float(s),
-                                         float(y) + (float(j) + 0.5f) / float(s));
-                            vec3 b;
-                            if (!barycentric_of(lt, p, b)) continue;
-                            const size_t k = size_t(x) * size_t(per_texel) + size_t(j * s + i);
-                            if (owner[k] >= 0) {
-                                ++local_overlaps;
-                                continue;
+    const int row_begin = std::clamp(o.row_begin, 0, size);
+    const int row_end = o.row_end < 0 ? size : std::clamp(o.row_end, row_begin, size);
+    tbb::parallel_for(
+        tbb::blocked_range<int>(row_begin, row_end, 1), [&](const tbb::blocked_range<int>& br) {
+            std::vector<int32_t> owner(size_t(size) * size_t(per_texel));
+            std::vector<vec3> bary(owner.size());
+            float local_min = kInfinity, local_max = -kInfinity;
+            size_t local_rays = 0, local_misses = 0, local_overlaps = 0, local_on = 0;
+            Ray packet[Accel::kPacketSize];
+            uint32_t keys[Accel::kPacketSize] = {};
+            Hit hits[Accel::kPacketSize];
+            bool found[Accel::kPacketSize];
+            for (int y = br.begin(); y != br.end(); ++y) {
+                std::fill(owner.begin(), owner.end(), -1);
+                // Which triangle claims each sample of the row (the first one; later ones overlap).
+                for (uint32_t t : rows[size_t(y)]) {
+                    const LowTriangle& lt = tris[t];
+                    const float x_min = std::min({lt.uv[0].x, lt.uv[1].x, lt.uv[2].x});
+                    const float x_max = std::max({lt.uv[0].x, lt.uv[1].x, lt.uv[2].x});
+                    const int x0 = std::clamp(int(std::floor(x_min)), 0, size - 1);
+                    const int x1 = std::clamp(int(std::floor(x_max)), 0, size - 1);
+                    for (int x = x0; x <= x1; ++x)
+                        for (int j = 0; j < s; ++j)
+                            for (int i = 0; i < s; ++i) {
+                                const vec2 p(float(x) + (float(i) + 0.5f) / float(s),
+                                             float(y) + (float(j) + 0.5f) / float(s));
+                                vec3 b;
+                                if (!barycentric_of(lt, p, b)) continue;
+                                const size_t k = size_t(x) * size_t(per_texel) + size_t(j * s + i);
+                                if (owner[k] >= 0) {
+                                    ++local_overlaps;
+                                    continue;
+                                }
+                                owner[k] = int32_t(t);
+                                bary[k] = b;
                             }
-                            owner[k] = int32_t(t);
-                            bary[k] = b;
+                }
+                for (int x = 0; x < size; ++x) {
+                    const size_t texel = size_t(y) * size_t(size) + size_t(x);
+                    int count = 0;
+                    vec3 frame_n[Accel::kPacketSize], frame_t[Accel::kPacketSize];
+                    vec3 origin[Accel::kPacketSize], direction[Accel::kPacketSize];
+                    vec3 point[Accel::kPacketSize], ray_n[Accel::kPacketSize];
+                    float frame_w[Accel::kPacketSize];
+                    const Mesh* meshes[Accel::kPacketSize];
+                    for (int k = 0; k < per_texel; ++k) {
+                        const size_t key = size_t(x) * size_t(per_texel) + size_t(k);
+                        if (owner[key] < 0) continue;
+                        const LowTriangle& lt = tris[size_t(owner[key])];
+                        const Mesh& m = *lt.mesh;
+                        const vec3 b = bary[key];
+                        const vec3 p = b.x * m.positions[lt.v[0]] + b.y * m.positions[lt.v[1]] +
+                                       b.z * m.positions[lt.v[2]];
+                        vec3 n = b.x * lt.ray_normal[0] + b.y * lt.ray_normal[1] +
+                                 b.z * lt.ray_normal[2];
+                        const float len = glm::length(n);
+                        if (!(len > 0.0f)) continue;
+                        n /= len;
+                        // The cage: from front above P inwards (or from the cage mesh's point
+                        // through P), as far as back below P.
+                        Ray& ray = packet[count];
+                        ray.origin = p + r.front * n;
+                        ray.dir = -n;
+                        ray.tmin = 0.0f;
+                        ray.tmax = r.front + r.back;
+                        if (lt.cage) {
+                            const Mesh& c = *lt.cage;
+                            const vec3 q = b.x * c.positions[lt.v[0]] + b.y * c.positions[lt.v[1]] +
+                                           b.z * c.positions[lt.v[2]];
+                            const float to_low = glm::length(p - q);
+                            if (to_low > 0.0f) {
+                                ray.origin = q;
+                                ray.dir = (p - q) / to_low;
+                                ray.tmax = to_low + r.back;
+                            }
                         }
-            }
-            for (int x = 0; x < size; ++x) {
-                const size_t texel = size_t(y) * size_t(size) + size_t(x);
-                int count = 0;
-                vec3 frame_n[Accel::kPacketSize], frame_t[Accel::kPacketSize];
-                vec3 origin[Accel::kPacketSize], direction[Accel::kPacketSize];
-                vec3 point[Accel::kPacketSize], ray_n[Accel::kPacketSize];
-                float frame_w[Accel::kPacketSize];
-                const Mesh* meshes[Accel::kPacketSize];
-                for (int k = 0; k < per_texel; ++k) {
-                    const size_t key = size_t(x) * size_t(per_texel) + size_t(k);
-                    if (owner[key] < 0) continue;
-                    const LowTriangle& lt = tris[size_t(owner[key])];
-                    const Mesh& m = *lt.mesh;
-                    const vec3 b = bary[key];
-                    const vec3 p = b.x * m.positions[lt.v[0]] + b.y * m.positions[lt.v[1]] +
-                                   b.z * m.positions[lt.v[2]];
-                    vec3 n =
-                        b.x * lt.ray_normal[0] + b.y * lt.ray_normal[1] + b.z * lt.ray_normal[2];
-                    const float len = glm::length(n);
-                    if (!(len > 0.0f)) continue;
-                    n /= len;
-                    // The cage: from front above P inwards (or from the cage mesh's point
-                    // through P), as far as back below P.
-                    Ray& ray = packet[count];
-                    ray.origin = p + r.front * n;
-                    ray.dir = -n;
-                    ray.tmin = 0.0f;
-                    ray.tmax = r.front + r.back;
-                    if (lt.cage) {
-                        const Mesh& c = *lt.cage;
-                        const vec3 q = b.x * c.positions[lt.v[0]] + b.y * c.positions[lt.v[1]] +
-                                       b.z * c.positions[lt.v[2]];
-                        const float to_low = glm::length(p - q);
-                        if (to_low > 0.0f) {
-                            ray.origin = q;
-                            ray.dir = (p - q) / to_low;
-                            ray.tmax = to_low + r.back;
+                        origin[count] = ray.origin;
+                        direction[count] = ray.dir;
+                        point[count] = p;
+                        ray_n[count] = n;
+                        frame_n[count] = b.x * m.normals[lt.v[0]] + b.y * m.normals[lt.v[1]] +
+                                         b.z * m.normals[lt.v[2]];
+                        const vec4 t4 = b.x * m.tangents[lt.v[0]] + b.y * m.tangents[lt.v[1]] +
+                                        b.z * m.tangents[lt.v[2]];
+                        frame_t[count] = vec3(t4);
+                        frame_w[count] = m.tangents[lt.v[0]].w;
+                        meshes[count] = &m;
+                        ++count;
+                    }
+                    if (count == 0) continue;
+                    local_on += size_t(count);
+                    accel.intersect_coherent(packet, keys, count, hits, found);
+                    local_rays += size_t(count);
+                    vec3 sum_t(0.0f), sum_o(0.0f);
+                    double sum_d = 0.0;
+                    int hit_count = 0;
+                    for (int k = 0; k < count; ++k) {
+                        if (!found[k]) {
+                            ++local_misses;
+                            continue;
                         }
+                        const vec3 n_high = high_normal(high, hits[k]);
+                        // Into LOW's object space: the inverse of normal_to_world (the inverse
+                        // transpose of object_to_world) is object_to_world's transpose.
+                        const Mesh& m = *meshes[k];
+                        vec3 v = glm::transpose(m.object_to_world) * n_high;
+                        v = glm::normalize(v);
+                        // Solve [t b n] c = v in the unnormalised frame normal_map decodes with.
+                        const vec3 nn = frame_n[k], tt = frame_t[k];
+                        const vec3 bb = frame_w[k] * glm::cross(nn, tt);
+                        const mat3 frame(tt, bb, nn);
+                        vec3 c = glm::inverse(frame) * v;
+                        const float c_len = glm::length(c);
+                        if (!(c_len > 0.0f) || !std::isfinite(c_len))
+                            c = vec3(0, 0, 1);
+                        else
+                            c /= c_len;
+                        c.y *= flip_y;
+                        sum_t += c;
+                        sum_o += v;
+                        // The hit's offset from P along n, outwards positive.
+                        const vec3 h = origin[k] + hits[k].t * direction[k];
+                        const float d = glm::dot(h - point[k], ray_n[k]);
+                        sum_d += double(d);
+                        local_min = std::min(local_min, d);
+                        local_max = std::max(local_max, d);
+                        ++hit_count;
                     }
-                    origin[count] = ray.origin;
-                    direction[count] = ray.dir;
-                    point[count] = p;
-                    ray_n[count] = n;
-                    frame_n[count] = b.x * m.normals[lt.v[0]] + b.y * m.normals[lt.v[1]] +
-                                     b.z * m.normals[lt.v[2]];
-                    const vec4 t4 = b.x * m.tangents[lt.v[0]] + b.y * m.tangents[lt.v[1]] +
-                                    b.z * m.tangents[lt.v[2]];
-                    frame_t[count] = vec3(t4);
-                    frame_w[count] = m.tangents[lt.v[0]].w;
-                    meshes[count] = &m;
-                    ++count;
-                }
-                if (count == 0) continue;
-                local_on += size_t(count);
-                accel.intersect_coherent(packet, keys, count, hits, found);
-                local_rays += size_t(count);
-                vec3 sum_t(0.0f), sum_o(0.0f);
-                double sum_d = 0.0;
-                int hit_count = 0;
-                for (int k = 0; k < count; ++k) {
-                    if (!found[k]) {
-                        ++local_misses;
-                        continue;
+                    r.coverage[texel] = float(count) / float(per_texel);
+                    r.hit[texel] = float(hit_count) / float(count);
+                    if (hit_count == 0) continue;
+                    const vec3 nt = glm::normalize(sum_t), no = glm::normalize(sum_o);
+                    for (int c = 0; c < 3; ++c) {
+                        r.normal_tangent[texel * 3 + size_t(c)] = nt[c];
+                        r.normal_object[texel * 3 + size_t(c)] = no[c];
                     }
-                    const vec3 n_high = high_normal(high, hits[k]);
-                    // Into LOW's object space: the inverse of normal_to_world (the inverse
-                    // transpose of object_to_world) is object_to_world's transpose.
-                    const Mesh& m = *meshes[k];
-                    vec3 v = glm::transpose(m.object_to_world) * n_high;
-                    v = glm::normalize(v);
-                    // Solve [t b n] c = v in the unnormalised frame normal_map decodes with.
-                    const vec3 nn = frame_n[k], tt = frame_t[k];
-                    const vec3 bb = frame_w[k] * glm::cross(nn, tt);
-                    const mat3 frame(tt, bb, nn);
-                    vec3 c = glm::inverse(frame) * v;
-                    const float c_len = glm::length(c);
-                    if (!(c_len > 0.0f) || !std::isfinite(c_len))
-                        c = vec3(0, 0, 1);
-                    else
-                        c /= c_len;
-                    c.y *= flip_y;
-                    sum_t += c;
-                    sum_o += v;
-                    // The hit's offset from P along n, outwards positive.
-                    const vec3 h = origin[k] + hits[k].t * direction[k];
-                    const float d = glm::dot(h - point[k], ray_n[k]);
-                    sum_d += double(d);
-                    local_min = std::min(local_min, d);
-                    local_max = std::max(local_max, d);
-                    ++hit_count;
+                    r.distance[texel] = float(sum_d / double(hit_count));
                 }
-                r.coverage[texel] = float(count) / float(per_texel);
-                r.hit[texel] = float(hit_count) / float(count);
-                if (hit_count == 0) continue;
-                const vec3 nt = glm::normalize(sum_t), no = glm::normalize(sum_o);
-                for (int c = 0; c < 3; ++c) {
-                    r.normal_tangent[texel * 3 + size_t(c)] = nt[c];
-                    r.normal_object[texel * 3 + size_t(c)] = no[c];
-                }
-                r.distance[texel] = float(sum_d / double(hit_count));
+                if (progress)
+                    progress(double(++rows_done) / double(std::max(1, row_end - row_begin)));
             }
-            if (progress) progress(double(++rows_done) / double(size));
-        }
-        rays += local_rays;
-        misses += local_misses;
-        overlaps += local_overlaps;
-        samples_on_low += local_on;
-        std::lock_guard<std::mutex> lock(range_mutex);
-        d_min = std::min(d_min, local_min);
-        d_max = std::max(d_max, local_max);
-    });
+            rays += local_rays;
+            misses += local_misses;
+            overlaps += local_overlaps;
+            samples_on_low += local_on;
+            std::lock_guard<std::mutex> lock(range_mutex);
+            d_min = std::min(d_min, local_min);
+            d_max = std::max(d_max, local_max);
+        });
     r.rays = rays;
     r.misses = misses;
-    r.overlap_fraction =
-        samples_on_low + overlaps > 0 ? double(overlaps) / double(samples_on_low + overlaps) : 0.0;
+    r.samples_on_low = samples_on_low;
+    r.overlaps = overlaps;
     r.distance_min = d_min <= d_max ? d_min : 0.0f;
     r.distance_max = d_min <= d_max ? d_max : 0.0f;
-    for (float c : r.coverage) r.texels_covered += c > 0.0f;
+    if (o.finish) finish_bake(r, o);
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return r;
+}
 
+void allocate_maps(BakeResult& r, int size) {
+    r.size = size;
+    const size_t texels = size_t(size) * size_t(size);
+    r.normal_tangent.assign(texels * 3, 0.0f);
+    r.normal_object.assign(texels * 3, 0.0f);
+    r.distance.assign(texels, 0.0f);
+    r.coverage.assign(texels, 0.0f);
+    r.hit.assign(texels, 0.0f);
+}
+
+void finish_bake(BakeResult& r, const BakeOptions& o) {
+    const size_t texels = size_t(r.size) * size_t(r.size);
+    r.overlap_fraction = r.samples_on_low + r.overlaps > 0
+                             ? double(r.overlaps) / double(r.samples_on_low + r.overlaps)
+                             : 0.0;
+    r.texels_covered = 0;
+    for (float c : r.coverage) r.texels_covered += c > 0.0f;
     // Texels whose every sample missed take their neighbours' values like uncovered ones, but
     // stay marked in `hit`; the flat normal stands where nothing is near.
     std::vector<float> known(texels);
     for (size_t i = 0; i < texels; ++i) known[i] = r.coverage[i] > 0.0f && r.hit[i] > 0.0f;
     std::vector<float>* images[3] = {&r.normal_tangent, &r.normal_object, &r.distance};
     const int channels[3] = {3, 3, 1};
-    dilate(size, o.padding, known, images, channels, 3);
+    dilate(r.size, o.padding, known, images, channels, 3);
     for (size_t i = 0; i < texels; ++i) {
         float* t = &r.normal_tangent[i * 3];
         const float len = std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
@@ -407,8 +426,6 @@ BakeResult bake_maps(const Scene& high, const Scene& low, const BakeOptions& o,
         if (ol > 0.0f)
             for (int c = 0; c < 3; ++c) ob[c] /= ol;
     }
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    return r;
 }
 
 void height_scale(const BakeResult& result, float& scale, float& midlevel) {

@@ -39,6 +39,13 @@ struct BakeOptions {
     /// then start on the cage and travel through P, as far as `back` beyond it; null: the
     /// constant-offset cage along the ray normals.
     const Scene* cage = nullptr;
+    /// Bake only texel rows [row_begin, row_end) (row_end -1: to the last), and leave the
+    /// others uncovered: one band of `relief bake --tile I/N`. Each row is baked on its own,
+    /// so bands hold exactly the rows of the whole bake.
+    int row_begin = 0, row_end = -1;
+    /// Dilate and normalise the maps (finish_bake) after tracing; off for a band, whose maps
+    /// are finished once every band is in.
+    bool finish = true;
 };
 
 /// The baked maps (row 0 at the image's top, as uv (0, 0) in glTF) and what the bake met.
@@ -52,9 +59,10 @@ struct BakeResult {
     float front = 0.0f, back = 0.0f;    ///< the search distances used
     float distance_min = 0.0f, distance_max = 0.0f;  ///< over the samples that hit
     size_t texels_covered = 0, rays = 0, misses = 0;
-    double overlap_fraction = 0.0;  ///< samples that more than one LOW triangle claims
-    double seconds = 0.0;           ///< tracing and filling, without building HIGH's BVH
-    double build_seconds = 0.0;     ///< building HIGH's BVH
+    size_t samples_on_low = 0, overlaps = 0;  ///< samples one LOW triangle claims; more than one
+    double overlap_fraction = 0.0;            ///< samples that more than one LOW triangle claims
+    double seconds = 0.0;                     ///< tracing and filling, without building HIGH's BVH
+    double build_seconds = 0.0;               ///< building HIGH's BVH
 };
 
 /// Bakes `high` (every mesh of the scene) onto `low` (every mesh with the uv set). Throws
@@ -64,6 +72,14 @@ struct BakeResult {
 BakeResult bake_maps(const Scene& high, const Scene& low, const BakeOptions& options,
                      const std::string& low_name,
                      const std::function<void(double)>& progress = nullptr);
+
+/// Sets result.size and its maps to `size` x `size` texels of zeros (nothing covered yet).
+void allocate_maps(BakeResult& result, int size);
+
+/// The step after tracing: fills the texels no sample hit from their neighbours (dilation
+/// across island borders, `options.padding` texels), normalises the normals, and sets the
+/// counts and fractions that follow from the traced values (texels_covered, overlap_fraction).
+void finish_bake(BakeResult& result, const BakeOptions& options);
 
 /// The displacement `scale` D and `midlevel` that turn the baked distances into heights in
 /// [0, 1] (h = d / D + midlevel), with D the range of the distances (at least 1e-6).

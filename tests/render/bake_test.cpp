@@ -399,5 +399,78 @@ TEST(BakeCli, ExportBakeAndCompareAgainstTheMesh) {
     fs::remove_all(dir.parent_path());
 }
 
+// `relief bake --tile I/N` in separate processes, out of order, then `--merge-tiles N`: the
+// maps are byte for byte those of one bake (each texel row is traced on its own; the dilation
+// waits for every band). Missing bands and bands of another bake are refused.
+TEST(BakeCli, BandsMergeToTheMapsOfOneBake) {
+    const fs::path dir = scratch("tiles");
+    {
+        std::ofstream scene(dir / "plane.json");
+        scene << R"({"version": 1,
+          "materials": {"m": {"bsdf": {"type": "diffuse", "reflectance": 0.7},
+            "detail": [{"type": "displacement", "pattern": "bumps", "scale": 0.05,
+                        "midlevel": 0, "tessellation": "uniform", "level": 64}]}},
+          "objects": [{"shape": "plane", "size": 1, "material": "m"}]})";
+    }
+    const std::string relief = RELIEF_BINARY;
+    const auto in = [&](const std::string& name) { return " '" + (dir / name).string() + "'"; };
+    ASSERT_EQ(run_command(relief + " export" + in("plane.json") + " -o" + in("high.gltf") +
+                          " --detail displacement")
+                  .exit_code,
+              0);
+    ASSERT_EQ(run_command(relief + " export" + in("plane.json") + " -o" + in("low.gltf") +
+                          " --detail none")
+                  .exit_code,
+              0);
+    const std::string bake =
+        relief + " bake" + in("high.gltf") + in("low.gltf") + " --size 96 --samples 2 -q -o";
+    RunResult r = run_command(bake + in("one"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    for (int i : {2, 0, 1}) {
+        r = run_command(bake + in("tiled") + " --tile " + std::to_string(i) + "/3");
+        ASSERT_EQ(r.exit_code, 0) << r.output;
+        EXPECT_TRUE(
+            fs::is_regular_file(dir / "tiled" / ("bake-part-" + std::to_string(i) + "-of-3.exr")));
+    }
+    EXPECT_FALSE(fs::exists(dir / "tiled" / "normal.png")) << "a band writes no maps";
+    r = run_command(bake + in("tiled") + " --merge-tiles 3");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const auto slurp = [](const fs::path& p) {
+        std::ifstream f(p, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(f), {});
+    };
+    for (const char* map : {"normal.png", "normal_object.png", "height.png", "mask.png"}) {
+        const std::string a = slurp(dir / "one" / map), b = slurp(dir / "tiled" / map);
+        EXPECT_FALSE(a.empty()) << map;
+        EXPECT_TRUE(a == b) << map << " differs from the one-process bake";
+    }
+    const auto info = [&](const char* folder) {
+        return nlohmann::json::parse(std::ifstream(dir / folder / "bake.json"));
+    };
+    EXPECT_EQ(info("one")["height"], info("tiled")["height"]);
+    EXPECT_EQ(info("one")["rays"], info("tiled")["rays"]);
+    EXPECT_EQ(info("one")["texels_covered"], info("tiled")["texels_covered"]);
+
+    // A band missing; a band of another bake (another --samples); bad --tile values.
+    fs::remove(dir / "tiled" / "bake-part-1-of-3.exr");
+    r = run_command(bake + in("tiled") + " --merge-tiles 3");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("bake bands missing: 1/3"), std::string::npos) << r.output;
+    r = run_command(relief + " bake" + in("high.gltf") + in("low.gltf") +
+                    " --size 96 --samples 1 -q -o" + in("tiled") + " --tile 1/3");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    r = run_command(bake + in("tiled") + " --merge-tiles 3");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("bake-part-1-of-3.exr: a band of another bake"), std::string::npos)
+        << r.output;
+    for (const char* bad :
+         {"--tile 3/3", "--tile 1", "--tile 0/200", "--tile 0/2 --merge-tiles 2"}) {
+        r = run_command(bake + in("bad") + " " + bad);
+        EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
+        EXPECT_NE(r.output.find("--tile"), std::string::npos) << r.output;
+    }
+    fs::remove_all(dir.parent_path());
+}
+
 }  // namespace
 }  // namespace relief::test
