@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -540,6 +541,57 @@ ComparePlan plan_compare(CompareResult& result) {
                        mesh_reference_key, std::move(checks), check_cam};
 }
 
+}  // namespace
+
+double estimated_unit_cost(const std::string& mode, bool reference, float oversample,
+                           float coverage) {
+    // Render and geometry seconds per unit, relative to none, averaged over brick_plane,
+    // brick_cube, golf_ball and column at 256 x 256, 16 spp (docs/compare.md).
+    static const std::map<std::string, double> kCost = {
+        {"none", 1.0}, {"normal", 1.15}, {"bump", 1.15}, {"parallax", 3.5}, {"pom", 4.3},
+    };
+    const std::string base = parse_detail_variant(mode).mode;
+    const auto it = kCost.find(base);
+    // True displacement and a high-poly mesh: rendering, and the tessellation and BVH, which
+    // grow with the square of the oversampling (9.7 times none at the reference's 2).
+    const float o = reference ? oversample : 1.0f;
+    const double factor = it != kCost.end() ? it->second : 2.5 + 1.8 * double(o) * double(o);
+    return factor * (0.25 + 0.75 * double(std::clamp(coverage, 0.0f, 1.0f)));
+}
+
+float box_coverage(const Camera& camera, int width, int height, vec3 lo, vec3 hi) {
+    const mat4 to_ndc = exr_camera_matrices(camera, width, height).world_to_ndc;
+    vec2 a(kInfinity), b(-kInfinity);
+    for (int k = 0; k < 8; ++k) {
+        const vec3 p((k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z);
+        const vec4 q = to_ndc * vec4(p, 1.0f);
+        if (q.w <= 1e-6f) return 1.0f;  // behind the camera: assume the view is full
+        const vec2 ndc(q.x / q.w, q.y / q.w);
+        a = glm::min(a, ndc);
+        b = glm::max(b, ndc);
+    }
+    const vec2 clipped_a = glm::clamp(a, vec2(0.0f), vec2(1.0f));
+    const vec2 clipped_b = glm::clamp(b, vec2(0.0f), vec2(1.0f));
+    return std::max(0.0f, clipped_b.x - clipped_a.x) * std::max(0.0f, clipped_b.y - clipped_a.y);
+}
+
+std::vector<int> assign_shards(const std::vector<double>& costs, int shard_count) {
+    std::vector<size_t> order(costs.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return costs[a] > costs[b]; });
+    std::vector<double> load(size_t(std::max(shard_count, 1)), 0.0);
+    std::vector<int> shard(costs.size(), 0);
+    for (size_t i : order) {
+        const size_t least = size_t(std::min_element(load.begin(), load.end()) - load.begin());
+        shard[i] = int(least);
+        load[least] += costs[i];
+    }
+    return shard;
+}
+
+namespace {
+
 /// The rendering stage: every unit not already complete (resumed by its key), this shard's
 /// only when sharded; then the reference check's renders.
 void render_units(ComparePlan& plan, CompareResult& result,
@@ -575,8 +627,24 @@ void render_units(ComparePlan& plan, CompareResult& result,
         throw InputError("--missing-shards excludes --shard and --merge-only");
     std::vector<std::string> missing;
     std::set<int> unfinished;
+    // Work items go to shards by their estimated cost (the same in every shard of a job).
+    vec3 lo, hi;
+    base.bounds(lo, hi);
+    const auto coverage = [&](const CompareUnit& u) {
+        return box_coverage(u.camera.camera, settings.width, settings.height, lo, hi);
+    };
+    std::vector<double> costs;
+    for (const CompareUnit& u : result.units)
+        costs.push_back(
+            estimated_unit_cost(u.mode, u.mode == ref_mode, o.reference_oversample, coverage(u)));
+    for (size_t k = 0; k < checks.size(); ++k)  // the coarse check, then the reseeded one
+        costs.push_back(estimated_unit_cost(checks[k].mode, true,
+                                            (k == 0 ? 0.5f : 1.0f) * o.reference_oversample,
+                                            coverage(checks[k])));
+    const std::vector<int> shard_of =
+        assign_shards(costs, sharded ? o.shard_count : std::max(1, o.missing_shards_of));
     auto render_unit = [&](CompareUnit& u, size_t index, const std::string& variant) {
-        if (sharded && int(index % size_t(o.shard_count)) != o.shard_index) return;
+        if (sharded && shard_of[index] != o.shard_index) return;
         fs::create_directories(dir / fs::path(u.exr).parent_path(), ec);
         const std::string exr = (dir / u.exr).string(), png = (dir / u.png).string();
         RenderSettings unit_settings = settings;
@@ -610,7 +678,7 @@ void render_units(ComparePlan& plan, CompareResult& result,
         }
         if (o.merge_only || listing) {
             missing.push_back(u.exr);
-            if (listing) unfinished.insert(int(index % size_t(o.missing_shards_of)));
+            if (listing) unfinished.insert(shard_of[index]);
             return;
         }
         ++result.rendered;

@@ -36,8 +36,9 @@ struct CompareOptions {
     float reference_oversample = 2.0f;
     int threads = 0;
     bool quiet = false;
-    /// Render only the work items w with w % shard_count == shard_index (units in order, then
-    /// the reference check's two renders), and stop: no metrics, no report. For job arrays.
+    /// Render only the work items (units in order, then the reference check's two renders)
+    /// that assign_shards gives shard shard_index of shard_count, and stop: no metrics, no
+    /// report. For job arrays.
     int shard_index = 0, shard_count = 1;
     /// Render nothing: every unit must be complete (from shards); then metrics and report.
     bool merge_only = false;
@@ -117,6 +118,24 @@ struct CompareResult {
 /// Runs the comparison and writes everything into options.out_dir: renders/, heatmaps/,
 /// silhouettes/, metrics.csv, metrics.json and report.html. InputError on bad input.
 CompareResult run_compare(const CompareOptions& options);
+
+/// The estimated cost of rendering a work item of `mode` (a DetailVariant's text) when the
+/// scene's bounding box covers `coverage` (0 to 1) of the image, relative to the mode none
+/// covering the image: the per-mode times relief compare measured on its four scenes
+/// (docs/compare.md, "Cost-balanced shards"), background pixels costing a quarter of a
+/// surface's. The reference of true displacement (and its checks) also pays for tessellating
+/// `oversample` times finer.
+double estimated_unit_cost(const std::string& mode, bool reference, float oversample,
+                           float coverage);
+
+/// The fraction of a width x height image of `camera` that the box [lo, hi] covers (its
+/// projected corners' rectangle, clipped to the image; 1 when a corner is behind the camera).
+float box_coverage(const Camera& camera, int width, int height, vec3 lo, vec3 hi);
+
+/// Shards for work items of the given costs: the costliest first, each to the shard with the
+/// least cost so far (the lowest index on ties), so that no shard gets much more than the
+/// mean. Deterministic: every shard of a job computes the same assignment.
+std::vector<int> assign_shards(const std::vector<double>& costs, int shard_count);
 
 /// Why a rendered unit (its layered EXR and PNG preview) cannot be reused, or "" when it is
 /// whole: every channel compare reads is present and every pixel decodes, and the PNG ends

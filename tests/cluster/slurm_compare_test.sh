@@ -3,7 +3,9 @@
 # exactly the metrics of the same comparison run in one process: the units are independent
 # and the merge is the same code. The submission returns at once (--no-wait) and the merge
 # job runs by itself after the array; each task renders with its --cpus-per-task threads; a
-# failing task cancels the merge and makes the waiting script exit 3. Exit 77 (ctest:
+# failing task cancels the merge and makes the waiting script exit 3; a cancelled task is
+# finished by --resubmit-failed alone. An image rendered in
+# bands (render.sh) and a bake in bands (bake.sh) merge to one process's. Exit 77 (ctest:
 # skipped) only when Slurm is not installed.
 #   tests/cluster/slurm_compare_test.sh SOURCE_DIR RELIEF_BINARY
 set -euo pipefail
@@ -75,13 +77,15 @@ print("OK: %d metric rows identical; %s" % (len(rows(a)), a["reference_check"]["
 PY
 
 # A lost unit (as a cancelled task leaves it): --resubmit-failed runs only the shard that owns
-# it (pom at 10 degrees is work item 5: task 5 % 3 = 2), then the merge, and the metrics are
-# the same again.
+# it (the cost-balanced assignment's: `relief compare --missing-shards` names it), then the
+# merge, and the metrics are the same again.
 rm "$run/slurm/renders/pom/e10_a0.exr"
+owner=$("$relief" compare "$scene" -o "$run/slurm" "${opts[@]}" -q --missing-shards 3)
+[[ "$owner" =~ ^[0-2]$ ]] || { echo "FAIL: expected one shard to own the lost unit, got '$owner'"; exit 1; }
 "$src/scripts/slurm/compare.sh" --tasks 3 --resubmit-failed --relief "$relief" "$scene" \
   "$run/slurm" "${opts[@]}" > "$run/resubmit.out" 2>&1 || { cat "$run/resubmit.out"; exit 1; }
-grep -q "resubmitting tasks 2 of 3" "$run/resubmit.out" || {
-  echo "FAIL: expected only task 2 to be resubmitted"
+grep -q "resubmitting tasks $owner of 3" "$run/resubmit.out" || {
+  echo "FAIL: expected only task $owner to be resubmitted"
   cat "$run/resubmit.out"
   exit 1
 }
@@ -92,6 +96,35 @@ rows = lambda j: [r for r in j["rows"] if r["metric"] not in ("render_seconds", 
 if rows(a) != rows(b):
     sys.exit("FAIL: after --resubmit-failed the metrics differ from the in-process run")
 print("OK: --resubmit-failed ran one task; %d metric rows identical again" % len(rows(a)))
+PY
+
+# A cancelled task (scancel, as an operator or a preemption does it): with --throttle 1 the
+# tasks run one at a time, so task 2 is still pending when it is cancelled. The merge's
+# dependency can then never be met and Slurm cancels the merge too; --resubmit-failed alone
+# finishes the comparison, with the metrics of one process.
+"$src/scripts/slurm/compare.sh" --tasks 3 --throttle 1 --no-wait --relief "$relief" "$scene" \
+  "$run/cancel" "${opts[@]}" > "$run/cancel.out" 2>&1 || { cat "$run/cancel.out"; exit 1; }
+array=$(grep -o 'job array [0-9]*' "$run/cancel.out" | grep -o '[0-9]*$')
+merge_job=$(grep -o 'merge job [0-9]*' "$run/cancel.out" | grep -o '[0-9]*$')
+scancel "${array}_2"
+for _ in $(seq 240); do
+  squeue -h -j "$array,$merge_job" 2>/dev/null | grep -q . || break
+  sleep 1
+done
+if [ -f "$run/cancel/metrics.json" ]; then
+  echo "FAIL: the merge ran although task 2 was cancelled"; cat "$run/cancel.out"; exit 1
+fi
+"$src/scripts/slurm/compare.sh" --tasks 3 --resubmit-failed --relief "$relief" "$scene" \
+  "$run/cancel" "${opts[@]}" > "$run/resubmit2.out" 2>&1 || { cat "$run/resubmit2.out"; exit 1; }
+grep -q "resubmitting tasks 2 of 3" "$run/resubmit2.out" || {
+  echo "FAIL: expected only the cancelled task 2 to be resubmitted"; cat "$run/resubmit2.out"; exit 1; }
+python3 - "$run/cancel/metrics.json" "$run/local/metrics.json" <<'PY'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+rows = lambda j: [r for r in j["rows"] if r["metric"] not in ("render_seconds", "build_seconds")]
+if rows(a) != rows(b):
+    sys.exit("FAIL: after a cancelled task and --resubmit-failed the metrics differ")
+print("OK: a cancelled task cancelled the merge; --resubmit-failed alone finished it, %d rows identical" % len(rows(a)))
 PY
 
 # A task that fails (here: a "relief" that always exits 1) cancels the merge, and the waiting
@@ -105,3 +138,29 @@ if [ "$rc" -ne 3 ] || ! grep -q "merge did not run" "$run/failing.out"; then
   exit 1
 fi
 echo "OK: a failed task exits 3"
+
+# One image as a job array of bands (render.sh) and a bake as one (bake.sh): each merges to
+# exactly what one process writes.
+img_opts=(--width 96 --height 61 --spp 4)
+"$src/scripts/slurm/render.sh" --tasks 3 --cpus-per-task 2 --relief "$relief" \
+  "$src/scenes/demo.json" "$run/image/whole.exr" "${img_opts[@]}" > "$run/render.out" 2>&1 || {
+  cat "$run/render.out"; exit 1; }
+"$relief" render "$src/scenes/demo.json" -o "$run/image/local.exr" "${img_opts[@]}" -q --no-png
+# idiff (openimageio-tools) with no tolerance: every value of every channel equal.
+idiff -fail 0 -failpercent 0 -warn 0 "$run/image/whole.exr" "$run/image/local.exr" \
+  > "$run/idiff.out" 2>&1 || {
+  echo "FAIL: the image merged from 3 bands differs from one process's"; cat "$run/idiff.out"; exit 1; }
+echo "OK: 3 bands rendered on the cluster merge to one process's image"
+mkdir -p "$run/bake"
+"$relief" export "$src/scenes/demo.json" -o "$run/bake/high.gltf" --detail displacement > /dev/null
+"$relief" export "$src/scenes/demo.json" -o "$run/bake/low.gltf" --detail none > /dev/null
+bake_opts=(--size 64 --samples 1)
+"$src/scripts/slurm/bake.sh" --tasks 2 --relief "$relief" "$run/bake/high.gltf" \
+  "$run/bake/low.gltf" "$run/bake/tiled" "${bake_opts[@]}" > "$run/bake.out" 2>&1 || {
+  cat "$run/bake.out"; exit 1; }
+"$relief" bake "$run/bake/high.gltf" "$run/bake/low.gltf" -o "$run/bake/one" "${bake_opts[@]}" -q
+for map in normal.png height.png mask.png; do
+  cmp -s "$run/bake/tiled/$map" "$run/bake/one/$map" || {
+    echo "FAIL: $map of the 2-band bake differs from one process's"; cat "$run/bake.out"; exit 1; }
+done
+echo "OK: a bake in 2 bands on the cluster gives one process's maps"

@@ -1,6 +1,8 @@
 // tests/render/compare_test.cpp: `relief compare` end to end: the sweep's cameras, every output
 // and its schema, resuming, identity, the expected ordering of the techniques, --fail-above,
 // bad input, and the report in a real browser (headless Chromium).
+#include "renderer/compare/compare.h"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -229,8 +231,9 @@ TEST(Compare, ADamagedUnitIsRenderedAgainNotReused) {
 }
 
 TEST(Compare, ShardsAndAMergeGiveTheSingleRunsMetrics) {
-    // Two shards render disjoint halves of the work (8 items: 3 modes x 2 cameras and the two
-    // check renders), a merge renders nothing and measures; the result is the single run's.
+    // Two shards render disjoint parts of the work (8 items: 3 modes x 2 cameras and the two
+    // check renders, split by their estimated cost), a merge renders nothing and measures; the
+    // result is the single run's.
     const fs::path single = temp_dir("single"), sharded = temp_dir("sharded");
     const std::string args = " --modes normal,pom --elevations 45,10 --size 64x64 --spp 2";
     ASSERT_EQ(
@@ -244,13 +247,19 @@ TEST(Compare, ShardsAndAMergeGiveTheSingleRunsMetrics) {
         << early.output;
     const test::RunResult s0 = relief_cmd(base + " --shard 0/2");
     ASSERT_EQ(s0.exit_code, 0) << s0.output;
-    EXPECT_NE(s0.output.find("shard 0/2: rendered 4, found 0 complete"), std::string::npos)
+    std::smatch m0, m1;
+    ASSERT_TRUE(std::regex_search(s0.output, m0,
+                                  std::regex("shard 0/2: rendered ([0-9]+), found 0 complete")))
         << s0.output;
     EXPECT_FALSE(fs::exists(sharded / "metrics.json"));
     EXPECT_EQ(relief_cmd(base + " --merge-only").exit_code, 2);
     const test::RunResult s1 = relief_cmd(base + " --shard 1/2");
     ASSERT_EQ(s1.exit_code, 0) << s1.output;
-    EXPECT_NE(s1.output.find("shard 1/2: rendered 4"), std::string::npos) << s1.output;
+    ASSERT_TRUE(std::regex_search(s1.output, m1, std::regex("shard 1/2: rendered ([0-9]+)")))
+        << s1.output;
+    EXPECT_EQ(std::stoi(m0[1]) + std::stoi(m1[1]), 8);
+    EXPECT_GE(std::stoi(m0[1]), 2);
+    EXPECT_GE(std::stoi(m1[1]), 2);
     const test::RunResult merged = relief_cmd(base + " --merge-only");
     ASSERT_EQ(merged.exit_code, 0) << merged.output;
     EXPECT_EQ(count_lines(merged.output, "relief compare: rendered "), 0);
@@ -435,11 +444,52 @@ TEST(Compare, MissingShardsNameWhatAResubmissionMustRun) {
     r = relief_cmd(base + "--missing-shards 4");
     EXPECT_EQ(r.output, "\n") << "all complete";
     fs::remove(out / "renders" / "normal" / "e10_a0.exr");  // work item 3
-    r = relief_cmd(base + "--missing-shards 4");
-    EXPECT_EQ(r.output, "3\n");
-    r = relief_cmd(base + "--missing-shards 2");
-    EXPECT_EQ(r.output, "1\n");
-    EXPECT_EQ(relief_cmd(base + "--missing-shards 2 --merge-only").exit_code, 2);
+    for (const char* n : {"4", "2"}) {
+        // One shard holds it (which one is the cost-balanced assignment's), and rendering that
+        // shard alone completes the comparison.
+        r = relief_cmd(base + "--missing-shards " + n);
+        ASSERT_EQ(r.exit_code, 0) << r.output;
+        ASSERT_TRUE(std::regex_match(r.output, std::regex("[0-9]\n"))) << r.output;
+        EXPECT_LT(std::stoi(r.output), std::stoi(n));
+        if (std::string(n) == "2") {
+            ASSERT_EQ(relief_cmd(base + "--missing-shards 2 --merge-only").exit_code, 2);
+            ASSERT_EQ(relief_cmd(base + "--shard " + r.output.substr(0, 1) + "/2").exit_code, 0);
+            EXPECT_EQ(relief_cmd(base + "--missing-shards 2").output, "\n");
+            EXPECT_TRUE(fs::exists(out / "renders" / "normal" / "e10_a0.exr"));
+        }
+    }
+}
+
+TEST(Compare, ShardsAreBalancedByEstimatedCost) {
+    // The estimate follows the measured order of the modes, and the picture's coverage.
+    EXPECT_LT(estimated_unit_cost("none", false, 2.0f, 1.0f),
+              estimated_unit_cost("normal", false, 2.0f, 1.0f));
+    EXPECT_LT(estimated_unit_cost("bump+point", false, 2.0f, 1.0f),
+              estimated_unit_cost("pom", false, 2.0f, 1.0f));
+    EXPECT_LT(estimated_unit_cost("displacement", false, 2.0f, 1.0f),
+              estimated_unit_cost("displacement", true, 2.0f, 1.0f));
+    EXPECT_LT(estimated_unit_cost("pom", false, 2.0f, 0.1f),
+              estimated_unit_cost("pom", false, 2.0f, 0.9f));
+    // Coverage: a unit box seen from the front fills more of the image than from far away.
+    Camera near, far;
+    const vec3 up(0.0f, 1.0f, 0.0f);
+    near.camera_to_world = glm::inverse(glm::lookAt(vec3(0.0f, 0.0f, 4.0f), vec3(0.0f), up));
+    far.camera_to_world = glm::inverse(glm::lookAt(vec3(0.0f, 0.0f, 40.0f), vec3(0.0f), up));
+    const float c_near = box_coverage(near, 64, 64, vec3(-1.0f), vec3(1.0f));
+    const float c_far = box_coverage(far, 64, 64, vec3(-1.0f), vec3(1.0f));
+    EXPECT_GT(c_near, 0.3f);
+    EXPECT_LE(c_near, 1.0f);
+    EXPECT_LT(c_far, 0.1f * c_near);
+    // Longest first onto the least loaded shard: one costly item and many cheap ones.
+    std::vector<double> costs = {1, 1, 1, 1, 9, 1, 1, 1, 1, 1, 1, 1, 1, 1};
+    const std::vector<int> shard = assign_shards(costs, 3);
+    std::vector<double> load(3, 0.0);
+    for (size_t i = 0; i < costs.size(); ++i) load[size_t(shard[i])] += costs[i];
+    EXPECT_EQ(*std::max_element(load.begin(), load.end()), 9.0) << "the costly item alone";
+    EXPECT_EQ(*std::min_element(load.begin(), load.end()), 6.0);
+    // Round robin would have given shard 1 the costly item and four more: 13 against 22/3.
+    EXPECT_EQ(assign_shards(costs, 3), shard) << "deterministic";
+    EXPECT_EQ(assign_shards({2, 2, 2}, 1), std::vector<int>({0, 0, 0}));
 }
 
 TEST(Compare, FailAboveAndBelowSetTheExitCode) {
