@@ -159,10 +159,18 @@ Runner add_render_command(CLI::App& app) {
                 ExrWriter exr(exr_tmp, *out, width, height, streamed_exr_float_channels(half),
                               metadata, &matrices, rows);
                 const auto run = [&](PngPreviewWriter* preview) {
+                    // Each band is compressed and written while the next one renders.
+                    std::unique_ptr<BackgroundBandWriter> writer;
                     render_bands(scene, accel, scene.settings, ro, stats, [&](Film& band) {
-                        exr.write(band);
-                        if (preview) preview->write(band);
+                        if (!writer)
+                            writer =
+                                std::make_unique<BackgroundBandWriter>(band, [&](const Film& done) {
+                                    exr.write(done);
+                                    if (preview) preview->write(done);
+                                });
+                        writer->hand(band);
                     });
+                    if (writer) writer->finish();
                     progress.finish();
                     exr.close();
                     if (preview) preview->close();

@@ -6,9 +6,14 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <condition_variable>
 #include <cstring>
+#include <exception>
 #include <filesystem>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
+#include <utility>
 
 #include "renderer/util/atomic_file.h"
 #include "renderer/util/image_end.h"
@@ -280,6 +285,68 @@ void write_exr(const Film& film, const std::string& path, bool half,
         w.write(film);
         w.close();
     });
+}
+
+struct BackgroundBandWriter::Impl {
+    std::function<void(const Film&)> write;
+    Film spare;
+    std::mutex mutex;
+    std::condition_variable changed;
+    bool busy = false, done = false;
+    std::exception_ptr error;
+    std::thread thread;
+    explicit Impl(const Film& like)
+        : spare(like.width(), like.height(), {like.row_begin(), like.row_end()},
+                like.keeps_sums()) {}
+    void run() {
+        std::unique_lock<std::mutex> lock(mutex);
+        for (;;) {
+            changed.wait(lock, [&] { return busy || done; });
+            if (!busy) return;
+            lock.unlock();
+            try {
+                if (!error) write(spare);
+            } catch (...) {
+                error = std::current_exception();
+            }
+            lock.lock();
+            busy = false;
+            changed.notify_all();
+        }
+    }
+    /// Waits until no band is being written; rethrows a failed write.
+    void wait_idle(std::unique_lock<std::mutex>& lock) {
+        changed.wait(lock, [&] { return !busy; });
+        if (error) std::rethrow_exception(std::exchange(error, nullptr));
+    }
+};
+
+BackgroundBandWriter::BackgroundBandWriter(const Film& like, std::function<void(const Film&)> write)
+    : m(std::make_unique<Impl>(like)) {
+    m->write = std::move(write);
+    m->thread = std::thread([this] { m->run(); });
+}
+
+BackgroundBandWriter::~BackgroundBandWriter() {
+    {
+        std::lock_guard<std::mutex> lock(m->mutex);
+        m->done = true;
+    }
+    m->changed.notify_all();
+    m->thread.join();
+}
+
+void BackgroundBandWriter::hand(Film& band) {
+    std::unique_lock<std::mutex> lock(m->mutex);
+    m->wait_idle(lock);
+    std::swap(m->spare, band);
+    m->busy = true;
+    m->changed.notify_all();
+}
+
+void BackgroundBandWriter::finish() {
+    std::unique_lock<std::mutex> lock(m->mutex);
+    m->wait_idle(lock);
 }
 
 struct PngPreviewWriter::Impl {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -164,6 +165,25 @@ class ExrWriter {
     void write(int y, int rows, const float* pixels);
     /// Finishes the file; throws (naming `path`) when it could not be written whole.
     void close();
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> m;
+};
+
+/// Writes the bands of a render on a thread of its own while the next band renders: hand()
+/// takes a finished band (swapping the film with a spare of the same size, which the render
+/// goes on with) and returns at once unless the previous band is still being written. The
+/// write's exceptions come back from the next hand() or from finish().
+class BackgroundBandWriter {
+  public:
+    BackgroundBandWriter(const Film& like, std::function<void(const Film&)> write);
+    ~BackgroundBandWriter();
+    BackgroundBandWriter(const BackgroundBandWriter&) = delete;
+    BackgroundBandWriter& operator=(const BackgroundBandWriter&) = delete;
+    void hand(Film& band);
+    /// Waits for the last band to be written.
+    void finish();
 
   private:
     struct Impl;

@@ -78,8 +78,8 @@ Film render(const Scene& scene, Accel& accel, const RenderSettings& settings,
 /// render() in bands of options.band_rows rows, top to bottom, each band's film handed to
 /// `band_done` when it is finished; the next band reuses its memory, so that memory holds one
 /// band and an image of any size renders (16384 x 16384 in bands of 64 rows holds 0.1 GB of
-/// film). The pixels are the ones render() gives. band_done may take the film (move from it)
-/// only for the last band.
+/// film). The pixels are the ones render() gives. band_done may swap the film with another made
+/// like the first band (BackgroundBandWriter does), or take it (move from it) after the last.
 void render_bands(const Scene& scene, Accel& accel, const RenderSettings& settings,
                   const RenderOptions& options, RenderStats& stats,
                   const std::function<void(Film&)>& band_done);

@@ -193,6 +193,16 @@ TEST(Cli, AFailedWriteKeepsTheOlderRenderAndItsPreview) {
     EXPECT_TRUE(slurp(exr) == old_exr) << "the older EXR must stay as it was";
     EXPECT_TRUE(slurp(png) == old_png) << "the older preview must stay as it was";
     EXPECT_TRUE(hidden_files(dir).empty()) << hidden_files(dir)[0];
+    // Streamed in bands of 8 rows, the EXR is written on a thread of its own while the next
+    // band renders: its failure comes back the same way.
+    const test::RunResult streamed = test::run_command(
+        "bash -c \"ulimit -f 16; " + render_command(exr, 2, 128) + " --band-rows 8\"");
+    EXPECT_EQ(streamed.exit_code, 2) << streamed.output;
+    EXPECT_NE(streamed.output.find("cannot write " + exr.string()), std::string::npos)
+        << streamed.output;
+    EXPECT_TRUE(slurp(exr) == old_exr) << "the older EXR must stay as it was";
+    EXPECT_TRUE(slurp(png) == old_png) << "the older preview must stay as it was";
+    EXPECT_TRUE(hidden_files(dir).empty()) << hidden_files(dir)[0];
 }
 
 // A folder nobody can write into (root included: /proc takes no new files) is refused before
