@@ -58,11 +58,7 @@ int run_bake(const std::shared_ptr<BakeCliOptions>& o) {
     o->bake.dx = o->y == "dx";
     int tile_index = 0, tile_count = 0;
     if (!o->tile.empty()) {
-        char slash = 0, rest = 0;
-        if (std::sscanf(o->tile.c_str(), "%d%c%d%c", &tile_index, &slash, &tile_count, &rest) !=
-                3 ||
-            slash != '/' || tile_count < 1 || tile_index < 0 || tile_index >= tile_count)
-            throw InputError("--tile " + o->tile + ": expected I/N with 0 <= I < N");
+        std::tie(tile_index, tile_count) = parse_part("--tile", o->tile);
         if (tile_count > o->bake.size)
             throw InputError("--tile " + o->tile + ": more bands than the maps' " +
                              std::to_string(o->bake.size) + " rows");
@@ -123,7 +119,7 @@ int run_bake(const std::shared_ptr<BakeCliOptions>& o) {
     };
     if (tile_count > 0) {
         std::tie(o->bake.row_begin, o->bake.row_end) =
-            bake_band_rows(tile_index, tile_count, o->bake.size);
+            tile_rows(tile_index, tile_count, o->bake.size);
         o->bake.finish = false;
         const BakeResult band = trace();
         if (progress) progress->finish();

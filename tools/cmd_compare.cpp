@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <tuple>
 
 #include "renderer/compare/compare.h"
 #include "renderer/compare/metrics.h"
@@ -137,15 +138,8 @@ Runner add_compare_command(CLI::App& app) {
             c.width = w;
             c.height = h;
         }
-        if (!o->shard.empty()) {
-            int i = -1, n = 0;
-            char extra = 0;
-            if (std::sscanf(o->shard.c_str(), "%d/%d%c", &i, &n, &extra) != 2 || n < 1 || i < 0 ||
-                i >= n)
-                throw InputError("--shard " + o->shard + ": expected I/N with 0 <= I < N");
-            c.shard_index = i;
-            c.shard_count = n;
-        }
+        if (!o->shard.empty())
+            std::tie(c.shard_index, c.shard_count) = parse_part("--shard", o->shard);
         std::vector<Threshold> thresholds;
         for (const std::string& t : o->fail_above) thresholds.push_back(parse_threshold(t, true));
         for (const std::string& t : o->fail_below) thresholds.push_back(parse_threshold(t, false));

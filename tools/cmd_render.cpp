@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <tuple>
 
 #include "renderer/accel/accel.h"
 #include "renderer/film/film.h"
@@ -39,18 +40,15 @@ Runner add_render_command(CLI::App& app) {
                     "sums (no preview); relief merge adds the ranges up to the whole render");
     auto band_rows = std::make_shared<int>(0);
     cmd->add_option("--band-rows", *band_rows,
-                    "Render and write the image in bands of this many rows, holding one band in "
-                    "memory (default: images whose film needs over 0.5 GB, in bands of 64 rows)")
+                    "Render and write the image in bands of this many rows, holding two bands in "
+                    "memory, one rendering and one being written (default: images whose film "
+                    "needs over 0.5 GB, in bands of 64 rows)")
         ->check(CLI::Range(1, 16384));
     add_render_options(*cmd, *opts);
     return [opts, out, png, tile, spp_range, band_rows]() {
         int tile_index = 0, tile_count = 0;
         if (!tile->empty()) {
-            char slash = 0, rest = 0;
-            if (std::sscanf(tile->c_str(), "%d%c%d%c", &tile_index, &slash, &tile_count, &rest) !=
-                    3 ||
-                slash != '/' || tile_count < 1 || tile_index < 0 || tile_index >= tile_count)
-                throw InputError("--tile " + *tile + ": expected I/N with 0 <= I < N");
+            std::tie(tile_index, tile_count) = parse_part("--tile", *tile);
             *png = false;
         }
         int sample_begin = 0, sample_end = 0;
@@ -130,8 +128,9 @@ Runner add_render_command(CLI::App& app) {
 
         RenderStats stats;
         stats.displacement = displacement;
-        const ExrCameraMatrices matrices = exr_camera_matrices(
-            select_camera(scene, scene.settings), scene.settings.width, scene.settings.height);
+        const Camera camera = select_camera(scene, scene.settings);
+        const ExrCameraMatrices matrices =
+            exr_camera_matrices(camera, scene.settings.width, scene.settings.height);
         // A band of --tile or a part of the samples keeps float, whatever --half says:
         // relief merge picks the pixel types from the whole image's values, as one render does.
         const bool partial = tile_count > 0 || sample_end > 0;
@@ -151,7 +150,7 @@ Runner add_render_command(CLI::App& app) {
             // Streamed: the header goes first, before the render's time is known.
             ro.band_rows = *band_rows;
             stats.bvh_bytes = accel.bytes();
-            stats.camera = select_camera(scene, scene.settings).name;
+            stats.camera = camera.name;
             std::map<std::string, std::string> metadata = part_metadata();
             metadata.erase("relief:render_seconds");
             const int height = scene.settings.height, width = scene.settings.width;

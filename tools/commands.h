@@ -2,9 +2,11 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "renderer/scene/gltf_uri.h"
@@ -61,6 +63,17 @@ inline void add_asset_root_option(CLI::App* cmd) {
            "KHR_lights_punctual intensities: photometric (candela and lux, divided by 683 lm/W, "
            "as Blender imports them; the default) or radiometric (read as W/sr and W/m^2)")
         ->check(CLI::IsMember({"photometric", "radiometric"}));
+}
+
+/// `I/N` of an option such as `--tile` or `--shard`: part I of N, 0 <= I < N. InputError
+/// naming the option and its text otherwise.
+inline std::pair<int, int> parse_part(const std::string& option, const std::string& text) {
+    int index = 0, count = 0;
+    char slash = 0, rest = 0;
+    if (std::sscanf(text.c_str(), "%d%c%d%c", &index, &slash, &count, &rest) != 3 || slash != '/' ||
+        count < 1 || index < 0 || index >= count)
+        throw InputError(option + " " + text + ": expected I/N with 0 <= I < N");
+    return {index, count};
 }
 
 /// check_not_input for every pair of a file the command read and a file it will write.

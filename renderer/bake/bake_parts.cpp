@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "renderer/integrators/render.h"
 #include "renderer/util/atomic_file.h"
 #include "renderer/util/error.h"
 
@@ -30,11 +31,6 @@ std::string number(double v) {
 
 }  // namespace
 
-std::pair<int, int> bake_band_rows(int index, int count, int size) {
-    const auto start = [&](int i) { return int(int64_t(size) * i / count); };
-    return {start(index), start(index + 1)};
-}
-
 std::string bake_part_path(const std::string& dir, int index, int count) {
     return (std::filesystem::path(dir) /
             ("bake-part-" + std::to_string(index) + "-of-" + std::to_string(count) + ".exr"))
@@ -43,7 +39,7 @@ std::string bake_part_path(const std::string& dir, int index, int count) {
 
 void write_bake_part(const BakeResult& band, int index, int count, const std::string& key,
                      const std::string& path) {
-    const auto [y0, y1] = bake_band_rows(index, count, band.size);
+    const auto [y0, y1] = tile_rows(index, count, band.size);
     const int n = band.size, nc = int(part_channels().size());
     OIIO::ImageSpec spec(n, y1 - y0, nc, OIIO::TypeDesc::FLOAT);
     spec.channelnames = part_channels();
@@ -100,7 +96,7 @@ BakeResult read_bake_parts(const std::string& dir, int count, int size, const st
         auto in = OIIO::ImageInput::open(file);
         if (!in) throw InputError(file + ": cannot read it as an EXR (" + OIIO::geterror() + ")");
         const OIIO::ImageSpec& spec = in->spec();
-        const auto [y0, y1] = bake_band_rows(i, count, size);
+        const auto [y0, y1] = tile_rows(i, count, size);
         if (spec.get_string_attribute("relief:bake_key") != key)
             throw InputError(file +
                              ": a band of another bake (other inputs or options than "

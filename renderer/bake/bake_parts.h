@@ -8,10 +8,6 @@
 
 namespace relief {
 
-/// The texel rows [begin, end) of band `index` of `count` of a `size`-row map (the first rows
-/// go to the first bands when it does not divide).
-std::pair<int, int> bake_band_rows(int index, int count, int size);
-
 /// The file of band `index` of `count` in the output folder `dir`.
 std::string bake_part_path(const std::string& dir, int index, int count);
 

@@ -29,6 +29,17 @@ const std::vector<Layer>& Film::layers() {
     return kLayers;
 }
 
+const std::vector<std::string>& Film::channel_names() {
+    static const std::vector<std::string> kNames = [] {
+        std::vector<std::string> names;
+        for (const Layer& l : layers())
+            for (const std::string& c : l.channels)
+                names.push_back(l.name.empty() ? c : l.name + "." + c);
+        return names;
+    }();
+    return kNames;
+}
+
 Film::Film(int width, int height, RowRange rows, bool keep_sums)
     : m_width(width), m_height(height), m_channels(0) {
     m_row_begin = std::clamp(rows.first, 0, height);
@@ -220,14 +231,9 @@ ExrWriter::ExrWriter(const std::string& file, const std::string& path, int width
     m->file = file;
     m->path = path;
     m->width = width;
-    int channels = 0;
-    for (const Layer& l : Film::layers()) channels += int(l.channels.size());
-    m->channels = channels;
-    OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::HALF);
-    spec.channelnames.clear();
-    for (const Layer& l : Film::layers())
-        for (const std::string& c : l.channels)
-            spec.channelnames.push_back(l.name.empty() ? c : l.name + "." + c);
+    m->channels = PixelSums::kChannels;
+    OIIO::ImageSpec spec(width, height, m->channels, OIIO::TypeDesc::HALF);
+    spec.channelnames = Film::channel_names();
     spec.channelformats.clear();
     bool all_float = true, all_half = true;
     for (bool f : float_channels) all_float = all_float && f, all_half = all_half && !f;

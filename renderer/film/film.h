@@ -99,6 +99,8 @@ class Film {
 
     /// Every layer, beauty first, and its channels (channel-major per pixel).
     static const std::vector<Layer>& layers();
+    /// The EXR names of every channel in that order: "R", ..., "normal.X", ...
+    static const std::vector<std::string>& channel_names();
     /// Interleaved float pixels of all channels of all layers (layers() order), of the rows
     /// the film holds.
     const std::vector<float>& pixels() const { return m_pixels; }

@@ -22,11 +22,8 @@ constexpr double kChunkBytes = 256e6;
 /// The channel names of a sample part, in its file's order.
 std::vector<std::string> sum_channel_names() {
     std::vector<std::string> names = {"samples", "hits"};
-    for (const Layer& l : Film::layers())
-        for (const std::string& c : l.channels)
-            for (int w = 0; w < kWords; ++w)
-                names.push_back("sums." + (l.name.empty() ? c : l.name + "." + c) + "." +
-                                std::to_string(w));
+    for (const std::string& c : Film::channel_names())
+        for (int w = 0; w < kWords; ++w) names.push_back("sums." + c + "." + std::to_string(w));
     return names;
 }
 
@@ -88,14 +85,8 @@ Part read_header(const std::string& file) {
             colon != ':' || p.sample_begin < 0 || p.sample_end <= p.sample_begin)
             throw InputError(file + ": relief:samples \"" + samples + "\" is not A:B");
     }
-    std::vector<std::string> names;
-    if (p.is_samples()) {
-        names = sum_channel_names();
-    } else {
-        for (const Layer& l : Film::layers())
-            for (const std::string& c : l.channels)
-                names.push_back(l.name.empty() ? c : l.name + "." + c);
-    }
+    const std::vector<std::string> names =
+        p.is_samples() ? sum_channel_names() : Film::channel_names();
     std::vector<bool> found(names.size(), false);
     for (const std::string& c : p.spec.channelnames) {
         const auto at = std::find(names.begin(), names.end(), c);

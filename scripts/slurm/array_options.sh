@@ -1,6 +1,6 @@
 # shellcheck shell=bash disable=SC2034  # sets globals for the script that sources it
 # Sourced by compare.sh, render.sh and bake.sh: their shared options, read from the front of
-# the command line, checked, and removed from it.
+# the command line, checked, and removed from it (and by submit.sh for the checks).
 #   parse_array_options USAGE "$@"; set -- "${rest[@]}"
 # Sets: tasks (--tasks N, default 4), resubmit (--resubmit-failed: 1), relief (--relief PATH,
 # default this tree's build), and submit_opts: what goes on to submit.sh (--cpus-per-task C,
@@ -29,8 +29,16 @@ parse_array_options() {
       "[--throttle K] [--no-wait] [--resubmit-failed] [--relief PATH] $usage" >&2
     exit 2
   fi
+  check_array_options "$tasks" "$cpus" "$throttle"
+  relief=$(realpath "$relief")
+  rest=("$@")
+}
+
+# check_array_options TASKS CPUS THROTTLE: exit 2 unless each is a positive number (THROTTLE
+# may be empty) and sbatch is installed. submit.sh checks its own options with it too.
+check_array_options() {
   local pair
-  for pair in "tasks:$tasks" "cpus-per-task:$cpus" ${throttle:+"throttle:$throttle"}; do
+  for pair in "tasks:$1" "cpus-per-task:$2" ${3:+"throttle:$3"}; do
     if ! [[ "${pair#*:}" =~ ^[1-9][0-9]*$ ]]; then
       echo "$0: --${pair%%:*} ${pair#*:}: expected a positive number" >&2
       exit 2
@@ -40,6 +48,4 @@ parse_array_options() {
     echo "$0: sbatch not found (install slurm-client, or run relief directly)" >&2
     exit 2
   fi
-  relief=$(realpath "$relief")
-  rest=("$@")
 }

@@ -40,16 +40,9 @@ if [ -z "$name" ] || [ -z "$out" ] || [ -z "$task" ] || [ -z "$merge" ]; then
     "[--cpus-per-task C] [--time T] [--partition P] [--account A] [--throttle K] [--no-wait]" >&2
   exit 2
 fi
-for pair in "tasks:$tasks" "cpus-per-task:$cpus" ${throttle:+"throttle:$throttle"}; do
-  if ! [[ "${pair#*:}" =~ ^[1-9][0-9]*$ ]]; then
-    echo "$0: --${pair%%:*} ${pair#*:}: expected a positive number" >&2
-    exit 2
-  fi
-done
-if ! command -v sbatch >/dev/null 2>&1; then
-  echo "$0: sbatch not found (install slurm-client, or run relief directly)" >&2
-  exit 2
-fi
+# shellcheck source-path=SCRIPTDIR source=array_options.sh
+source "$(dirname "$0")/array_options.sh"
+check_array_options "$tasks" "$cpus" "$throttle"
 [ "$indices" != "-" ] || indices="0-$((tasks - 1))"
 mkdir -p "$out"
 
