@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <set>
+#include <string>
 #include <vector>
 
 #include "renderer/accel/accel.h"
@@ -196,7 +198,16 @@ double run_peer(const std::string& command, bool cycles) {
     std::string output;
     char buffer[4096];
     while (size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) output.append(buffer, n);
-    if (pclose(pipe) != 0) return -1.0;
+    if (const int status = pclose(pipe); status != 0) {
+        // The peer's column stays "-"; say why once per command, with the end of its output.
+        static std::set<std::string> reported;
+        if (reported.insert(command).second) {
+            const size_t from = output.size() > 600 ? output.size() - 600 : 0;
+            std::fprintf(stderr, "bench --suite: a peer failed (status %d): %s\n...%s\n", status,
+                         command.c_str(), output.substr(from).c_str());
+        }
+        return -1.0;
+    }
     if (!cycles) {  // the tutorial: BENCHMARK_RENDER_MAX <frames per second>
         const size_t at = output.rfind("BENCHMARK_RENDER_MAX ");
         if (at == std::string::npos) return -1.0;

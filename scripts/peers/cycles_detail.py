@@ -22,7 +22,7 @@ import sys
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from relief_blender import add_camera, add_lights, setup_cycles  # noqa: E402
+from relief_blender import add_camera, add_lights, scene_file_path, setup_cycles  # noqa: E402
 
 args = sys.argv[sys.argv.index("--") + 1:]
 scene_path, mode, camera_name, out = args[0], args[1], args[2], args[3]
@@ -53,8 +53,8 @@ links.new(diffuse.outputs["BSDF"], nodes["Material Output"].inputs["Surface"])
 
 def image_node(path, interpolation):
     node = nodes.new("ShaderNodeTexImage")
-    # Relative to the scene file, as Relief reads it (Blender's working folder is its own).
-    node.image = bpy.data.images.load(os.path.join(os.path.dirname(os.path.abspath(scene_path)), path))
+    # As Relief reads it (Blender's working folder is its own).
+    node.image = bpy.data.images.load(scene_file_path(scene_path, path))
     node.image.colorspace_settings.name = "Non-Color"
     node.interpolation = interpolation
     return node

@@ -14,7 +14,7 @@ import time
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from relief_blender import add_camera, add_lights, setup_cycles  # noqa: E402
+from relief_blender import add_camera, add_lights, scene_file_path, setup_cycles  # noqa: E402
 
 args = sys.argv[sys.argv.index("--") + 1:]
 out, spp, threads = args[0], int(args[1]), int(args[2])
@@ -25,10 +25,7 @@ scene_path = os.path.join("scenes", "bench", "bricks_image_plane.json")
 with open(os.path.join(root, scene_path)) as f:
     spec = json.load(f)
 detail = spec["materials"]["bricks"]["detail"][0]
-# "$RELIEF_DATA/" names the shared data folder, as Relief reads it (docs/scene-format.md).
-data = os.environ.get("RELIEF_DATA") or os.path.join(os.path.dirname(root), "shared", "data")
-height_path = os.path.normpath(os.path.join(root, "scenes", "bench",
-                                            detail["height"]["texture"].replace("$RELIEF_DATA", data)))
+height_path = scene_file_path(os.path.join(root, scene_path), detail["height"]["texture"])
 
 
 scene = setup_cycles(spec, out, spp, threads, seed, "EXPERIMENTAL")  # adaptive subdivision

@@ -14,22 +14,18 @@ import sys
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from relief_blender import add_camera, add_lights, import_gltf, setup_cycles  # noqa: E402
+from relief_blender import add_camera, add_lights, import_gltf, scene_file_path, setup_cycles  # noqa: E402
 
 args = sys.argv[sys.argv.index("--") + 1:]
 scene_path, out, spp, threads, seed = args[0], args[1], int(args[2]), int(args[3]), int(args[4])
 with open(scene_path) as f:
     spec = json.load(f)
 scene = setup_cycles(spec, out, spp, threads, seed)
-base = os.path.dirname(os.path.abspath(scene_path))
 for k, obj in enumerate(spec["objects"]):
     if "gltf" not in obj or "transform" in obj:
         sys.exit("%s: objects[%d]: only untransformed glTF objects are supported here" %
                  (scene_path, k))
-    # "$RELIEF_DATA/" names the shared data folder, as Relief reads it (docs/scene-format.md).
-    data = os.environ.get("RELIEF_DATA") or os.path.join(
-        os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "..", "shared", "data")
-    import_gltf(os.path.join(base, obj["gltf"].replace("$RELIEF_DATA", data)))
+    import_gltf(scene_file_path(scene_path, obj["gltf"]))
 for material in bpy.data.materials:
     if material.use_nodes:
         for node in material.node_tree.nodes:

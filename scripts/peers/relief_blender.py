@@ -2,10 +2,21 @@
 # point and rect lights, constant environments) in a Blender scene (Cycles). Relief is +Y up, Blender +Z up: Relief (x, y, z) is
 # Blender (x, -z, y).
 import math
+import os
 import sys
 
 import bpy
 from mathutils import Matrix, Vector
+
+
+def scene_file_path(scene_path, path):
+    """A file named in a Relief scene file as Relief reads it: "$RELIEF_DATA/" is the shared
+    data folder (the RELIEF_DATA variable, else ../shared/data beside the repository), and a
+    relative path is relative to the scene file (docs/scene-format.md)."""
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    data = os.environ.get("RELIEF_DATA") or os.path.join(os.path.dirname(root), "shared", "data")
+    return os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(scene_path)),
+                                         path.replace("$RELIEF_DATA", data)))
 
 
 def import_gltf(path):
