@@ -91,6 +91,8 @@ struct PathVertex {
     /// Under NormalPolicy::Microfacet, at a mapped normal: the material's BSDF on its facet.
     MicrofacetNormalMapping facets;
     bool microfacet = false;
+    /// model().offsets_shadow_origin(), asked once per vertex rather than once per light.
+    bool lifted_shadows = false;
     /// The BSDF that scatters here: the material's, or the microsurface around it.
     const BsdfPlugin& model() const { return microfacet ? facets : *plugin; }
 };
@@ -165,6 +167,7 @@ bool begin_vertex(const IntegratorContext& ctx, PathState& state, float distance
     v.plugin->setup(sp, v.bsdf);
     v.microfacet = sp.facet_normal != vec3(0, 0, 1);
     if (v.microfacet) v.facets.reset(v.plugin, sp.facet_normal);
+    v.lifted_shadows = v.model().offsets_shadow_origin();
     v.wo_local = sp.frame.to_local(sp.wo);
     if (depth == 0) record_aovs(sp, distance, v.bsdf.albedo, out);
     // Emission is only seen by BSDF-sampled rays (emissive triangles are not light-sampled).
@@ -203,7 +206,7 @@ void light_values(const IntegratorContext& ctx, size_t k, PixelSampler& sampler,
 bool light_above(const PathState& state, const PathVertex& v, const LightSample& ls) {
     // With Hanika's offset the shadow ray decides what a direction below the flat triangle
     // sees: from the lifted point it passes over the triangle where the smooth surface would.
-    const bool lifted = v.model().offsets_shadow_origin() && !state.sp.shell.technique;
+    const bool lifted = v.lifted_shadows && !state.sp.shell.technique;
     return glm::dot(ls.wi, v.ng) > 0.0f || lifted;
 }
 
@@ -229,9 +232,8 @@ bool light_contribution(const PathState& state, const PathVertex& v, const Light
         distance_left -= glm::length(exit - sp.p);
         if (!(distance_left > 0.0f)) return false;  // the light lies inside the shell
     } else {
-        const bool lifted = v.model().offsets_shadow_origin();
-        shadow.origin = offset_ray_origin(lifted ? shadow_origin_on_vertex_normals(sp) : sp.p,
-                                          sp.n_geometric, ls.wi);
+        shadow.origin = offset_ray_origin(
+            v.lifted_shadows ? shadow_origin_on_vertex_normals(sp) : sp.p, sp.n_geometric, ls.wi);
     }
     shadow.dir = ls.wi;
     shadow.tmin = 0.0f;
