@@ -96,19 +96,36 @@ class PointTexels {
                 w[2 * j + i] = inside ? wx[i] * wy[j] : 0.0f;
             }
         if (!m_u8.empty())
-            filter(m_u8.data(), at, w, out);
+            filter_channels(m_u8.data(), at, w, out);
         else if (!m_u16.empty())
-            filter(m_u16.data(), at, w, out);
+            filter_channels(m_u16.data(), at, w, out);
         else
-            filter(m_f32.data(), at, w, out);
+            filter_channels(m_f32.data(), at, w, out);
     }
 
   private:
-    /// The weighted sum of the four texels at `at`, channel by channel, decoded through the
-    /// channel's table (integer storage) or as stored (floats).
+    /// filter() with the usual channel counts known to the compiler, which then unrolls the
+    /// channels (the same sums in the same order).
     template <typename T>
+    void filter_channels(const T* texels, const size_t* at, const float* w, float* out) const {
+        switch (m_channels) {
+            case 1:
+                return filter<1>(texels, at, w, out);
+            case 3:
+                return filter<3>(texels, at, w, out);
+            case 4:
+                return filter<4>(texels, at, w, out);
+            default:
+                return filter<0>(texels, at, w, out);
+        }
+    }
+    /// The weighted sum of the four texels at `at`, channel by channel, decoded through the
+    /// channel's table (integer storage) or as stored (floats). `C`: the channel count, or 0
+    /// for m_channels.
+    template <int C, typename T>
     void filter(const T* texels, const size_t* at, const float* w, float* out) const {
-        for (int c = 0; c < m_channels; ++c) {
+        const int channels = C > 0 ? C : m_channels;
+        for (int c = 0; c < channels; ++c) {
             float sum = 0.0f;
             if constexpr (std::is_same_v<T, float>) {
                 for (int k = 0; k < 4; ++k) sum += w[k] * texels[at[k] + size_t(c)];
