@@ -113,6 +113,15 @@ add_executable(relief_micro_bench bench/micro_bench.cpp)
 target_link_libraries(relief_micro_bench PRIVATE relief_core relief_materials relief_test_support
                       relief_warnings benchmark::benchmark embree)
 
+# `relief bench --suite` with Blender Cycles and Embree's tutorial beside it
+# (bench/suite_peers_test.sh): every row with a Cycles peer gets Cycles' time, POM keeps "-",
+# flat and dense get the tutorial's when it is installed. About 25 s. Skipped (77) without
+# Blender or the shared textures.
+add_test(NAME peers_bench_suite
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench/suite_peers_test.sh $<TARGET_FILE:relief>)
+set_tests_properties(peers_bench_suite PROPERTIES LABELS peers SKIP_RETURN_CODE 77 TIMEOUT 600
+                     ENVIRONMENT "RELIEF_DATA=${RELIEF_SHARED_DIR}/data")
+
 # A comparison as a Slurm job array on a throw-away cluster (scripts/slurm), against the same
 # comparison in one process. Skipped (exit 77) only where Slurm is not installed.
 add_test(NAME slurm_compare

@@ -1,5 +1,6 @@
 // tools/cmd_bench.cpp: `relief bench SCENE` - the path tracer's ray throughput next to raw
 // Embree traversal of the very same rays, measured in the same run.
+#include <sys/wait.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -203,7 +204,8 @@ double run_peer(const std::string& command, bool cycles) {
         static std::set<std::string> reported;
         if (reported.insert(command).second) {
             const size_t from = output.size() > 600 ? output.size() - 600 : 0;
-            std::fprintf(stderr, "bench --suite: a peer failed (status %d): %s\n...%s\n", status,
+            const int code = WIFEXITED(status) ? WEXITSTATUS(status) : status;
+            std::fprintf(stderr, "bench --suite: a peer failed (exit %d): %s\n...%s\n", code,
                          command.c_str(), output.substr(from).c_str());
         }
         return -1.0;
