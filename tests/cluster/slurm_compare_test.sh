@@ -30,6 +30,21 @@ cleanup() {
 }
 trap cleanup EXIT
 
+# Fails unless the comparison metrics in $1 are those of the in-process run in $2 (every row
+# but the timings); $3 says which run it was.
+same_metrics() {
+  python3 - "$1" "$2" "$3" <<'PY'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+rows = lambda j: [r for r in j["rows"] if r["metric"] not in ("render_seconds", "build_seconds")]
+if rows(a) != rows(b):
+    diff = [(x, y) for x, y in zip(rows(a), rows(b)) if x != y][:5]
+    sys.exit("FAIL: %s: the metrics differ from the in-process run: %s" % (sys.argv[3], diff))
+print("OK: %s: %d metric rows identical; %s" % (sys.argv[3], len(rows(a)),
+                                              a["reference_check"]["summary"]))
+PY
+}
+
 "$src/scripts/slurm/local-cluster.sh" start "$run/cluster" 2 2
 export SLURM_CONF="$run/cluster/slurm.conf"
 
@@ -66,15 +81,7 @@ if [ "$rendered" -ne 8 ]; then
 fi
 grep -q "report: " "$run/slurm.out" || { echo "FAIL: the merge wrote no report"; cat "$run/slurm.out"; exit 1; }
 
-python3 - "$run/slurm/metrics.json" "$run/local/metrics.json" <<'PY'
-import json, sys
-a, b = (json.load(open(p)) for p in sys.argv[1:3])
-rows = lambda j: [r for r in j["rows"] if r["metric"] not in ("render_seconds", "build_seconds")]
-if rows(a) != rows(b):
-    diff = [(x, y) for x, y in zip(rows(a), rows(b)) if x != y][:5]
-    sys.exit("FAIL: the cluster's metrics differ from the in-process run: %s" % diff)
-print("OK: %d metric rows identical; %s" % (len(rows(a)), a["reference_check"]["summary"]))
-PY
+same_metrics "$run/slurm/metrics.json" "$run/local/metrics.json" "the job array"
 
 # A lost unit (as a cancelled task leaves it): --resubmit-failed runs only the shard that owns
 # it (the cost-balanced assignment's: `relief compare --missing-shards` names it), then the
@@ -89,14 +96,8 @@ grep -q "resubmitting tasks $owner of 3" "$run/resubmit.out" || {
   cat "$run/resubmit.out"
   exit 1
 }
-python3 - "$run/slurm/metrics.json" "$run/local/metrics.json" <<'PY'
-import json, sys
-a, b = (json.load(open(p)) for p in sys.argv[1:3])
-rows = lambda j: [r for r in j["rows"] if r["metric"] not in ("render_seconds", "build_seconds")]
-if rows(a) != rows(b):
-    sys.exit("FAIL: after --resubmit-failed the metrics differ from the in-process run")
-print("OK: --resubmit-failed ran one task; %d metric rows identical again" % len(rows(a)))
-PY
+same_metrics "$run/slurm/metrics.json" "$run/local/metrics.json" \
+  "--resubmit-failed after a lost unit (one task)"
 
 # A cancelled task (scancel, as an operator or a preemption does it): with --throttle 1 the
 # tasks run one at a time, so task 2 is still pending when it is cancelled. The merge's
@@ -118,14 +119,8 @@ fi
   "$run/cancel" "${opts[@]}" > "$run/resubmit2.out" 2>&1 || { cat "$run/resubmit2.out"; exit 1; }
 grep -q "resubmitting tasks 2 of 3" "$run/resubmit2.out" || {
   echo "FAIL: expected only the cancelled task 2 to be resubmitted"; cat "$run/resubmit2.out"; exit 1; }
-python3 - "$run/cancel/metrics.json" "$run/local/metrics.json" <<'PY'
-import json, sys
-a, b = (json.load(open(p)) for p in sys.argv[1:3])
-rows = lambda j: [r for r in j["rows"] if r["metric"] not in ("render_seconds", "build_seconds")]
-if rows(a) != rows(b):
-    sys.exit("FAIL: after a cancelled task and --resubmit-failed the metrics differ")
-print("OK: a cancelled task cancelled the merge; --resubmit-failed alone finished it, %d rows identical" % len(rows(a)))
-PY
+same_metrics "$run/cancel/metrics.json" "$run/local/metrics.json" \
+  "a cancelled task cancelled the merge; --resubmit-failed alone finished it"
 
 # A task that fails (here: a "relief" that always exits 1) cancels the merge, and the waiting
 # script says so with exit 3, not 1 (a failed threshold) or 0.
