@@ -115,7 +115,7 @@ target_link_libraries(relief_micro_bench PRIVATE relief_core relief_materials re
 
 # `relief bench --suite` with Blender Cycles and Embree's tutorial beside it
 # (bench/suite_peers_test.sh): every row with a Cycles peer gets Cycles' time, POM keeps "-",
-# flat and dense get the tutorial's when it is installed. About 25 s. Skipped (77) without
+# flat and dense get the tutorial's when it is installed. About 30 s. Skipped (77) without
 # Blender or the shared textures.
 add_test(NAME peers_bench_suite
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench/suite_peers_test.sh $<TARGET_FILE:relief>)

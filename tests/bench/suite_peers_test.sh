@@ -2,9 +2,9 @@
 # `relief bench --suite` with its peers beside it: every row that has a Cycles peer (the brick
 # plane without detail, with the normal map, bump and displacement; the glTF asset; flat; dense)
 # gets Cycles' sampling time, not "-", and flat and dense get Embree's tutorial's when
-# `pathtracer` is installed. POM has no Cycles equivalent and keeps "-". A peer that fails must
-# also say why on stderr. One round at 1 spp (Cycles renders the scenes' own 512 x 512), about
-# a minute.
+# `pathtracer` is installed. POM has no Cycles equivalent and keeps "-". The suite's stderr is
+# shown (a failing peer says why there). One round at 1 spp (Cycles renders the scenes' own
+# 512 x 512), about 30 s.
 #   tests/bench/suite_peers_test.sh RELIEF   (RELIEF_DATA: the shared data folder)
 # Skipped (77) without Blender or the shared brick textures.
 set -euo pipefail
